@@ -1,0 +1,1 @@
+"""MJCF models shipped with afsmc (installed as the package ``afsmc._models``)."""

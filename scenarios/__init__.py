@@ -1,0 +1,1 @@
+"""Scenario files shipped with afsmc (installed as the package ``afsmc._scenarios``)."""

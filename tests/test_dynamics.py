@@ -1,0 +1,151 @@
+"""Physics identities of the analytic model (no copied outputs)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from afsmc import dynamics as dyn
+from afsmc.params import TABLE1_TRUE
+
+
+def numeric_derivative(f, x, h=1e-6):
+    cols = []
+    for i in range(len(x)):
+        dx = np.zeros_like(x)
+        dx[i] = h
+        cols.append((f(x + dx) - f(x - dx)) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+def test_mass_matrix_is_symmetric_positive_definite(arm, payload, states):
+    for q, _ in states:
+        M = dyn.mass_matrix(q, arm, payload)
+        np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-12)
+        assert np.all(np.linalg.eigvalsh(M) > 0)
+
+
+def test_mass_matrix_matches_the_closed_form_of_the_notes(states):
+    p = TABLE1_TRUE
+    for q, _ in states:
+        c2 = np.cos(q[1])
+        a = p.L2**2 * p.m2 + p.L1 * p.L2 * p.m2 * c2
+        expected = np.array(
+            [[p.L2**2 * p.m2 + 2 * p.L1 * p.L2 * p.m2 * c2 + p.L1**2 * (p.m1 + p.m2), a],
+             [a, p.L2**2 * p.m2]]
+        )
+        np.testing.assert_allclose(dyn.mass_matrix(q, p), expected, rtol=1e-14)
+
+
+def test_mdot_minus_2v_is_skew_symmetric(arm, payload, states):
+    for q, qd in states:
+        Mdot = numeric_derivative(lambda x: dyn.mass_matrix(x, arm, payload), q) @ qd
+        N = Mdot - 2 * dyn.coriolis_matrix(q, qd, arm, payload)
+        np.testing.assert_allclose(N + N.T, 0, atol=1e-6 * max(1.0, np.abs(Mdot).max()))
+
+
+def test_coriolis_matrix_times_qd_gives_the_velocity_terms(arm, payload, states):
+    for q, qd in states:
+        np.testing.assert_allclose(
+            dyn.coriolis_matrix(q, qd, arm, payload) @ qd,
+            dyn.velocity_terms(q, qd, arm, payload), rtol=1e-12, atol=1e-12)
+
+
+def test_gravity_is_the_gradient_of_potential_energy(arm, payload, states):
+    for q, _ in states[:30]:
+        grad = numeric_derivative(lambda x: np.array([dyn.potential_energy(x, arm, payload)]), q)
+        np.testing.assert_allclose(grad[0], dyn.gravity(q, arm, payload), rtol=1e-6, atol=1e-6)
+
+
+def test_jacobian_matches_finite_differences_of_the_tip_position(arm, payload, states):
+    for q, _ in states:
+        Jfd = numeric_derivative(lambda x: dyn.tip_position(x, arm, payload), q)
+        np.testing.assert_allclose(dyn.jacobian(q, arm, payload), Jfd, rtol=1e-7, atol=1e-8)
+
+
+def test_jacobian_dot_qd_matches_finite_differences_along_the_motion(arm, payload, states):
+    for q, qd in states:
+        h = 1e-6
+        Jdot = (dyn.jacobian(q + h * qd, arm, payload) - dyn.jacobian(q - h * qd, arm, payload)) / (2 * h)
+        np.testing.assert_allclose(
+            dyn.jacobian_dot_qd(q, qd, arm, payload), Jdot @ qd, rtol=1e-6, atol=1e-6)
+
+
+def test_lagrange_equations_hold_for_the_point_mass_energy(arm, payload, states):
+    """M qdd + h = tau is d/dt dT/dqd - dT/dq + dU/dq = tau with T, U from the point masses."""
+    for q, qd in states[:30]:
+        def dT_dqd(q_, qd_):
+            return dyn.mass_matrix(q_, arm, payload) @ qd_
+        dT_dq = numeric_derivative(
+            lambda x: np.array([dyn.kinetic_energy(x, qd, arm, payload)]), q)[0]
+        # d/dt (M qd) at qdd = 0 is Mdot qd
+        ddt = numeric_derivative(lambda x: dT_dqd(x, qd), q) @ qd
+        np.testing.assert_allclose(ddt - dT_dq, dyn.velocity_terms(q, qd, arm, payload),
+                                   rtol=1e-6, atol=1e-6)
+
+
+def test_task_space_mass_matrix_is_positive_definite(arm, states):
+    for q, qd in states:
+        _, M_x, _ = dyn.task_space_model(q, qd, arm)
+        np.testing.assert_allclose(M_x, M_x.T, atol=1e-9 * np.abs(M_x).max())
+        assert np.all(np.linalg.eigvalsh(0.5 * (M_x + M_x.T)) > 0)
+
+
+def test_task_space_dynamics_reproduce_joint_space_accelerations(arm, payload, states):
+    """M_x Xdd + H_x = F with F = J^-T tau gives the same motion as M qdd + h = tau."""
+    rng = np.random.default_rng(3)
+    for q, qd in states[:40]:
+        tau = rng.normal(0, 20, 2)
+        qdd = np.linalg.solve(dyn.mass_matrix(q, arm, payload), tau - dyn.bias(q, qd, arm, payload))
+        J, M_x, H_x = dyn.task_space_model(q, qd, arm, payload)
+        Xdd = J @ qdd + dyn.jacobian_dot_qd(q, qd, arm, payload)
+        np.testing.assert_allclose(M_x @ Xdd + H_x, np.linalg.solve(J.T, tau), rtol=1e-8, atol=1e-8)
+
+
+def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_closed_forms(arm, states):
+    for q, qd in states:
+        J3 = dyn.paper_jacobian_tip_frame(q, arm)
+        h = 1e-6
+        J3dot_qd = (dyn.paper_jacobian_tip_frame(q + h * qd, arm)
+                    - dyn.paper_jacobian_tip_frame(q - h * qd, arm)) / (2 * h) @ qd
+        M = dyn.mass_matrix(q, arm)
+        M_x, H_x = dyn.task_space(J3, M, dyn.bias(q, qd, arm), J3dot_qd)
+        _, G_x = dyn.task_space(J3, M, dyn.gravity(q, arm), np.zeros(2))
+        scale = np.abs(M_x).max()
+        np.testing.assert_allclose(M_x, dyn.paper_mass_matrix_x(q, arm), atol=1e-9 * scale)
+        np.testing.assert_allclose(G_x, dyn.paper_gravity_x(q, arm), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            H_x, dyn.paper_velocity_terms_x(q, qd, arm) + dyn.paper_gravity_x(q, arm),
+            rtol=1e-6, atol=1e-6 * np.abs(H_x).max())
+
+
+def test_tip_frame_jacobian_is_the_base_jacobian_rotated_into_link_2(states):
+    for q, _ in states:
+        a = q[0] + q[1]
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        np.testing.assert_allclose(dyn.paper_jacobian_tip_frame(q, TABLE1_TRUE),
+                                   R.T @ dyn.jacobian(q, TABLE1_TRUE), atol=1e-12)
+
+
+@pytest.mark.parametrize("q2", [0.0, np.pi, 1e-5, -np.pi + 1e-6])
+def test_a_state_at_the_elbow_singularity_raises(q2):
+    q, qd = np.array([0.4, q2]), np.array([0.1, 0.2])
+    with pytest.raises(dyn.SingularConfiguration):
+        dyn.task_space_model(q, qd, TABLE1_TRUE)
+    with pytest.raises(dyn.SingularConfiguration):
+        dyn.paper_mass_matrix_x(q, TABLE1_TRUE)
+
+
+def test_inverse_kinematics_inverts_the_forward_kinematics(arm, payload, states):
+    for q, _ in states:
+        x = dyn.tip_position(q, arm, payload)
+        elbow = 1 if dyn.manipulability_sin(q, arm, payload) > 0 else -1
+        q_back = dyn.inverse_kinematics(x, arm, payload, elbow=elbow)
+        np.testing.assert_allclose(dyn.tip_position(q_back, arm, payload), x, atol=1e-10)
+
+
+def test_inverse_kinematics_rejects_points_out_of_reach():
+    with pytest.raises(dyn.Unreachable):
+        dyn.inverse_kinematics(np.array([2.0, 0.0]), TABLE1_TRUE)
+    with pytest.raises(dyn.Unreachable):
+        dyn.inverse_kinematics(np.array([0.1, 0.0]), TABLE1_TRUE)
