@@ -23,7 +23,7 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     import mujoco
 
     from afsmc.model import model_path
-    from afsmc.modelcheck import TOLERANCE, compare_model, sample_states
+    from afsmc.modelcheck import compare_model, sample_states
     from afsmc.params import TABLE1_TRUE, InvalidParameter
 
     path = Path(args.model) if args.model else model_path()
@@ -35,7 +35,8 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
         raise UserError(f"{path}: {str(exc).splitlines()[0]}") from None
     try:
         params = TABLE1_TRUE.replace(
-            **{k: v for k in ("L1", "L2", "m1", "m2", "g") if (v := getattr(args, k)) is not None})
+            **{k: v for k in ("L1", "L2", "m1", "m2", "g") if (v := getattr(args, k)) is not None}
+        )
     except InvalidParameter as exc:
         raise UserError(f"--{exc.field}: {exc.reason}") from None
     dev = compare_model(model, params, sample_states(args.samples, seed=args.seed))

@@ -31,24 +31,24 @@ __all__ = [
     "SINGULAR_SIN_Q2",
     "SingularConfiguration",
     "Unreachable",
-    "mass_matrix",
-    "coriolis_matrix",
-    "velocity_terms",
-    "gravity",
     "bias",
-    "tip_position",
+    "coriolis_matrix",
+    "gravity",
+    "inverse_kinematics",
     "jacobian",
     "jacobian_dot_qd",
-    "task_space",
-    "task_space_model",
     "kinetic_energy",
-    "potential_energy",
-    "inverse_kinematics",
+    "manipulability_sin",
+    "mass_matrix",
+    "paper_gravity_x",
     "paper_jacobian_tip_frame",
     "paper_mass_matrix_x",
     "paper_velocity_terms_x",
-    "paper_gravity_x",
-    "manipulability_sin",
+    "potential_energy",
+    "task_space",
+    "task_space_model",
+    "tip_position",
+    "velocity_terms",
 ]
 
 #: Below this |sin(q2 + phi)| the Jacobian of the measured point is treated as singular:
@@ -165,9 +165,7 @@ def jacobian(q: np.ndarray, params: ArmParams, payload: Payload | None = None) -
     th = q1 + q2 + phi
     L1 = params.L1
     st, ct = math.sin(th), math.cos(th)
-    return np.array(
-        [[-L1 * math.sin(q1) - r * st, -r * st], [L1 * math.cos(q1) + r * ct, r * ct]]
-    )
+    return np.array([[-L1 * math.sin(q1) - r * st, -r * st], [L1 * math.cos(q1) + r * ct, r * ct]])
 
 
 def jacobian_dot_qd(

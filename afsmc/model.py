@@ -10,21 +10,21 @@ spec builder does, so both paths give the same plant.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from afsmc.params import ArmParams, Payload
+from afsmc.resources import models_dir
 
 __all__ = [
     "MODEL_FILE",
-    "model_path",
-    "build_spec",
-    "build_model",
     "ModelIds",
     "apply_payload",
+    "build_model",
+    "build_spec",
+    "model_path",
 ]
 
 MODEL_FILE = "two_link_elbow.xml"
@@ -33,7 +33,7 @@ POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo still accepts as a body
 
 def model_path(name: str = MODEL_FILE) -> Path:
     """Path of a model shipped with the package (``models/`` in the source tree)."""
-    return Path(str(resources.files("afsmc._models").joinpath(name)))
+    return models_dir() / name
 
 
 def build_spec(

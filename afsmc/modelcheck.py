@@ -16,7 +16,7 @@ from afsmc import dynamics as dyn
 from afsmc.model import ModelIds
 from afsmc.params import ArmParams, Payload
 
-__all__ = ["ModelDeviation", "compare_model", "sample_states", "TOLERANCE"]
+__all__ = ["TOLERANCE", "ModelDeviation", "compare_model", "sample_states"]
 
 #: Relative deviation above which the model and the analytic equations disagree.
 TOLERANCE = 1e-8
@@ -45,11 +45,17 @@ class ModelDeviation:
         return self.worst <= tolerance
 
     def rows(self) -> list[tuple[str, float]]:
-        return [("M (mj_fullM)", self.mass_matrix), ("bias (qfrc_bias)", self.bias),
-                ("J (mj_jacSite)", self.jacobian), ("tip (site_xpos)", self.tip)]
+        return [
+            ("M (mj_fullM)", self.mass_matrix),
+            ("bias (qfrc_bias)", self.bias),
+            ("J (mj_jacSite)", self.jacobian),
+            ("tip (site_xpos)", self.tip),
+        ]
 
 
-def sample_states(n: int, *, seed: int = 0, min_sin_q2: float = 0.05) -> list[tuple[np.ndarray, np.ndarray]]:
+def sample_states(
+    n: int, *, seed: int = 0, min_sin_q2: float = 0.05
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """n seeded joint states (q in [-pi, pi], qd in [-3, 3] rad/s), |sin q2| >= min_sin_q2."""
     rng = np.random.default_rng(seed)
     out: list[tuple[np.ndarray, np.ndarray]] = []
@@ -84,11 +90,14 @@ def compare_model(
         h = dyn.bias(q, qd, params, payload)
         J = dyn.jacobian(q, params, payload)
         x = dyn.tip_position(q, params, payload)
-        worst = np.maximum(worst, [
-            np.abs(M_mj - M).max() / np.abs(M).max(),
-            np.abs(data.qfrc_bias - h).max() / max(np.abs(h).max(), 1.0),
-            np.abs(jacp[PLANE_ROWS, :] - J).max() / np.abs(J).max(),
-            np.abs(data.site_xpos[ids.tool_site][list(PLANE_ROWS)] - x).max() / reach,
-        ])
+        worst = np.maximum(
+            worst,
+            [
+                np.abs(M_mj - M).max() / np.abs(M).max(),
+                np.abs(data.qfrc_bias - h).max() / max(np.abs(h).max(), 1.0),
+                np.abs(jacp[PLANE_ROWS, :] - J).max() / np.abs(J).max(),
+                np.abs(data.site_xpos[ids.tool_site][list(PLANE_ROWS)] - x).max() / reach,
+            ],
+        )
         count += 1
     return ModelDeviation(*map(float, worst), states=count)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-__all__ = ["ArmParams", "Payload", "TABLE1_TRUE", "TABLE1_NOMINAL", "InvalidParameter"]
+__all__ = ["TABLE1_NOMINAL", "TABLE1_TRUE", "ArmParams", "InvalidParameter", "Payload"]
 
 
 class InvalidParameter(ValueError):

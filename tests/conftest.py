@@ -36,7 +36,9 @@ def arm(request: pytest.FixtureRequest) -> ArmParams:
     return request.param
 
 
-@pytest.fixture(params=[None, Payload(2.0, (0.15, 0.0)), Payload(1.0, (0.05, -0.1))],
-                ids=["bare", "payload_along", "payload_offset"])
+@pytest.fixture(
+    params=[None, Payload(2.0, (0.15, 0.0)), Payload(1.0, (0.05, -0.1))],
+    ids=["bare", "payload_along", "payload_offset"],
+)
 def payload(request: pytest.FixtureRequest) -> Payload | None:
     return request.param

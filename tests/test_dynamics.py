@@ -31,8 +31,10 @@ def test_mass_matrix_matches_the_closed_form_of_the_notes(states):
         c2 = np.cos(q[1])
         a = p.L2**2 * p.m2 + p.L1 * p.L2 * p.m2 * c2
         expected = np.array(
-            [[p.L2**2 * p.m2 + 2 * p.L1 * p.L2 * p.m2 * c2 + p.L1**2 * (p.m1 + p.m2), a],
-             [a, p.L2**2 * p.m2]]
+            [
+                [p.L2**2 * p.m2 + 2 * p.L1 * p.L2 * p.m2 * c2 + p.L1**2 * (p.m1 + p.m2), a],
+                [a, p.L2**2 * p.m2],
+            ]
         )
         np.testing.assert_allclose(dyn.mass_matrix(q, p), expected, rtol=1e-14)
 
@@ -48,7 +50,10 @@ def test_coriolis_matrix_times_qd_gives_the_velocity_terms(arm, payload, states)
     for q, qd in states:
         np.testing.assert_allclose(
             dyn.coriolis_matrix(q, qd, arm, payload) @ qd,
-            dyn.velocity_terms(q, qd, arm, payload), rtol=1e-12, atol=1e-12)
+            dyn.velocity_terms(q, qd, arm, payload),
+            rtol=1e-12,
+            atol=1e-12,
+        )
 
 
 def test_gravity_is_the_gradient_of_potential_energy(arm, payload, states):
@@ -66,22 +71,29 @@ def test_jacobian_matches_finite_differences_of_the_tip_position(arm, payload, s
 def test_jacobian_dot_qd_matches_finite_differences_along_the_motion(arm, payload, states):
     for q, qd in states:
         h = 1e-6
-        Jdot = (dyn.jacobian(q + h * qd, arm, payload) - dyn.jacobian(q - h * qd, arm, payload)) / (2 * h)
+        Jdot = (dyn.jacobian(q + h * qd, arm, payload) - dyn.jacobian(q - h * qd, arm, payload)) / (
+            2 * h
+        )
         np.testing.assert_allclose(
-            dyn.jacobian_dot_qd(q, qd, arm, payload), Jdot @ qd, rtol=1e-6, atol=1e-6)
+            dyn.jacobian_dot_qd(q, qd, arm, payload), Jdot @ qd, rtol=1e-6, atol=1e-6
+        )
 
 
 def test_lagrange_equations_hold_for_the_point_mass_energy(arm, payload, states):
     """M qdd + h = tau is d/dt dT/dqd - dT/dq + dU/dq = tau with T, U from the point masses."""
     for q, qd in states[:30]:
+
         def dT_dqd(q_, qd_):
             return dyn.mass_matrix(q_, arm, payload) @ qd_
+
         dT_dq = numeric_derivative(
-            lambda x: np.array([dyn.kinetic_energy(x, qd, arm, payload)]), q)[0]
+            lambda x, qd=qd: np.array([dyn.kinetic_energy(x, qd, arm, payload)]), q
+        )[0]
         # d/dt (M qd) at qdd = 0 is Mdot qd
-        ddt = numeric_derivative(lambda x: dT_dqd(x, qd), q) @ qd
-        np.testing.assert_allclose(ddt - dT_dq, dyn.velocity_terms(q, qd, arm, payload),
-                                   rtol=1e-6, atol=1e-6)
+        ddt = numeric_derivative(lambda x, qd=qd: dT_dqd(x, qd), q) @ qd
+        np.testing.assert_allclose(
+            ddt - dT_dq, dyn.velocity_terms(q, qd, arm, payload), rtol=1e-6, atol=1e-6
+        )
 
 
 def test_task_space_mass_matrix_is_positive_definite(arm, states):
@@ -102,12 +114,20 @@ def test_task_space_dynamics_reproduce_joint_space_accelerations(arm, payload, s
         np.testing.assert_allclose(M_x @ Xdd + H_x, np.linalg.solve(J.T, tau), rtol=1e-8, atol=1e-8)
 
 
-def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_closed_forms(arm, states):
+def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_closed_forms(
+    arm, states
+):
     for q, qd in states:
         J3 = dyn.paper_jacobian_tip_frame(q, arm)
         h = 1e-6
-        J3dot_qd = (dyn.paper_jacobian_tip_frame(q + h * qd, arm)
-                    - dyn.paper_jacobian_tip_frame(q - h * qd, arm)) / (2 * h) @ qd
+        J3dot_qd = (
+            (
+                dyn.paper_jacobian_tip_frame(q + h * qd, arm)
+                - dyn.paper_jacobian_tip_frame(q - h * qd, arm)
+            )
+            / (2 * h)
+            @ qd
+        )
         M = dyn.mass_matrix(q, arm)
         M_x, H_x = dyn.task_space(J3, M, dyn.bias(q, qd, arm), J3dot_qd)
         _, G_x = dyn.task_space(J3, M, dyn.gravity(q, arm), np.zeros(2))
@@ -115,16 +135,22 @@ def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_clos
         np.testing.assert_allclose(M_x, dyn.paper_mass_matrix_x(q, arm), atol=1e-9 * scale)
         np.testing.assert_allclose(G_x, dyn.paper_gravity_x(q, arm), rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(
-            H_x, dyn.paper_velocity_terms_x(q, qd, arm) + dyn.paper_gravity_x(q, arm),
-            rtol=1e-6, atol=1e-6 * np.abs(H_x).max())
+            H_x,
+            dyn.paper_velocity_terms_x(q, qd, arm) + dyn.paper_gravity_x(q, arm),
+            rtol=1e-6,
+            atol=1e-6 * np.abs(H_x).max(),
+        )
 
 
 def test_tip_frame_jacobian_is_the_base_jacobian_rotated_into_link_2(states):
     for q, _ in states:
         a = q[0] + q[1]
         R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-        np.testing.assert_allclose(dyn.paper_jacobian_tip_frame(q, TABLE1_TRUE),
-                                   R.T @ dyn.jacobian(q, TABLE1_TRUE), atol=1e-12)
+        np.testing.assert_allclose(
+            dyn.paper_jacobian_tip_frame(q, TABLE1_TRUE),
+            R.T @ dyn.jacobian(q, TABLE1_TRUE),
+            atol=1e-12,
+        )
 
 
 @pytest.mark.parametrize("q2", [0.0, np.pi, 1e-5, -np.pi + 1e-6])

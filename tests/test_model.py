@@ -9,7 +9,7 @@ import pytest
 from afsmc import dynamics as dyn
 from afsmc.model import ModelIds, apply_payload, build_model, model_path
 from afsmc.modelcheck import compare_model, sample_states
-from afsmc.params import TABLE1_TRUE, Payload
+from afsmc.params import TABLE1_TRUE
 
 
 def test_the_shipped_model_file_is_the_table1_arm():
@@ -24,8 +24,9 @@ def test_the_shipped_model_file_is_the_table1_arm():
 
 
 def test_mujoco_matches_the_analytic_model_for_many_arms(arm, payload):
-    deviation = compare_model(build_model(arm, payload=payload), arm, sample_states(100, seed=7),
-                              payload=payload)
+    deviation = compare_model(
+        build_model(arm, payload=payload), arm, sample_states(100, seed=7), payload=payload
+    )
     assert deviation.states == 100
     assert deviation.worst <= 1e-8, deviation
 
@@ -51,11 +52,14 @@ def test_the_tip_sensors_read_the_tool_point_position_and_velocity(payload):
     for q, qd in sample_states(20, seed=5):
         data.qpos[:], data.qvel[:] = q, qd
         mujoco.mj_forward(model, data)
-        pos = data.sensordata[ids.tip_pos_adr:ids.tip_pos_adr + 3]
-        vel = data.sensordata[ids.tip_vel_adr:ids.tip_vel_adr + 3]
-        np.testing.assert_allclose(pos[[0, 2]], dyn.tip_position(q, TABLE1_TRUE, payload), atol=1e-12)
+        pos = data.sensordata[ids.tip_pos_adr : ids.tip_pos_adr + 3]
+        vel = data.sensordata[ids.tip_vel_adr : ids.tip_vel_adr + 3]
         np.testing.assert_allclose(
-            vel[[0, 2]], dyn.jacobian(q, TABLE1_TRUE, payload) @ qd, atol=1e-12)
+            pos[[0, 2]], dyn.tip_position(q, TABLE1_TRUE, payload), atol=1e-12
+        )
+        np.testing.assert_allclose(
+            vel[[0, 2]], dyn.jacobian(q, TABLE1_TRUE, payload) @ qd, atol=1e-12
+        )
         assert pos[1] == vel[1] == 0.0
 
 
@@ -66,8 +70,9 @@ def test_zero_torque_motion_conserves_the_analytic_energy():
     data.qvel[:] = [0.5, -1.0]
 
     def energy() -> float:
-        return (dyn.kinetic_energy(data.qpos, data.qvel, TABLE1_TRUE)
-                + dyn.potential_energy(data.qpos, TABLE1_TRUE))
+        return dyn.kinetic_energy(data.qpos, data.qvel, TABLE1_TRUE) + dyn.potential_energy(
+            data.qpos, TABLE1_TRUE
+        )
 
     e0 = energy()
     drift = 0.0

@@ -10,8 +10,9 @@ def test_table1_holds_the_papers_true_and_estimated_values():
     assert TABLE1_NOMINAL.as_dict() == {"L1": 1.1, "L2": 0.9, "m1": 4.5, "m2": 3.5, "g": 9.8}
 
 
-@pytest.mark.parametrize("name, value", [("m1", 0.0), ("L2", -1.0), ("L1", math.nan),
-                                         ("g", math.inf), ("m2", "4")])
+@pytest.mark.parametrize(
+    "name, value", [("m1", 0.0), ("L2", -1.0), ("L1", math.nan), ("g", math.inf), ("m2", "4")]
+)
 def test_arm_params_reject_non_positive_or_non_finite_values(name, value):
     with pytest.raises(InvalidParameter) as info:
         TABLE1_TRUE.replace(**{name: value})

@@ -1,0 +1,108 @@
+"""Metric definitions, one place, used by the report, compare, sweeps and tests.
+
+All take arrays of shape (N, 2) (per axis or per joint) sampled every dt seconds and return
+per-axis values of shape (2,), unless said otherwise.
+
+- ``max_abs``: max |e| (m) or max |tau| (N m);
+- ``rms``: sqrt(mean(e^2));
+- ``total_variation``: sum_k |tau_{k+1} - tau_k| (N m);
+- ``chattering_index``: mean |Delta tau| per control step (N m / step) = TV / (N - 1);
+- ``high_frequency_power_fraction``: the share of the (mean-removed) torque's power above
+  ``cutoff`` Hz (default 10 Hz, 10x the reference's frequency);
+- ``control_effort``: integral of tau^2 dt (N^2 m^2 s);
+- ``after``: the mask t >= t_transient that "after the transient" means (default: second half).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "CHATTER_CUTOFF_HZ",
+    "after",
+    "chattering_index",
+    "control_effort",
+    "high_frequency_power_fraction",
+    "max_abs",
+    "rms",
+    "summary",
+    "total_variation",
+]
+
+CHATTER_CUTOFF_HZ = 10.0
+
+
+def max_abs(x: np.ndarray) -> np.ndarray:
+    return np.abs(x).max(axis=0) if len(x) else np.full(x.shape[1:], np.nan)
+
+
+def rms(x: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.mean(x * x, axis=0)) if len(x) else np.full(x.shape[1:], np.nan)
+
+
+def total_variation(x: np.ndarray) -> np.ndarray:
+    return np.abs(np.diff(x, axis=0)).sum(axis=0)
+
+
+def chattering_index(tau: np.ndarray) -> np.ndarray:
+    """Mean |tau_{k+1} - tau_k| per control step (N m per step)."""
+    if len(tau) < 2:
+        return np.zeros(tau.shape[1:])
+    return total_variation(tau) / (len(tau) - 1)
+
+
+def high_frequency_power_fraction(
+    tau: np.ndarray, dt: float, cutoff: float = CHATTER_CUTOFF_HZ
+) -> np.ndarray:
+    """Fraction of the torque's (mean-removed) power above ``cutoff`` Hz, per joint, in [0, 1]."""
+    if len(tau) < 4:
+        return np.zeros(tau.shape[1:])
+    x = tau - tau.mean(axis=0)
+    p = np.abs(np.fft.rfft(x, axis=0)) ** 2
+    f = np.fft.rfftfreq(len(tau), dt)
+    total = p.sum(axis=0)
+    return np.where(total > 0, p[f > cutoff].sum(axis=0) / np.where(total > 0, total, 1), 0.0)
+
+
+def control_effort(tau: np.ndarray, dt: float) -> np.ndarray:
+    return (tau * tau).sum(axis=0) * dt
+
+
+def after(t: np.ndarray, t_transient: float | None = None) -> np.ndarray:
+    """Mask of the samples after the transient (default: the second half of the run)."""
+    if t_transient is None:
+        t_transient = 0.5 * (t[-1] if len(t) else 0.0)
+    return t >= t_transient
+
+
+def summary(
+    t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float, t_transient: float | None = None
+) -> dict[str, float]:
+    """The standard metrics row (SI units) of one run, as plain floats."""
+    late = after(t, t_transient)
+    me, re = max_abs(e[late]), rms(e[late])
+    mt, ci = max_abs(tau), chattering_index(tau[late])
+    hf = high_frequency_power_fraction(tau[late], dt)
+    eff = control_effort(tau, dt)
+    return {
+        "max_abs_e_x": float(me[0]),
+        "max_abs_e_y": float(me[1]),
+        "rms_e_x": float(re[0]),
+        "rms_e_y": float(re[1]),
+        "rms_e": float(np.sqrt(np.mean(np.sum(e[late] ** 2, axis=1)))) if late.any() else np.nan,
+        "max_abs_e_x_all": float(max_abs(e)[0]),
+        "max_abs_e_y_all": float(max_abs(e)[1]),
+        "max_abs_tau_1": float(mt[0]),
+        "max_abs_tau_2": float(mt[1]),
+        "max_abs_tau_1_late": float(max_abs(tau[late])[0]),
+        "max_abs_tau_2_late": float(max_abs(tau[late])[1]),
+        "max_abs_tau": float(mt.max()),
+        "chattering_1": float(ci[0]),
+        "chattering_2": float(ci[1]),
+        "chattering": float(ci.sum()),
+        "hf_power_1": float(hf[0]),
+        "hf_power_2": float(hf[1]),
+        "effort_1": float(eff[0]),
+        "effort_2": float(eff[1]),
+        "t_transient": float(t[late][0]) if late.any() else float("nan"),
+    }

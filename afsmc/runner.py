@@ -1,0 +1,188 @@
+"""The simulation loop: the only place that loops. It records into preallocated arrays.
+
+``simulate`` takes plain values (a plant, a controller, a trajectory, arrays), never a scenario.
+At each control step k (t_k = k dt):
+  1. apply the payload events due at t_k;
+  2. observe the plant: joint state and tip sensor (plus seeded sensor noise);
+  3. the controller computes F_k and tau_k = J_hat^T F_k from the measurement and X_d(t_k);
+  4. tau_k is clipped to the torque limits; tau_ext_k = J_true^T F_ext(t_k), F_ext = -T_dX;
+  5. the plant advances ``substeps`` physics steps of dt / substeps with both held constant.
+A non-finite value, a singular configuration, or a tracking error beyond ``max_error`` ends the
+run with status "failed"; Ctrl-C ends it with status "interrupted". No exception escapes from
+the plant or the controller: what was recorded is returned.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from afsmc import dynamics as dyn
+from afsmc.controllers.base import TaskSpaceController
+from afsmc.params import ArmParams, Payload
+from afsmc.plant import Plant
+from afsmc.result import SERIES, EventRecord, RunResult
+from afsmc.trajectories import Trajectory
+
+__all__ = ["FEEDBACK_MODES", "PayloadEvent", "simulate"]
+
+FEEDBACK_MODES = ("sensor", "nominal_fk")
+
+
+@dataclass(frozen=True)
+class PayloadEvent:
+    """At time ``t`` (s) grasp ``payload`` (or release, payload None).
+
+    ``update_nominal``: also tell the controller's nominal model (default: it does not know).
+    """
+
+    t: float
+    payload: Payload | None
+    update_nominal: bool = False
+
+    @property
+    def kind(self) -> str:
+        return "grasp" if self.payload is not None else "release"
+
+    def describe(self) -> str:
+        if self.payload is None:
+            return "release payload"
+        p = self.payload
+        return (
+            f"grasp payload m = {p.mass:g} kg, contact point offset "
+            f"({p.offset[0]:g}, {p.offset[1]:g}) m from the link-2 tip"
+            + (" (nominal model updated)" if self.update_nominal else "")
+        )
+
+
+def simulate(
+    *,
+    plant: Plant,
+    controller: TaskSpaceController,
+    trajectory: Trajectory,
+    duration: float,
+    dt: float,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    T_dX: np.ndarray | None = None,
+    sensor_noise: np.ndarray | None = None,
+    substeps: int = 1,
+    torque_limit: np.ndarray | None = None,
+    feedback: str = "sensor",
+    nominal: ArmParams | None = None,
+    events: tuple[PayloadEvent, ...] = (),
+    max_error: float = 0.5,
+    name: str = "run",
+    progress: Callable[[int, int], None] | None = None,
+) -> RunResult:
+    """Run the closed loop for ``duration`` s at control period ``dt`` s; returns a RunResult.
+
+    T_dX: task-space disturbance per control step (N), shape (N, 2), N = round(duration/dt) + 1.
+    sensor_noise: (N, 4, 2) additive noise on [x, xd, q, qd] of the measurement.
+    torque_limit: (2,) N m, |tau_i| <= limit_i. feedback: "sensor" (tip sensor) or "nominal_fk"
+    (X from the joint angles through the nominal kinematics, ``nominal`` required).
+    """
+    if feedback not in FEEDBACK_MODES:
+        raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
+    n = round(duration / dt) + 1
+    t = np.arange(n) * dt
+    x_des, xd_des, xdd_des = trajectory.sample(t)
+    T_dX = np.zeros((n, 2)) if T_dX is None else np.asarray(T_dX, dtype=float)
+    F_ext = -T_dX
+    rec = {key: np.zeros((n, 2)) for key in SERIES}
+    rec["x_des"][:], rec["xd_des"][:], rec["F_ext"][:] = x_des, xd_des, F_ext
+    terms = {key: np.zeros((n, 2)) for key in controller.term_names}
+    state = np.zeros((n, controller.state.size))
+    pending = sorted(events, key=lambda ev: ev.t)
+    log: list[EventRecord] = []
+    status, message = "ok", ""
+    lim = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    every = max(1, n // 100)
+
+    controller.reset()
+    plant.reset(np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float))
+    k = 0
+    try:
+        for k in range(n):
+            while pending and pending[0].t <= t[k] + 1e-12:
+                ev = pending.pop(0)
+                plant.set_payload(ev.payload)
+                if ev.update_nominal:
+                    controller.set_nominal_payload(ev.payload)
+                log.append(EventRecord(float(t[k]), k, ev.kind, ev.describe()))
+            obs = plant.observe()
+            q, qd, x, xd = obs.q, obs.qd, obs.x, obs.xd
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                status, message = "failed", f"non-finite state at t = {t[k]:.4f} s"
+                break
+            rec["q"][k], rec["qd"][k], rec["x"][k], rec["xd"][k] = q, qd, x, xd
+            if sensor_noise is not None:
+                x, xd = x + sensor_noise[k, 0], xd + sensor_noise[k, 1]
+                q, qd = q + sensor_noise[k, 2], qd + sensor_noise[k, 3]
+            if feedback == "nominal_fk":
+                x = dyn.tip_position(q, nominal, controller.nominal_payload)
+                xd = dyn.jacobian(q, nominal, controller.nominal_payload) @ qd
+            state[k] = controller.state
+            out = controller.step(
+                q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k], xdd_des=xdd_des[k]
+            )
+            tau = out.tau if lim is None else np.clip(out.tau, -lim, lim)
+            tau_ext = plant.generalized_force(F_ext[k])
+            rec["e"][k] = rec["x"][k] - x_des[k]
+            rec["s"][k], rec["F"][k], rec["tau"][k], rec["tau_ext"][k] = out.s, out.F, tau, tau_ext
+            for key, value in out.terms.items():
+                terms[key][k] = value
+            if not (np.all(np.isfinite(tau)) and np.all(np.isfinite(out.F))):
+                status, message = "failed", f"non-finite torque at t = {t[k]:.4f} s"
+                break
+            err = float(np.hypot(*rec["e"][k]))
+            if err > max_error:
+                status = "failed"
+                message = (
+                    f"tracking error {err:.3g} m exceeds {max_error:g} m at "
+                    f"t = {t[k]:.4f} s: the arm left the path"
+                )
+                break
+            if k == n - 1:
+                k = n
+                break
+            for _ in range(substeps):
+                plant.step(tau, tau_ext)
+            if progress is not None and k % every == 0:
+                progress(k, n)
+    except dyn.SingularConfiguration as exc:
+        status, message = "failed", f"singular configuration at t = {t[k]:.4f} s: {exc}"
+    except KeyboardInterrupt:
+        status, message = "interrupted", f"interrupted at t = {t[k]:.4f} s"
+    except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
+        status, message = "failed", f"numerical failure at t = {t[k]:.4f} s: {exc}"
+    kept = min(k, n) if status != "ok" else n
+    level = "info" if status == "ok" else "error"
+    log.append(
+        EventRecord(
+            float(t[min(kept, n - 1)]),
+            kept,
+            "status",
+            f"{status}: {message}" if message else status,
+            level,
+        )
+    )
+    result = RunResult(
+        name=name,
+        controller=controller.name,
+        dt=dt,
+        t=t,
+        series=rec,
+        terms=terms,
+        state=state,
+        state_labels=controller.state_labels,
+        status=status,
+        message=message,
+        events=log,
+        info={"substeps": substeps, "feedback": feedback},
+    )
+    if progress is not None:
+        progress(n, n)
+    return result if kept == n else result.truncated(kept)

@@ -1,0 +1,475 @@
+"""The scenario file schema: every key, its unit, its default, validated before anything runs.
+
+A scenario is YAML with the top-level keys ``name``, ``description``, ``duration``, ``dt``,
+``plant``, ``nominal``, ``controller``, ``trajectory``, ``initial``, ``disturbance``, ``noise``,
+``seed``, ``log``. Unknown keys are errors. Defaults are the paper's values where it gives them
+(Table 1, Table 2, T_dX = 5 sin t). ``load_scenario`` returns a validated ``Scenario`` or raises
+``UserError`` with one line naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from afsmc.errors import UserError
+
+__all__ = [
+    "CONTROLLER_TYPES",
+    "Scenario",
+    "apply_overrides",
+    "format_validation_error",
+    "load_scenario",
+    "parse_overrides",
+    "scenario_from_dict",
+    "to_yaml",
+]
+
+Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Pair = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+PosPair = Annotated[list[Pos], Field(min_length=2, max_length=2)]
+NonNegPair = Annotated[list[NonNeg], Field(min_length=2, max_length=2)]
+Matrix2 = Annotated[list[Pair], Field(min_length=2, max_length=2)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True)
+
+
+# ------------------------------------------------------------------ arm and plant
+class Arm(Strict):
+    """Link lengths L1, L2 (m), point masses m1, m2 (kg), gravity g (m/s^2)."""
+
+    L1: Pos
+    L2: Pos
+    m1: Pos
+    m2: Pos
+    g: Pos = 9.8
+
+
+class PayloadSpec(Strict):
+    """A grasped object: point mass ``mass`` (kg) at the contact point, ``offset`` (m) from
+    the link-2 tip in the link-2 frame [along the link, across it]."""
+
+    mass: NonNeg
+    offset: Pair = [0.0, 0.0]
+
+
+class Event(Strict):
+    """At time ``t`` (s): ``grasp`` a payload, or ``release: true``. ``update_nominal``: the
+    controller's model learns of it too (default false: only the plant changes)."""
+
+    t: NonNeg
+    grasp: PayloadSpec | None = None
+    release: bool = False
+    update_nominal: bool = False
+
+    @model_validator(mode="after")
+    def _one_action(self) -> Event:
+        if (self.grasp is None) == (not self.release):
+            raise ValueError("give exactly one of grasp: {...} or release: true")
+        return self
+
+
+class Plant(Arm):
+    """The true arm (Table 1, left column) and how it is simulated."""
+
+    L1: Pos = 1.0
+    L2: Pos = 0.8
+    m1: Pos = 5.0
+    m2: Pos = 4.0
+    backend: Literal["mujoco", "analytic"] = "mujoco"
+    substeps: Annotated[int, Field(ge=1, le=1000)] = 1
+    torque_limit: PosPair | None = None  # N m per joint
+    payload: PayloadSpec | None = None  # held from t = 0
+    events: list[Event] = []
+
+
+class Nominal(Arm):
+    """The controller's estimates (Table 1, right column; L2_hat printed "0.9 kg" is 0.9 m)."""
+
+    L1: Pos = 1.1
+    L2: Pos = 0.9
+    m1: Pos = 4.5
+    m2: Pos = 3.5
+    payload: PayloadSpec | None = None  # a payload the controller believes it holds
+
+
+# ------------------------------------------------------------------ controllers
+class Rules(Strict):
+    """Gaussian rule base on s (eq. 57): evenly spaced centres on [-half_range, half_range]
+    (m/s), width = spacing; or explicit ``centres``/``widths`` (m/s)."""
+
+    count: Annotated[int, Field(ge=2, le=25)] = 5
+    half_range: Pos = 0.2
+    centres: list[Finite] | None = None
+    widths: list[Pos] | None = None
+
+
+class ControllerBase(Strict):
+    """Shared by all laws: lambda (1/s) of s = edot + lambda e, and the feedback source."""
+
+    lam: Annotated[PosPair, Field(alias="lambda")] = [35.0, 70.0]
+    feedback: Literal["sensor", "nominal_fk"] = "sensor"
+
+
+class SMC19Spec(ControllerBase):
+    type: Literal["smc19"]
+    K: PosPair = [170.0, 150.0]  # N, Table 2
+
+
+class SMCSpec(ControllerBase):
+    type: Literal["smc"]
+    K: PosPair = [170.0, 150.0]  # N, Table 2
+    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]  # N s/m, Table 2
+
+
+class SMCBoundarySpec(SMCSpec):
+    type: Literal["smc_boundary"]  # type: ignore[assignment]
+    phi: PosPair = [0.05, 0.05]  # m/s, boundary-layer half width
+
+
+class FSMCSpec(SMCSpec):
+    type: Literal["fsmc"]  # type: ignore[assignment]
+    half_width: Pos = 0.5  # m/s, eq. (49)-(50)
+
+
+class AFSMC61Spec(ControllerBase):
+    type: Literal["afsmc61"]
+    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
+    rules: Rules = Rules(count=7, half_range=0.3)
+    delta: NonNegPair = [2000.0, 2000.0]  # N/m, adaptation rate of eq. (77)
+    eta0_gain: NonNegPair = [170.0, 150.0]  # N: initial eta_j = gain * c_j / max|c|
+    eta0: list[list[Finite]] | None = None  # N, explicit initial consequents (2 x M)
+
+
+class AFSMC80Spec(AFSMC61Spec):
+    type: Literal["afsmc80"]  # type: ignore[assignment]
+    rules: Rules = Rules(count=5, half_range=0.2)
+    Gamma: NonNegPair = [2.0, 2.0]  # N
+    gamma_mode: Literal["sign", "tanh"] = "sign"
+    gamma_width: Pos = 0.01  # m/s, for gamma_mode tanh
+
+
+class ShahnaziSpec(ControllerBase):
+    type: Literal["shahnazi"]
+    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
+    rules: Rules = Rules(count=5, half_range=0.2)
+    eta0_gain: NonNegPair = [170.0, 150.0]
+    delta: NonNegPair = [2000.0, 2000.0]  # N/m, consequents
+    delta_c: NonNegPair = [0.01, 0.01]  # premise centres
+    delta_w: NonNegPair = [0.01, 0.01]  # premise widths
+    kP0: NonNegPair = [0.0, 0.0]  # N s/m
+    kI0: NonNegPair = [0.0, 0.0]  # N/m
+    gamma_p: NonNegPair = [100.0, 100.0]
+    gamma_i: NonNegPair = [100.0, 100.0]
+    zeta_min: Pos = 0.02  # m/s
+
+
+class ComputedTorqueSpec(ControllerBase):
+    type: Literal["computed_torque"]
+    Kp: PosPair = [4900.0, 4900.0]  # 1/s^2: w^2, w = 70 rad/s
+    Kd: PosPair = [140.0, 140.0]  # 1/s: 2 w
+
+
+class SuperTwistingSpec(ControllerBase):
+    type: Literal["super_twisting"]
+    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
+    k1: PosPair = [40.0, 40.0]  # N (m/s)^-1/2
+    k2: PosPair = [200.0, 200.0]  # N/s
+
+
+ControllerSpec = Annotated[
+    SMC19Spec
+    | SMCSpec
+    | FSMCSpec
+    | AFSMC61Spec
+    | AFSMC80Spec
+    | ShahnaziSpec
+    | SMCBoundarySpec
+    | ComputedTorqueSpec
+    | SuperTwistingSpec,
+    Field(discriminator="type"),
+]
+CONTROLLER_TYPES = (
+    "smc19",
+    "smc",
+    "fsmc",
+    "afsmc61",
+    "afsmc80",
+    "shahnazi",
+    "smc_boundary",
+    "computed_torque",
+    "super_twisting",
+)
+
+
+# ------------------------------------------------------------ trajectory, initial, disturbance
+class TrajectoryBase(Strict):
+    singularity_margin: Annotated[float, Field(gt=0, lt=1)] = 0.2  # min |sin q2| on the path
+
+
+class CircleSpec(TrajectoryBase):
+    type: Literal["circle"]
+    centre: Pair = [1.0, 0.5]  # m
+    radius: Pos = 0.3  # m
+    period: Pos = 6.283185307179586  # s
+    phase: Finite = 0.0  # rad
+
+
+class FigureEightSpec(TrajectoryBase):
+    type: Literal["figure_eight"]
+    centre: Pair = [1.0, 0.5]
+    amplitude: PosPair = [0.3, 0.15]
+    period: Pos = 8.0
+
+
+class MinimumJerkSpec(TrajectoryBase):
+    type: Literal["minimum_jerk"]
+    start: Pair
+    goal: Pair
+    move_time: Pos  # s
+    t0: NonNeg = 0.0
+
+
+class HoldSpec(TrajectoryBase):
+    type: Literal["hold"]
+    point: Pair
+
+
+TrajectorySpec = Annotated[
+    CircleSpec | FigureEightSpec | MinimumJerkSpec | HoldSpec, Field(discriminator="type")
+]
+
+
+class Initial(Strict):
+    """Initial state: joint angles ``q`` (rad), or the tip placed at X_d(0) + ``tip_offset`` (m)
+    by inverse kinematics on the true arm with sign(sin q2) = ``elbow``; velocities ``qd``."""
+
+    q: Pair | None = None
+    tip_offset: Pair = [0.02, -0.02]
+    elbow: Literal[1, -1] = 1
+    qd: Pair = [0.0, 0.0]
+
+
+class SineSpec(Strict):
+    type: Literal["sine"]
+    amplitude: Pair = [5.0, 5.0]  # N
+    omega: Finite = 1.0  # rad/s
+    phase: Finite = 0.0
+
+
+class StepSpec(Strict):
+    type: Literal["step"]
+    value: Pair
+    t0: NonNeg
+
+
+class ConstantSpec(Strict):
+    type: Literal["constant"]
+    value: Pair
+
+
+class NoiseDisturbanceSpec(Strict):
+    type: Literal["noise"]
+    sigma: NonNegPair
+
+
+DisturbanceSpec = Annotated[
+    SineSpec | StepSpec | ConstantSpec | NoiseDisturbanceSpec, Field(discriminator="type")
+]
+
+
+class Noise(Strict):
+    """Standard deviations of Gaussian measurement noise, drawn from the scenario seed."""
+
+    tip_position: NonNeg = 0.0  # m
+    tip_velocity: NonNeg = 0.0  # m/s
+    joint_position: NonNeg = 0.0  # rad
+    joint_velocity: NonNeg = 0.0  # rad/s
+
+
+class Log(Strict):
+    """MCAP logging: one data message every ``every`` control steps; /tf, /scene at
+    ``viewer_rate`` Hz; ``path`` (default logs/<name>.mcap)."""
+
+    every: Annotated[int, Field(ge=1)] = 1
+    viewer_rate: Annotated[float, Field(gt=0, le=1000)] = 50.0
+    path: str | None = None
+
+
+class Scenario(Strict):
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 10.0  # s
+    dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005  # s
+    plant: Plant = Plant()
+    nominal: Nominal = Nominal()
+    controller: ControllerSpec
+    trajectory: TrajectorySpec = CircleSpec(type="circle")
+    initial: Initial = Initial()
+    disturbance: list[DisturbanceSpec] = [SineSpec(type="sine")]
+    noise: Noise = Noise()
+    seed: Annotated[int, Field(ge=0)] = 0
+    log: Log = Log()
+    max_error: Pos = 0.5  # m: a larger tracking error ends the run as diverged
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        steps = self.duration / self.dt
+        if steps > 2e7:
+            raise ValueError(f"duration/dt = {steps:.3g} steps is more than 2e7")
+        for i, ev in enumerate(self.plant.events):
+            if ev.t > self.duration:
+                raise ValueError(
+                    f"plant.events.{i}.t: {ev.t:g} s is after the end of the run "
+                    f"({self.duration:g} s)"
+                )
+        return self
+
+
+# ------------------------------------------------------------------ loading and overrides
+_TAGS = set(CONTROLLER_TYPES) | {
+    "circle",
+    "figure_eight",
+    "minimum_jerk",
+    "hold",
+    "sine",
+    "step",
+    "constant",
+    "noise",
+}
+_PHRASES = {
+    "greater_than": "must be > {gt}",
+    "greater_than_equal": "must be >= {ge}",
+    "less_than": "must be < {lt}",
+    "less_than_equal": "must be <= {le}",
+    "extra_forbidden": "unknown key",
+    "missing": "required",
+    "finite_number": "must be finite",
+    "too_short": "needs {min_length} items",
+    "too_long": "needs at most {max_length} items",
+}
+
+
+def format_validation_error(exc: ValidationError) -> str:
+    """The first error as ``field.path: reason``."""
+    err = exc.errors()[0]
+    loc = [str(p) for i, p in enumerate(err["loc"]) if not (i > 0 and p in _TAGS)]
+    ctx = err.get("ctx") or {}
+    kind = err["type"]
+    if kind == "union_tag_invalid":
+        reason = f"unknown type {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
+    elif kind == "union_tag_not_found":
+        reason = "needs a 'type'"
+    elif kind in _PHRASES:
+        reason = _PHRASES[kind].format(**{k: _num(v) for k, v in ctx.items()})
+    elif kind == "value_error":
+        reason = str(ctx.get("error", err["msg"]))
+    else:
+        reason = err["msg"].replace("Input should be", "must be")
+    if reason.startswith(("plant.", "nominal.")):
+        return reason
+    return f"{'.'.join(loc)}: {reason}" if loc else reason
+
+
+def _num(v: Any) -> Any:
+    return f"{v:g}" if isinstance(v, float) else v
+
+
+def parse_overrides(items: list[str]) -> list[tuple[str, Any]]:
+    """``key=value`` strings (dotted keys, YAML-typed values) -> [(key, value)]."""
+    out = []
+    for item in items:
+        key, sep, raw = item.partition("=")
+        if not sep or not key.strip():
+            raise UserError(f"--set {item!r}: expected key=value")
+        try:
+            value = yaml.safe_load(raw) if raw.strip() else None
+        except yaml.YAMLError:
+            raise UserError(f"--set {key}: value {raw!r} is not valid YAML") from None
+        out.append((key.strip(), value))
+    return out
+
+
+def apply_overrides(raw: dict[str, Any], overrides: list[tuple[str, Any]]) -> dict[str, Any]:
+    """Set each dotted ``key`` (list items by index) in a copy of ``raw``."""
+    import copy
+
+    data = copy.deepcopy(raw)
+    for key, value in overrides:
+        parts = key.split(".")
+        node: Any = data
+        for i, part in enumerate(parts):
+            last = i == len(parts) - 1
+            if isinstance(node, list):
+                if not part.isdigit() or int(part) >= len(node):
+                    raise UserError(f"--set {key}: {'.'.join(parts[: i + 1])}: no such list item")
+                idx: Any = int(part)
+            elif isinstance(node, dict):
+                idx = part
+            else:
+                raise UserError(f"--set {key}: {'.'.join(parts[:i])} is not a mapping")
+            if last:
+                node[idx] = value
+            else:
+                if isinstance(node, dict) and node.get(idx) is None:
+                    node[idx] = {}
+                node = node[idx]
+    return data
+
+
+def scenario_from_dict(raw: Any, *, source: str = "scenario") -> Scenario:
+    """Validate a parsed scenario; errors as ``source: field: reason``."""
+    if not isinstance(raw, dict):
+        kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
+        raise UserError(f"{source}: the scenario is {kind}")
+    try:
+        return Scenario.model_validate(raw)
+    except ValidationError as exc:
+        raise UserError(f"{source}: {format_validation_error(exc)}") from None
+
+
+def read_yaml(path: Path | str) -> Any:
+    """Parse a YAML file; one-line errors for a missing, unreadable or malformed file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise UserError(f"{p}: is a directory, not a file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{p}: cannot read ({exc.__class__.__name__})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise UserError(f"{p.name}: YAML syntax error{where}") from None
+
+
+def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None) -> Scenario:
+    """Read, override and validate a scenario file."""
+    raw = read_yaml(path)
+    if overrides:
+        if not isinstance(raw, dict):
+            scenario_from_dict(raw, source=Path(path).name)
+        raw = apply_overrides(raw, overrides)
+    return scenario_from_dict(raw, source=Path(path).name)
+
+
+def to_yaml(scenario: Scenario) -> str:
+    """The resolved scenario (every default filled in) as YAML: what runs and what is logged."""
+    data = scenario.model_dump(mode="json", by_alias=True)
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+
+
+def is_finite_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and math.isfinite(v)

@@ -1,0 +1,28 @@
+"""Small helpers shared by tests: shipped scenarios, shortened and overridden."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from afsmc.resources import scenario_path
+from afsmc.schema import Scenario, apply_overrides, read_yaml, scenario_from_dict
+
+
+def shipped(relative: str, **overrides: Any) -> Scenario:
+    """A shipped scenario with dotted-key overrides, e.g. shipped("paper/step1_smc.yaml",
+    duration=2.0, **{"controller.K": [1, 1]})."""
+    raw = read_yaml(scenario_path(relative))
+    return scenario_from_dict(apply_overrides(raw, list(overrides.items())), source=relative)
+
+
+ALL_CONTROLLER_SCENARIOS = {
+    "smc19": "baselines/smc19.yaml",
+    "smc": "paper/step1_smc.yaml",
+    "fsmc": "paper/step2_fsmc.yaml",
+    "afsmc61": "paper/step3_1_afsmc61.yaml",
+    "afsmc80": "paper/step3_2_afsmc80.yaml",
+    "shahnazi": "paper/step3_3_shahnazi.yaml",
+    "smc_boundary": "baselines/smc_boundary.yaml",
+    "computed_torque": "baselines/computed_torque.yaml",
+    "super_twisting": "baselines/super_twisting.yaml",
+}

@@ -1,0 +1,172 @@
+"""The closed loop: convergence, robustness, chattering, recording semantics, failure modes."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from afsmc import dynamics as dyn
+from afsmc.metrics import total_variation
+from afsmc.plant import rk4_step
+from afsmc.scenario import build, run
+
+from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
+
+TRUE_AS_NOMINAL = {"nominal.L1": 1.0, "nominal.L2": 0.8, "nominal.m1": 5.0, "nominal.m2": 4.0}
+
+
+@pytest.mark.parametrize("name", ["smc", "afsmc80"])
+def test_with_a_perfect_model_and_no_disturbance_the_error_converges_to_zero(name):
+    result = run(
+        shipped(ALL_CONTROLLER_SCENARIOS[name], duration=4.0, disturbance=[], **TRUE_AS_NOMINAL)
+    )
+    assert result.ok
+    e0 = np.abs(result.e[0]).max()
+    late = np.abs(result.e[result.t >= 3.0]).max()
+    assert late < 1e-2 * e0  # below 1 % of the 2 cm initial error ...
+    assert late < 1e-4  # ... and under 0.1 mm
+
+
+def test_smooth_afsmc80_with_a_perfect_model_keeps_converging_below_a_micrometre():
+    result = run(
+        shipped(
+            ALL_CONTROLLER_SCENARIOS["afsmc80"],
+            duration=8.0,
+            disturbance=[],
+            **TRUE_AS_NOMINAL,
+            **{"controller.gamma_mode": "tanh"},
+        )
+    )
+    window = [np.abs(result.e[(result.t >= a) & (result.t < a + 1)]).max() for a in range(2, 8)]
+    assert all(later < earlier for earlier, later in itertools.pairwise(window))
+    assert window[-1] < 1e-6
+
+
+@pytest.mark.parametrize("name", sorted(ALL_CONTROLLER_SCENARIOS))
+def test_every_controller_tracks_within_a_millimetre_under_table1_uncertainty(name):
+    result = run(shipped(ALL_CONTROLLER_SCENARIOS[name], duration=6.0))
+    assert result.ok, result.message
+    assert np.abs(result.e[result.t >= 3.0]).max() < 1e-3
+
+
+def test_sgn_switching_chatters_and_the_fuzzy_laws_do_not():
+    tv = {}
+    for name in ("smc", "fsmc", "afsmc61", "afsmc80"):
+        result = run(shipped(ALL_CONTROLLER_SCENARIOS[name], duration=4.0))
+        tv[name] = total_variation(result.tau[result.t >= 2.0]).sum()
+    for smooth in ("fsmc", "afsmc61", "afsmc80"):
+        assert tv["smc"] > 50 * tv[smooth], tv
+
+
+def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
+    """On the analytic plant one RK4 step from row k under tau_k + tau_ext_k gives row k+1."""
+    scn = shipped(
+        ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=0.2, **{"plant.backend": "analytic"}
+    )
+    result = run(scn)
+    from afsmc.scenario import true_params
+
+    arm = true_params(scn)
+
+    def accel(q, qd, tau):
+        return np.linalg.solve(dyn.mass_matrix(q, arm), tau - dyn.bias(q, qd, arm))
+
+    for k in range(0, result.steps - 1, 37):
+        q, qd = rk4_step(
+            accel, result.q[k], result.qd[k], result.tau[k] + result.tau_ext[k], scn.dt
+        )
+        np.testing.assert_allclose(q, result.q[k + 1], atol=1e-13)
+        np.testing.assert_allclose(qd, result.qd[k + 1], atol=1e-11)
+    np.testing.assert_allclose(result.t[1] - result.t[0], scn.dt)
+    np.testing.assert_allclose(result.e, result.x - result.x_des)
+
+
+def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
+    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=1.0)
+    result = run(scn)
+    t = result.t
+    np.testing.assert_allclose(result.F_ext, -5.0 * np.sin(t)[:, None] * np.ones(2))
+    arm = build(scn).plant.true_params
+    for k in (0, 500, 1999):
+        J = dyn.jacobian(result.q[k], arm)
+        np.testing.assert_allclose(result.tau_ext[k], J.T @ result.F_ext[k], atol=1e-10)
+
+
+def test_torque_limits_clip_the_applied_torque():
+    result = run(
+        shipped(
+            ALL_CONTROLLER_SCENARIOS["smc"], duration=0.5, **{"plant.torque_limit": [150.0, 60.0]}
+        )
+    )
+    assert np.all(np.abs(result.tau) <= [150.0, 60.0])
+    assert np.any(np.abs(result.tau[:, 0]) == 150.0)
+
+
+def test_gains_far_too_small_end_the_run_as_failed_without_an_exception():
+    result = run(
+        shipped(
+            ALL_CONTROLLER_SCENARIOS["computed_torque"],
+            duration=10.0,
+            **{
+                "controller.Kp": [1e-3, 1e-3],
+                "controller.Kd": [1e-3, 1e-3],
+                "nominal.m1": 0.5,
+                "nominal.m2": 0.5,
+                "max_error": 0.05,
+            },
+        )
+    )
+    assert result.status == "failed"
+    assert "tracking error" in result.message
+    assert result.steps < 20001
+    assert result.events[-1].kind == "status" and result.events[-1].level == "error"
+
+
+def test_substeps_split_the_control_period_into_physics_steps():
+    scn = shipped(
+        ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=1.0, dt=0.001, **{"plant.substeps": 4}
+    )
+    setup = build(scn)
+    assert setup.plant.model.opt.timestep == pytest.approx(0.00025)
+    result = run(scn)
+    assert result.ok and result.steps == 1001
+
+
+def test_sensor_noise_comes_from_the_seed_only():
+    def go(seed):
+        return run(
+            shipped(
+                ALL_CONTROLLER_SCENARIOS["afsmc80"],
+                duration=0.5,
+                seed=seed,
+                **{"noise.tip_position": 1e-4},
+            )
+        )
+
+    a, b, c = go(1), go(1), go(2)
+    np.testing.assert_array_equal(a.tau, b.tau)
+    assert not np.array_equal(a.tau, c.tau)
+
+
+def test_nominal_kinematics_feedback_leaves_a_kinematic_offset_the_tip_sensor_does_not():
+    sensor = run(shipped(ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=4.0))
+    fk = run(
+        shipped(
+            ALL_CONTROLLER_SCENARIOS["afsmc80"],
+            duration=4.0,
+            **{"controller.feedback": "nominal_fk"},
+        )
+    )
+    late = sensor.t >= 2.0
+    assert np.abs(fk.e[late]).max() > 100 * np.abs(sensor.e[late]).max()
+    assert np.abs(fk.e[late]).max() > 0.01  # L1, L2 are off by 0.1 m each
+
+
+def test_a_start_at_the_elbow_singularity_fails_cleanly():
+    result = run(
+        shipped(ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=1.0, **{"initial.q": [0.3, 0.0]})
+    )
+    assert result.status == "failed"
+    assert "singular" in result.message
