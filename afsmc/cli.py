@@ -48,9 +48,111 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     return EXIT_OK if dev.ok(args.tolerance) else EXIT_FAILED
 
 
+class _Progress:
+    """A one-line progress bar on stderr, shown only on a terminal and for long runs."""
+
+    def __init__(self, enabled: bool, label: str) -> None:
+        import time
+
+        self.enabled = enabled and sys.stderr.isatty()
+        self.label = label
+        self.start = time.monotonic()
+        self.shown = False
+
+    def __call__(self, k: int, n: int) -> None:
+        import time
+
+        if not self.enabled or (time.monotonic() - self.start < 0.5 and k < n):
+            return
+        width = 30
+        done = int(width * k / max(n, 1))
+        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (width - done)}] {100 * k // n:3d}%")
+        sys.stderr.flush()
+        self.shown = True
+        if k >= n:
+            sys.stderr.write("\n")
+
+
+def _install_sigterm() -> None:
+    import signal
+
+    def handler(signum, frame):  # SIGTERM ends a run like Ctrl-C: finalize the log, exit 130
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from afsmc.runs import default_log_path, run_and_log
+    from afsmc.scenario import load_checked
+    from afsmc.schema import parse_overrides
+
+    scn = load_checked(args.scenario, parse_overrides(args.set or []))
+    out = Path(args.out) if args.out else default_log_path(scn)
+    _install_sigterm()
+    logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
+                         backend=args.backend)
+    r, m = logged.result, logged.metrics
+    if not args.quiet:
+        from afsmc.tables import text_table
+
+        print(f"{scn.name}: {r.controller} on {r.info.get('backend')}, {r.steps} steps of "
+              f"{r.dt * 1e3:g} ms, status {r.status}" + (f" ({r.message})" if r.message else ""))
+        if m:
+            print(text_table(["metric", "x / joint 1", "y / joint 2"], [
+                [f"max |e| after t = {m['t_transient']:g} s (m)", m["max_abs_e_x"],
+                 m["max_abs_e_y"]],
+                ["rms e after the transient (m)", m["rms_e_x"], m["rms_e_y"]],
+                ["max |tau| (N m)", m["max_abs_tau_1"], m["max_abs_tau_2"]],
+                ["chattering, mean |dtau|/step (N m)", m["chattering_1"], m["chattering_2"]],
+            ]))
+        size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
+        print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")
+    if r.status == "interrupted":
+        return EXIT_INTERRUPTED
+    return EXIT_OK if r.ok else EXIT_FAILED
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from afsmc.compare import compare_logs, format_comparison
+
+    pairs = compare_logs([Path(p) for p in args.logs])
+    print(format_comparison([row for row, _ in pairs]))
+    if args.plots:
+        from afsmc import plots
+
+        results = [d.result for _, d in pairs]
+        names = [row["log"] for row, _ in pairs]
+        out = Path(args.plots)
+        written = [
+            plots.tip_path(results, out / "tip_path.png", labels=names),
+            plots.tracking_errors(results, out / "errors.png", labels=names,
+                                  zoom_after=0.5 * float(results[0].t[-1])),
+            plots.joint_torques(results, out / "torques.png", labels=names),
+        ]
+        if any("rho" in r.terms for r in results):
+            written.append(plots.adaptive_gains(results, out / "adaptive_gains.png", labels=names))
+        print("plots: " + ", ".join(str(p) for p in written))
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("run", help="run a scenario and log it to MCAP")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("--out", help="log file (default logs/<name>.mcap)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a scenario field (dotted path, YAML value); repeatable")
+    p.add_argument("--backend", choices=["mujoco", "analytic"], help="override plant.backend")
+    p.add_argument("--quiet", action="store_true", help="print nothing")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("compare", help="metrics table (and plots) from logs")
+    p.add_argument("logs", nargs="+", help="MCAP logs written by afsmc run")
+    p.add_argument("--plots", metavar="DIR", help="write PNG overlays into DIR")
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("check-model", help="compare a MuJoCo model with the analytic model")
     p.add_argument("model", nargs="?", help="MJCF file (default: the shipped arm)")

@@ -34,6 +34,7 @@ class EventRecord:
     kind: str  # "grasp" | "release" | "warning" | "status"
     message: str
     level: str = "info"  # "info" | "warning" | "error"
+    data: dict[str, object] = field(default_factory=dict)  # e.g. a grasp's mass and offset
 
 
 @dataclass

@@ -111,7 +111,9 @@ def simulate(
                 plant.set_payload(ev.payload)
                 if ev.update_nominal:
                     controller.set_nominal_payload(ev.payload)
-                log.append(EventRecord(float(t[k]), k, ev.kind, ev.describe()))
+                data = {} if ev.payload is None else {"mass": ev.payload.mass,
+                                                      "offset": list(ev.payload.offset)}
+                log.append(EventRecord(float(t[k]), k, ev.kind, ev.describe(), data=data))
             obs = plant.observe()
             q, qd, x, xd = obs.q, obs.qd, obs.x, obs.xd
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):

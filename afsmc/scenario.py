@@ -205,31 +205,49 @@ def initial_state(
     return q0, np.asarray(ini.qd, dtype=float)
 
 
-def build(scn: Scenario) -> Setup:
-    """Plain objects for ``simulate``; refuses an unreachable or near-singular path."""
+def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarray, np.ndarray]:
+    """The checks that need physics, before anything runs: the path is reachable and clear of
+    the singularity for every payload held, the gains make a controller, the start is
+    reachable. Raises ``UserError`` naming the field."""
     try:
-        arm, nominal = true_params(scn), nominal_params(scn)
+        arm = true_params(scn)
     except InvalidParameter as exc:
         raise UserError(f"plant.{exc}") from None
     payload0 = payload_of(scn.plant.payload)
-    events = payload_events(scn)
     trajectory = make_trajectory(scn)
-    held = (payload0, *(ev.payload for ev in events))
+    held = (payload0, *(ev.payload for ev in payload_events(scn)))
     try:
-        check_path(
-            trajectory,
-            arm,
-            duration=scn.duration,
-            min_sin_q2=scn.trajectory.singularity_margin,
-            payloads=held,
-        )
+        check_path(trajectory, arm, duration=scn.duration,
+                   min_sin_q2=scn.trajectory.singularity_margin, payloads=held)
     except PathError as exc:
         raise UserError(f"trajectory: {exc}") from None
     controller = make_controller(scn)
-    plant = make_plant(
-        scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps, payload=payload0
-    )
     q0, qd0 = initial_state(scn, trajectory, arm, payload0)
+    return trajectory, controller, q0, qd0
+
+
+def load_checked(path, overrides=None) -> Scenario:
+    """``schema.load_scenario`` plus ``preflight``; every error names the file and the field."""
+    from pathlib import Path
+
+    from afsmc.schema import load_scenario
+
+    scn = load_scenario(path, overrides)
+    try:
+        preflight(scn)
+    except UserError as exc:
+        raise UserError(f"{Path(path).name}: {exc}") from None
+    return scn
+
+
+def build(scn: Scenario) -> Setup:
+    """Plain objects for ``simulate``; refuses an unreachable or near-singular path."""
+    trajectory, controller, q0, qd0 = preflight(scn)
+    arm, nominal = true_params(scn), nominal_params(scn)
+    payload0 = payload_of(scn.plant.payload)
+    events = payload_events(scn)
+    plant = make_plant(scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps,
+                       payload=payload0)
     n = round(scn.duration / scn.dt) + 1
     ts = np.arange(n) * scn.dt
     rng = np.random.default_rng(scn.seed)
@@ -254,7 +272,13 @@ def build(scn: Scenario) -> Setup:
         events=events,
         max_error=scn.max_error,
         name=scn.name,
-        info={"seed": scn.seed, "backend": scn.plant.backend},
+        info={
+            "seed": scn.seed,
+            "backend": scn.plant.backend,
+            "arm": arm.as_dict(),
+            "payload0": None if payload0 is None
+            else {"mass": payload0.mass, "offset": list(payload0.offset)},
+        },
     )
 
 

@@ -355,6 +355,8 @@ _PHRASES = {
     "finite_number": "must be finite",
     "too_short": "needs {min_length} items",
     "too_long": "needs at most {max_length} items",
+    "string_pattern_mismatch": "must use only letters, digits, '_', '.' and '-'",
+    "string_too_short": "must not be empty",
 }
 
 

@@ -62,7 +62,7 @@ class AFSMC61(TaskSpaceController):
 
     @property
     def state_labels(self) -> tuple[str, ...]:
-        return tuple(f"eta_{a}[{t}]" for a in AXES for t in self.rules.terms)
+        return tuple(f"eta_{a}_{t}" for a in AXES for t in self.rules.terms)
 
     @property
     def eta(self) -> np.ndarray:

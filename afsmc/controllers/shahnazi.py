@@ -101,7 +101,7 @@ class Shahnazi(TaskSpaceController):
     def state_labels(self) -> tuple[str, ...]:
         labels = []
         for part in ("eta", "c", "zeta"):
-            labels += [f"{part}_{a}[{t}]" for a in AXES for t in self.terms]
+            labels += [f"{part}_{a}_{t}" for a in AXES for t in self.terms]
         labels += [f"kP_{a}" for a in AXES] + [f"kI_{a}" for a in AXES]
         labels += [f"z_{a}" for a in AXES]
         return tuple(labels)

@@ -1,0 +1,143 @@
+"""MCAP log -> arrays: the inverse of the writer, for compare, validate and tests.
+
+Reads with the ``mcap`` library; protobuf channels decode through the descriptors stored in the
+file (mcap-protobuf-support), JSON channels with orjson. Any unreadable or incomplete log is a
+``UserError`` that names the file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import orjson
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from afsmc.errors import UserError
+from afsmc.mcaplog import schemas as S
+from afsmc.result import SERIES, EventRecord, RunResult
+
+__all__ = ["LogData", "read", "read_summary"]
+
+_LEVEL_NAMES = {2: "info", 3: "warning", 4: "error", 5: "error", 1: "info"}
+
+
+@dataclass
+class LogData:
+    """A log read back: the run's arrays, the metadata records and the attachments."""
+
+    result: RunResult
+    metadata: dict[str, dict[str, str]]
+    attachments: dict[str, bytes]
+    topics: dict[str, str]  # topic -> schema name
+    message_counts: dict[str, int]
+
+    @property
+    def scenario_yaml(self) -> str:
+        return self.attachments.get(S.ATTACHMENT_SCENARIO, b"").decode()
+
+    @property
+    def model_xml(self) -> str | None:
+        data = self.attachments.get(S.ATTACHMENT_MODEL)
+        return None if data is None else data.decode()
+
+
+def _open(path: Path):
+    if not path.is_file():
+        raise UserError(f"{path}: no such log file")
+    return path.open("rb")
+
+
+def read_summary(path: Path | str) -> tuple[dict[str, str], dict[str, dict[str, str]],
+                                             dict[str, bytes]]:
+    """(topics -> schema name, metadata, attachments), without reading the messages."""
+    p = Path(path)
+    try:
+        with _open(p) as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            if summary is None:
+                raise UserError(f"{p}: not a complete MCAP log (no summary: truncated?)")
+            schemas = summary.schemas
+            topics = {ch.topic: schemas[ch.schema_id].name if ch.schema_id in schemas else ""
+                      for ch in summary.channels.values()}
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            attachments = {a.name: a.data for a in reader.iter_attachments()}
+    except UserError:
+        raise
+    except (McapError, ValueError, EOFError, KeyError, OSError) as exc:
+        raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
+    return topics, metadata, attachments
+
+
+def read(path: Path | str) -> LogData:
+    """Read a log written by ``afsmc.mcaplog.write`` back into a ``RunResult``."""
+    p = Path(path)
+    topics, metadata, attachments = read_summary(p)
+    missing = [t for t in (*S.DATA_TOPICS, S.EVENTS) if t not in topics]
+    if missing:
+        raise UserError(f"{p}: missing topic {missing[0]} (not an afsmc log?)")
+    if S.METADATA_RUN not in metadata:
+        raise UserError(f"{p}: missing metadata record {S.METADATA_RUN}")
+    run = metadata[S.METADATA_RUN]
+    labels = tuple(orjson.loads(run.get("state_labels", "[]")))
+    term_names = tuple(orjson.loads(run.get("term_names", "[]")))
+    columns: dict[str, list] = {k: [] for k in SERIES}
+    terms: dict[str, list] = {k: [] for k in term_names}
+    state: list[list[float]] = []
+    times: list[float] = []
+    events: list[EventRecord] = []
+    counts = dict.fromkeys(topics, 0)
+    try:
+        with _open(p) as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            json_topics = [S.TASK, S.CONTROL, S.ADAPTATION, S.DISTURBANCE]
+            for _, channel, message in reader.iter_messages(topics=json_topics):
+                msg = orjson.loads(message.data)
+                counts[channel.topic] += 1
+                if channel.topic == S.TASK:
+                    times.append(msg["t"])
+                    for key in ("x", "x_des", "xd", "xd_des", "e", "s"):
+                        columns[key].append(msg[key])
+                elif channel.topic == S.CONTROL:
+                    columns["F"].append(msg["F"])
+                    columns["tau"].append(msg["tau"])
+                    for name in term_names:
+                        terms[name].append(msg[name])
+                elif channel.topic == S.ADAPTATION:
+                    state.append([msg["state"][label] for label in labels])
+                else:
+                    columns["F_ext"].append(msg["F_ext"])
+                    columns["tau_ext"].append(msg["tau_ext"])
+            for _, channel, _, decoded in reader.iter_decoded_messages(
+                    topics=[S.JOINT_STATES, S.EVENTS]):
+                counts[channel.topic] += 1
+                if channel.topic == S.JOINT_STATES:
+                    columns["q"].append([j.position for j in decoded.joints])
+                    columns["qd"].append([j.velocity for j in decoded.joints])
+                else:
+                    text = decoded.message
+                    kind = text[1:text.index("]")] if text.startswith("[") else "log"
+                    t = decoded.timestamp.seconds + 1e-9 * decoded.timestamp.nanos
+                    events.append(EventRecord(t, -1, kind, text[len(kind) + 3:],
+                                              _LEVEL_NAMES.get(int(decoded.level), "info")))
+    except (McapError, ValueError, EOFError, KeyError, OSError, orjson.JSONDecodeError) as exc:
+        raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
+    n = len(times)
+    lengths = {k: len(v) for k, v in columns.items()} | {"state": len(state)}
+    if any(length != n for length in lengths.values()):
+        raise UserError(f"{p}: topics disagree on the number of steps {lengths}")
+    series = {k: np.asarray(v, dtype=float).reshape(n, 2) for k, v in columns.items()}
+    result = RunResult(
+        name=run.get("scenario", ""), controller=run.get("controller", ""),
+        dt=float(run.get("dt", "nan")) * int(run.get("every", "1")),
+        t=np.asarray(times, dtype=float), series=series,
+        terms={k: np.asarray(v, dtype=float).reshape(n, 2) for k, v in terms.items()},
+        state=np.asarray(state, dtype=float).reshape(n, len(labels)), state_labels=labels,
+        status=run.get("status", ""), message=run.get("message", ""), events=events,
+        info={"seed": run.get("seed"), "backend": run.get("backend"),
+              "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan"))})
+    return LogData(result, metadata, attachments, topics, counts)

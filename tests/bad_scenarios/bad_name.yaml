@@ -1,0 +1,2 @@
+name: "bad name/with slash"
+controller: {type: smc}

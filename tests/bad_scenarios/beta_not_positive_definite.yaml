@@ -1,0 +1,2 @@
+name: x
+controller: {type: smc, beta: [[80, 0], [0, -80]]}

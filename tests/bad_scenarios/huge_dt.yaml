@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+dt: 0.5

@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+plant: {m2: .nan}

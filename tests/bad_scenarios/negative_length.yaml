@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+plant: {L2: -0.8}

@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+trajectory: {type: hold, point: [1.799, 0.0]}

@@ -1,0 +1,2 @@
+name: x
+controller: {type: pid}

@@ -1,0 +1,2 @@
+name: x
+controller: {type: smc, Kgain: [1, 2]}

@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+controler_gains: 3

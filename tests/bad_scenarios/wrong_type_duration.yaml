@@ -1,0 +1,3 @@
+name: x
+duration: ten
+controller: {type: smc}

@@ -1,0 +1,3 @@
+name: broken
+controller: {type: smc
+duration: 10

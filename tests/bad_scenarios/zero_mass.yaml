@@ -1,0 +1,3 @@
+name: x
+controller: {type: smc}
+nominal: {m1: 0}

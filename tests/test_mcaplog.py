@@ -1,0 +1,176 @@
+"""The MCAP log contract: round trip, schemas, descriptors, attachments, atomicity."""
+
+from __future__ import annotations
+
+import json
+
+import jsonschema
+import mujoco
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from afsmc import mcaplog
+from afsmc.mcaplog import schemas as S
+from afsmc.modelcheck import compare_model, sample_states
+from afsmc.params import ArmParams, Payload
+from afsmc.runs import run_and_log
+
+from .helpers import shipped
+
+
+@pytest.fixture(scope="module")
+def grasp_log(tmp_path_factory):
+    scn = shipped("payload_grasp.yaml", duration=1.0,
+                  **{"plant.events": [{"t": 0.3, "grasp": {"mass": 2.0, "offset": [0.1, 0.05]}},
+                                      {"t": 0.7, "release": True}]})
+    path = tmp_path_factory.mktemp("logs") / "grasp.mcap"
+    return run_and_log(scn, path), scn
+
+
+def test_a_log_reads_back_into_the_same_arrays(grasp_log):
+    logged, _ = grasp_log
+    data = mcaplog.read(logged.path)
+    r, back = logged.result, data.result
+    assert back.steps == r.steps == 2001
+    for key, value in r.series.items():
+        np.testing.assert_array_equal(back.series[key], value, err_msg=key)
+    for key, value in r.terms.items():
+        np.testing.assert_array_equal(back.terms[key], value, err_msg=key)
+    np.testing.assert_array_equal(back.state, r.state)
+    assert back.state_labels == r.state_labels
+    np.testing.assert_array_equal(back.t, r.t)
+    assert [e.kind for e in back.events] == ["grasp", "release", "status"]
+    assert data.metadata[S.METADATA_RUN]["status"] == "ok"
+    assert data.metadata[S.METADATA_RUN]["mujoco_version"] == mujoco.__version__
+    assert float(data.metadata[S.METADATA_METRICS]["max_abs_e_x"]) == logged.metrics["max_abs_e_x"]
+
+
+def test_every_topic_of_the_contract_is_present_with_its_schema(grasp_log):
+    data = mcaplog.read(grasp_log[0].path)
+    assert data.topics == {
+        "/joint_states": "foxglove.JointStates", "/tf": "foxglove.FrameTransforms",
+        "/scene": "foxglove.SceneUpdate", "/events": "foxglove.Log", "/task": "afsmc.Task",
+        "/control": "afsmc.Control", "/adaptation": "afsmc.Adaptation",
+        "/disturbance": "afsmc.Disturbance"}
+    counts = data.message_counts
+    assert all(counts[t] == 2001 for t in S.DATA_TOPICS)
+
+
+def test_every_json_message_is_valid_against_its_embedded_named_schema(grasp_log):
+    with open(grasp_log[0].path, "rb") as f:
+        reader = make_reader(f)
+        validators = {}
+        seen = 0
+        for schema, channel, message in reader.iter_messages():
+            if channel.message_encoding != "json":
+                continue
+            assert schema.encoding == "jsonschema" and schema.name.startswith("afsmc.")
+            if channel.topic not in validators:
+                validators[channel.topic] = jsonschema.Draft202012Validator(
+                    json.loads(schema.data))
+            msg = json.loads(message.data)
+            validators[channel.topic].validate(msg)
+            assert message.log_time == round(msg["t"] * 1e9)
+            seen += 1
+    assert seen == 4 * 2001
+
+
+def test_protobuf_channels_decode_through_the_descriptors_in_the_file(grasp_log):
+    counts: dict[str, int] = {}
+    frames: set[str] = set()
+    with open(grasp_log[0].path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, _message, decoded in reader.iter_decoded_messages(
+                topics=["/tf", "/scene", "/joint_states", "/events"]):
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == "/tf":
+                frames |= {t.child_frame_id for t in decoded.transforms}
+            if channel.topic == "/joint_states":
+                assert [j.name for j in decoded.joints] == ["q1", "q2"]
+    assert counts["/tf"] == counts["/scene"] == 51  # 50 Hz over [0, 1] s, both ends
+    assert counts["/joint_states"] == 2001 and counts["/events"] == 3
+    assert frames == {"link1", "link2", "tip", "tool"}  # tool only while the payload is held
+
+
+def test_the_attached_model_compiles_and_is_the_true_arm(grasp_log):
+    logged, scn = grasp_log
+    data = mcaplog.read(logged.path)
+    model = mujoco.MjModel.from_xml_string(data.model_xml)
+    arm = ArmParams(L1=scn.plant.L1, L2=scn.plant.L2, m1=scn.plant.m1, m2=scn.plant.m2)
+    assert compare_model(model, arm, sample_states(20)).worst < 1e-8
+    assert "name: payload_grasp" in data.scenario_yaml
+    assert "t: 0.3" in data.scenario_yaml  # the resolved scenario, overrides included
+
+
+def test_a_thinned_log_keeps_every_nth_step(tmp_path):
+    logged = run_and_log(shipped("paper/step3_2_afsmc80.yaml", duration=0.5,
+                                 **{"log.every": 10}), tmp_path / "thin.mcap")
+    back = mcaplog.read(logged.path).result
+    assert back.steps == 101
+    np.testing.assert_array_equal(back.q, logged.result.q[::10])
+
+
+def test_non_finite_rows_never_reach_the_file(tmp_path):
+    logged = run_and_log(shipped("paper/step1_smc.yaml", duration=0.1), None)
+    r = logged.result
+    r.series["tau"][60] = np.inf
+    path = mcaplog.write(tmp_path / "nan.mcap", r, scenario_yaml="name: x\n", model_xml=None,
+                         metrics={})
+    assert mcaplog.read(path).result.steps == 60
+
+
+def test_a_failed_write_leaves_no_file_behind(tmp_path, monkeypatch):
+    from afsmc.mcaplog import writer
+
+    logged = run_and_log(shipped("paper/step1_smc.yaml", duration=0.1), None)
+
+    def boom(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(writer, "_write_viewer", boom)
+    with pytest.raises(KeyboardInterrupt):
+        mcaplog.write(tmp_path / "half.mcap", logged.result, scenario_yaml="", model_xml=None,
+                      metrics={})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_grasp_really_changes_the_plant_and_shows_in_the_error():
+    scn = shipped("payload_grasp.yaml", duration=7.0)
+    from afsmc.runner import simulate
+    from afsmc.scenario import build
+
+    setup = build(scn)
+    result = simulate(**setup.simulate_kwargs())
+    plant = setup.plant
+    # the plant's model now holds the released state again; grasp by hand to inspect it
+    plant.set_payload(Payload(2.0, (0.1, 0.0)))
+    assert plant.model.body_mass[plant.ids.payload] == 2.0
+    np.testing.assert_allclose(plant.model.site_pos[plant.ids.tool_site], [0.9, 0, 0])
+    k = round(4.0 / scn.dt)
+    jump = np.linalg.norm(result.e[k] - result.e[k - 1])
+    assert jump == pytest.approx(0.1, abs=0.01)  # the measured point moved 0.1 m along link 2
+    before = np.abs(result.tau[k - 2000:k, 0]).mean()
+    during = np.abs(result.tau[k + 1000:k + 3000, 0]).mean()
+    assert during > before + 15.0  # 2 kg at ~1 m more gravity load on joint 1
+    late = (result.t > 6.0) & (result.t < 7.0)  # the release happens at the last row
+    assert np.abs(result.e[late]).max() < 1e-3  # and the controller recovers while holding it
+
+
+def test_the_tool_change_moves_the_measured_point_by_015_m():
+    from afsmc.scenario import run
+
+    result = run(shipped("tool_change.yaml", duration=4.0))
+    k = round(3.0 / 0.0005)
+    assert np.linalg.norm(result.e[k] - result.e[k - 1]) == pytest.approx(0.15, abs=0.01)
+    assert np.abs(result.e[-200:]).max() < 1e-3
+
+
+def test_the_shipped_foxglove_layout_plots_topics_of_the_contract():
+    from pathlib import Path
+
+    layout = json.loads((Path(__file__).parents[1] / "foxglove" / "layout.json").read_text())
+    paths = [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
+    assert paths and all(p.split(".")[0] in S.TOPICS for p in paths)
+    assert any(k.startswith("3D!") for k in layout["configById"])
