@@ -136,6 +136,38 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from afsmc.validate import validate_log
+
+    code = EXIT_OK
+    for log in args.logs:
+        report = validate_log(log, trajectory=not args.no_rerun)
+        print(report.table())
+        code = max(code, EXIT_OK if report.ok else EXIT_FAILED)
+    return code
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    import shutil
+
+    from afsmc.reproduce import reproduce
+
+    out = Path(args.out)
+    print(f"afsmc reproduce: the paper's five steps, 4 baselines, 2 payload experiments -> {out}")
+    rep = reproduce(out, duration=args.duration, validate=not args.no_validate)
+    if args.docs:
+        docs = Path(args.docs)
+        docs.mkdir(parents=True, exist_ok=True)
+        for key in ("fig12_errors_step3-2.png", "fig05_torques_step1.png",
+                    "fig07_torques_step2.png", "payload_errors.png"):
+            shutil.copy(rep.out / "figures" / key, docs / key)
+    failed = [n for n, v in rep.validations.items() if not v.ok]
+    print(f"report: {rep.out / 'report.md'} ({len(rep.figures)} figures, {rep.seconds:.0f} s)")
+    if failed:
+        print(f"validation FAILED for: {', '.join(failed)}")
+    return EXIT_FAILED if failed else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -154,7 +186,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write PNG overlays into DIR")
     p.set_defaults(func=_cmd_compare)
 
-    p = sub.add_parser("check-model", help="compare a MuJoCo model with the analytic model")
+    p = sub.add_parser("validate", help="check a log against the analytic model")
+    p.add_argument("logs", nargs="+", help="MCAP logs written by afsmc run")
+    p.add_argument("--no-rerun", action="store_true",
+                   help="skip the trajectory check (rerun on the analytic plant)")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("reproduce", help="rerun the paper's section 7 and write the report")
+    p.add_argument("--out", default="reports/paper", help="output folder (default reports/paper)")
+    p.add_argument("--duration", type=float, help="shorten every run (s), e.g. for a smoke test")
+    p.add_argument("--no-validate", action="store_true", help="skip the log validation")
+    p.add_argument("--docs", metavar="DIR", help="also copy the README figures into DIR")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("check-model",
+
+ help="compare a MuJoCo model with the analytic model")
     p.add_argument("model", nargs="?", help="MJCF file (default: the shipped arm)")
     for name in ("L1", "L2", "m1", "m2", "g"):
         p.add_argument(f"--{name}", type=float, help=f"analytic {name} (default: Table 1)")

@@ -77,18 +77,26 @@ def tracking_errors(results: Sequence[RunResult], path: Path | str, *, title: st
 
 
 def joint_torques(results: Sequence[RunResult], path: Path | str, *, title: str = "",
-                  labels: Sequence[str] | None = None) -> Path:
-    """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16)."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+                  labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
+    """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16); a row after the transient."""
+    rows = 2 if zoom_after is not None else 1
+    fig, axes = plt.subplots(rows, 2, figsize=(10, 3.2 * rows), squeeze=False)
     for i, r in enumerate(results):
         for j in range(2):
-            axes[j].plot(r.t, r.tau[:, j], lw=0.7, label=_label(r, labels, i),
-                         alpha=0.9 if i == 0 else 0.75)
+            style = {"lw": 0.7, "alpha": 0.9 if i == 0 else 0.75}
+            axes[0, j].plot(r.t, r.tau[:, j], label=_label(r, labels, i), **style)
+            if zoom_after is not None:
+                late = r.t >= zoom_after
+                axes[1, j].plot(r.t[late], r.tau[late, j], **style)
     for j in range(2):
-        axes[j].set_title(f"tau_{j + 1} (N m)")
-        axes[j].set_xlabel("t (s)")
-        axes[j].grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+        axes[0, j].set_title(f"tau_{j + 1} (N m)")
+        if zoom_after is not None:
+            axes[1, j].set_title(f"tau_{j + 1} (N m), t >= {zoom_after:g} s")
+        for a in axes[:, j]:
+            a.set_xlabel("t (s)")
+            a.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+
     fig.suptitle(title or "Joint torques")
     fig.tight_layout()
     return save(fig, path)

@@ -126,7 +126,12 @@ def read(path: Path | str) -> LogData:
                                               _LEVEL_NAMES.get(int(decoded.level), "info")))
     except (McapError, ValueError, EOFError, KeyError, OSError, orjson.JSONDecodeError) as exc:
         raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
+    if S.METADATA_EVENTS in metadata:  # the full records (with payload data), in run order
+        events = [EventRecord(float(e["t"]), int(e["step"]), e["kind"], e["message"],
+                              e["level"], dict(e["data"]))
+                  for e in orjson.loads(metadata[S.METADATA_EVENTS]["events"])]
     n = len(times)
+
     lengths = {k: len(v) for k, v in columns.items()} | {"state": len(state)}
     if any(length != n for length in lengths.values()):
         raise UserError(f"{p}: topics disagree on the number of steps {lengths}")
@@ -140,4 +145,18 @@ def read(path: Path | str) -> LogData:
         status=run.get("status", ""), message=run.get("message", ""), events=events,
         info={"seed": run.get("seed"), "backend": run.get("backend"),
               "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan"))})
+    _arm_from_scenario(result, attachments.get(S.ATTACHMENT_SCENARIO, b""))
     return LogData(result, metadata, attachments, topics, counts)
+
+
+def _arm_from_scenario(result: RunResult, scenario_yaml: bytes) -> None:
+    """The true arm and initial payload, for a log to be rewritten (e.g. by a test)."""
+    import yaml
+
+    try:
+        plant = (yaml.safe_load(scenario_yaml) or {}).get("plant") or {}
+        result.info["arm"] = {k: float(plant[k]) for k in ("L1", "L2", "m1", "m2", "g")}
+        result.info["payload0"] = plant.get("payload")
+    except (yaml.YAMLError, AttributeError, KeyError, TypeError, ValueError):
+        pass
+

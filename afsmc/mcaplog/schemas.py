@@ -15,8 +15,8 @@ log_time of every message is the simulation time in nanoseconds.
 | /events         | protobuf | foxglove.Log             | when they happen    |
 
 "every control step" is thinned to every ``log.every``-th step when the scenario asks.
-Metadata records ``afsmc.run`` and ``afsmc.metrics``; attachments ``scenario.yaml`` (the resolved
-scenario) and ``model.xml`` (the MuJoCo model as compiled for the run).
+Metadata records ``afsmc.run``, ``afsmc.metrics`` and ``afsmc.events``; attachments
+``scenario.yaml`` (the resolved scenario) and ``model.xml`` (the MuJoCo model as compiled for the run).
 """
 
 from __future__ import annotations
@@ -48,6 +48,8 @@ FRAMES = ("world", "link1", "link2", "tip", "tool")
 
 METADATA_RUN = "afsmc.run"
 METADATA_METRICS = "afsmc.metrics"
+METADATA_EVENTS = "afsmc.events"  # the event list as JSON, with each grasp's mass and offset
+
 ATTACHMENT_SCENARIO = "scenario.yaml"
 ATTACHMENT_MODEL = "model.xml"
 

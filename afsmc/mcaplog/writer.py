@@ -189,6 +189,10 @@ def _write(tmp: Path, result: RunResult, *, scenario_yaml, model_xml, metrics, e
             "fuzzy_rules": str(result.info.get("fuzzy_rules", "")),
         })
         writer.write_metadata(S.METADATA_METRICS, {k: repr(float(v)) for k, v in metrics.items()})
+        writer.write_metadata(S.METADATA_EVENTS, {"events": orjson.dumps([
+            {"t": ev.t, "step": ev.step, "kind": ev.kind, "message": ev.message,
+             "level": ev.level, "data": ev.data} for ev in result.events]).decode()})
+
         now = 0
         writer.attach(log_time=now, create_time=now, name=S.ATTACHMENT_SCENARIO,
                       media_type="application/yaml", data=scenario_yaml.encode())
