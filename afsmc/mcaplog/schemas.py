@@ -16,7 +16,8 @@ log_time of every message is the simulation time in nanoseconds.
 
 "every control step" is thinned to every ``log.every``-th step when the scenario asks.
 Metadata records ``afsmc.run``, ``afsmc.metrics`` and ``afsmc.events``; attachments
-``scenario.yaml`` (the resolved scenario) and ``model.xml`` (the MuJoCo model as compiled for the run).
+``scenario.yaml`` (the resolved scenario) and ``model.xml`` (the MuJoCo model as compiled
+for the run).
 """
 
 from __future__ import annotations
