@@ -7,8 +7,9 @@ At each control step k (t_k = k dt):
   3. the controller computes F_k and tau_k = J_hat^T F_k from the measurement and X_d(t_k);
   4. tau_k is clipped to the torque limits; tau_ext_k = J_true^T F_ext(t_k), F_ext = -T_dX;
   5. the plant advances ``substeps`` physics steps of dt / substeps with both held constant.
-A non-finite value, a singular configuration, or a tracking error beyond ``max_error`` ends the
-run with status "failed"; Ctrl-C ends it with status "interrupted". No exception escapes from
+A non-finite value, a singular configuration, a commanded torque above ``max_torque`` (before
+limits: a law that asks for it has lost the arm), or a tracking error beyond ``max_error``
+ends the run with status "failed"; Ctrl-C ends it with status "interrupted". No exception escapes from
 the plant or the controller: what was recorded is returned.
 """
 
@@ -74,6 +75,7 @@ def simulate(
     nominal: ArmParams | None = None,
     events: tuple[PayloadEvent, ...] = (),
     max_error: float = 0.5,
+    max_torque: float = 1e5,
     name: str = "run",
     progress: Callable[[int, int], None] | None = None,
 ) -> RunResult:
@@ -138,6 +140,11 @@ def simulate(
                 terms[key][k] = value
             if not (np.all(np.isfinite(tau)) and np.all(np.isfinite(out.F))):
                 status, message = "failed", f"non-finite torque at t = {t[k]:.4f} s"
+                break
+            if np.abs(out.tau).max() > max_torque:
+                status = "failed"
+                message = (f"unbounded torque |tau| = {np.abs(out.tau).max():.3g} N m > "
+                           f"{max_torque:g} N m at t = {t[k]:.4f} s (near the singularity?)")
                 break
             err = float(np.hypot(*rec["e"][k]))
             if err > max_error:

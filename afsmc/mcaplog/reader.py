@@ -77,12 +77,16 @@ def read(path: Path | str) -> LogData:
     """Read a log written by ``afsmc.mcaplog.write`` back into a ``RunResult``."""
     p = Path(path)
     topics, metadata, attachments = read_summary(p)
-    missing = [t for t in (*S.DATA_TOPICS, S.EVENTS) if t not in topics]
-    if missing:
-        raise UserError(f"{p}: missing topic {missing[0]} (not an afsmc log?)")
     if S.METADATA_RUN not in metadata:
-        raise UserError(f"{p}: missing metadata record {S.METADATA_RUN}")
+        missing = [t for t in S.DATA_TOPICS if t not in topics]
+        what = f"topic {missing[0]}" if missing else f"metadata record {S.METADATA_RUN}"
+        raise UserError(f"{p}: missing {what} (not an afsmc log?)")
     run = metadata[S.METADATA_RUN]
+    # a run that failed before its first step has no data messages, hence no data channels
+    missing = [t for t in S.DATA_TOPICS if t not in topics]
+    if missing and run.get("steps") != "0":
+        raise UserError(f"{p}: missing topic {missing[0]} (not an afsmc log?)")
+
     labels = tuple(orjson.loads(run.get("state_labels", "[]")))
     term_names = tuple(orjson.loads(run.get("term_names", "[]")))
     columns: dict[str, list] = {k: [] for k in SERIES}

@@ -1,0 +1,103 @@
+"""Reliability: interruption, determinism, the singularity, bad logs."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap.writer import Writer
+
+from afsmc import mcaplog
+from afsmc.cli import main
+from afsmc.resources import scenario_path
+from afsmc.runs import run_and_log
+from afsmc.scenario import run
+
+from .helpers import shipped
+
+
+def _payloads(path: Path) -> list[tuple[str, int, bytes]]:
+    with open(path, "rb") as f:
+        return [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages()]
+
+
+def test_the_same_scenario_and_seed_give_identical_message_payloads(tmp_path):
+    kw = {"duration": 0.5, "seed": 7, "noise.tip_position": 1e-5,
+          "disturbance": [{"type": "noise", "sigma": [1.0, 1.0]}]}
+    a = run_and_log(shipped("paper/step3_2_afsmc80.yaml", **kw), tmp_path / "a.mcap")
+    b = run_and_log(shipped("paper/step3_2_afsmc80.yaml", **kw), tmp_path / "b.mcap")
+    pa, pb = _payloads(a.path), _payloads(b.path)
+    assert len(pa) > 5000 and pa == pb
+    c = run_and_log(shipped("paper/step3_2_afsmc80.yaml", **{**kw, "seed": 8}), tmp_path / "c.mcap")
+    assert _payloads(c.path) != pa  # the draws come from the seed
+
+
+@pytest.mark.parametrize("q2", [2e-3, 0.0])
+def test_a_start_next_to_the_elbow_singularity_never_emits_nan_or_unbounded_torque(q2, tmp_path):
+    scn = shipped("paper/step3_2_afsmc80.yaml", duration=1.0, **{"initial.q": [0.4, q2]})
+    logged = run_and_log(scn, tmp_path / "sing.mcap")
+    r = logged.result
+    assert r.status == "failed"
+    assert "singular" in r.message or "unbounded torque" in r.message
+    back = mcaplog.read(logged.path).result
+    assert np.all(np.isfinite(back.tau))
+    assert back.steps == 0 or np.abs(back.tau).max() <= 1e5
+
+
+def test_torque_limits_too_tight_diverge_cleanly():
+    r = run(shipped("paper/step3_2_afsmc80.yaml", duration=10.0,
+                    **{"plant.torque_limit": [20.0, 5.0]}))
+    assert r.status == "failed" and "tracking error" in r.message
+
+
+def _interrupt(cmd: list[str], sig: int, wait_for: Path | None, tmp_path: Path):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env)
+    deadline = time.monotonic() + 60
+    if wait_for is not None:  # wait until the sweep has written a finished row
+        while time.monotonic() < deadline and not (
+                wait_for.exists() and len(wait_for.read_text().splitlines()) >= 2):
+            time.sleep(0.2)
+    else:
+        time.sleep(4.0)  # imports and model build, then well inside the run
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    return proc.returncode, out.decode(), err.decode()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_run_finalizes_a_readable_log_and_exits_130(sig, tmp_path):
+    out = tmp_path / "long.mcap"
+    cmd = [sys.executable, "-m", "afsmc.cli", "run", str(scenario_path("paper/step1_smc.yaml")),
+           "--set", "duration=600", "--out", str(out), "--quiet"]
+    code, _, err = _interrupt(cmd, sig, None, tmp_path)
+    assert code == 130, err
+    assert "Traceback" not in err
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name != "long.mcap"]
+    assert leftovers == []  # never a temporary or half file
+    if out.exists():  # finalized, or not there at all
+        data = mcaplog.read(out)
+        assert data.metadata["afsmc.run"]["status"] == "interrupted"
+        assert 0 < data.result.steps < 1_200_001
+
+
+def test_a_log_missing_a_topic_is_refused(tmp_path, capsys):
+    path = tmp_path / "partial.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("afsmc.Task", "jsonschema", b"{}")
+        cid = w.register_channel("/task", "json", sid)
+        w.add_message(cid, 0, b'{"t": 0}', 0)
+        w.finish()
+    assert main(["compare", str(path)]) == 2
+    assert "missing topic" in capsys.readouterr().err
+    assert main(["validate", str(path)]) == 2
