@@ -9,8 +9,8 @@ At each control step k (t_k = k dt):
   5. the plant advances ``substeps`` physics steps of dt / substeps with both held constant.
 A non-finite value, a singular configuration, a commanded torque above ``max_torque`` (before
 limits: a law that asks for it has lost the arm), or a tracking error beyond ``max_error``
-ends the run with status "failed"; Ctrl-C ends it with status "interrupted". No exception escapes from
-the plant or the controller: what was recorded is returned.
+ends the run with status "failed"; Ctrl-C ends it with status "interrupted". No exception
+escapes from the plant or the controller: what was recorded is returned.
 """
 
 from __future__ import annotations
