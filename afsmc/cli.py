@@ -168,6 +168,51 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_FAILED if failed else EXIT_OK
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import os
+    import time
+
+    from afsmc.sweep import expand, load_sweep, run_sweep
+    from afsmc.sweepout import CsvRows, columns_for, summarize, write_outputs
+
+    spec, bases = load_sweep(args.sweep)
+    samples = list(expand(spec, bases))
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if workers < 0:
+        raise UserError("--workers: must be >= 0")
+    out = Path(args.out or f"reports/sweeps/{spec.name}")
+    columns = columns_for(spec.varied)
+    live = CsvRows(out / "results.csv", columns)
+    log_dir = str(out / "logs") if args.logs else None
+    engine = (args.scheduler or (f"a LocalCluster of {workers} worker processes" if workers
+                                 else "this process (serial)"))
+    print(f"sweep {spec.name}: {len(samples)} runs on {engine} -> {out}")
+    _install_sigterm()
+    t0 = time.perf_counter()
+
+    def on_row(row, done, total):
+        live.add(row)
+        if not args.quiet and sys.stderr.isatty():
+            sys.stderr.write(f"\r  {done}/{total} runs ({row['status']})")
+            sys.stderr.flush()
+
+    try:
+        rows, interrupted = run_sweep(samples, workers=workers, scheduler=args.scheduler,
+                                      log_dir=log_dir, on_row=on_row)
+    finally:
+        live.close()
+    if not args.quiet and sys.stderr.isatty():
+        sys.stderr.write("\n")
+    minutes = (time.perf_counter() - t0) / 60.0
+    rate = len(rows) / minutes if minutes > 0 else float("nan")
+    summary = summarize(rows, title=spec.name, interrupted=interrupted, total=len(samples),
+                        throughput=rate, workers=engine)
+    written = write_outputs(out, rows, columns, spec.varied, summary)
+    print(summary.split("\n", 2)[2].strip())
+    print("wrote: " + ", ".join(str(p) for p in written))
+    return EXIT_INTERRUPTED if interrupted else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -199,9 +244,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--docs", metavar="DIR", help="also copy the README figures into DIR")
     p.set_defaults(func=_cmd_reproduce)
 
-    p = sub.add_parser("check-model",
+    p = sub.add_parser("sweep", help="robustness sweep / Monte Carlo on Dask")
+    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("--workers", type=int, help="local worker processes (default: cores; "
+                   "0 = serial in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--out", metavar="DIR", help="output folder (default reports/sweeps/<name>)")
+    p.add_argument("--logs", action="store_true", help="keep each run's MCAP log")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_sweep)
 
- help="compare a MuJoCo model with the analytic model")
+    p = sub.add_parser("check-model",
+                       help="compare a MuJoCo model with the analytic model")
     p.add_argument("model", nargs="?", help="MJCF file (default: the shipped arm)")
     for name in ("L1", "L2", "m1", "m2", "g"):
         p.add_argument(f"--{name}", type=float, help=f"analytic {name} (default: Table 1)")

@@ -1,0 +1,2 @@
+base: paper/step1_smc.yaml
+set: {nominal.m1: -1}

@@ -1,0 +1,1 @@
+grid: {nominal.m1: [4, 5]}

@@ -1,0 +1,2 @@
+base: paper/step1_smc.yaml
+grid: {controller.type: [smc, pid]}

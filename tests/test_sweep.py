@@ -1,0 +1,124 @@
+"""Sweeps: Dask and serial give the same rows; failures are rows; sweep files are validated."""
+
+from __future__ import annotations
+
+import csv
+import signal
+import sys
+from pathlib import Path
+
+import pytest
+
+from afsmc.cli import main
+from afsmc.sweep import expand, load_sweep, run_sweep
+
+from .test_reliability import _interrupt
+
+BAD = sorted((Path(__file__).parent / "bad_sweeps").glob("*.yaml"))
+
+TINY = """
+name: tiny
+base: paper/step3_2_afsmc80.yaml
+set: {duration: 0.3}
+grid:
+  controller.type: [smc, afsmc80]
+random:
+  nominal.m1: {uniform: [4.0, 6.0]}
+  controller.lambda: {choice: [[35.0, 70.0], [20.0, 40.0]]}
+samples: 3
+seed: 1
+"""
+
+
+def _sweep_file(tmp_path: Path, text: str = TINY) -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(text)
+    return path
+
+
+def _comparable(rows):
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+
+def test_a_two_worker_local_cluster_gives_the_same_rows_as_a_serial_run(tmp_path):
+    spec, bases = load_sweep(_sweep_file(tmp_path))
+    samples = list(expand(spec, bases))
+    assert len(samples) == 6
+    serial, _ = run_sweep(samples, workers=0)
+    dask, interrupted = run_sweep(samples, workers=2)
+    assert not interrupted
+    assert _comparable(serial) == _comparable(dask)
+    assert [r["run_id"] for r in dask] == list(range(6))
+    assert {r["controller"] for r in dask} == {"smc", "afsmc80"}
+    assert all(r["status"] == "ok" for r in dask)
+
+
+def test_every_grid_point_meets_the_same_random_draws(tmp_path):
+    spec, bases = load_sweep(_sweep_file(tmp_path))
+    samples = list(expand(spec, bases))
+    smc = [s.values["nominal.m1"] for s in samples if s.values["controller.type"] == "smc"]
+    afsmc = [s.values["nominal.m1"] for s in samples if s.values["controller.type"] == "afsmc80"]
+    assert smc == afsmc and len(set(smc)) == 3
+    again = [s.values for s in expand(*load_sweep(_sweep_file(tmp_path)))]
+    assert again == [s.values for s in samples]  # draws come from the sweep seed only
+
+
+def test_a_failing_sample_is_a_row_and_does_not_stop_the_sweep(tmp_path):
+    text = TINY.replace("nominal.m1: {uniform: [4.0, 6.0]}",
+                        "nominal.m1: {choice: [4.5, -1.0]}").replace("samples: 3", "samples: 6")
+    text += "\n"
+    spec, bases = load_sweep(_sweep_file(tmp_path, text))
+    rows, _ = run_sweep(list(expand(spec, bases)), workers=0)
+    statuses = {r["status"] for r in rows}
+    assert "invalid" in statuses and "ok" in statuses
+    bad = next(r for r in rows if r["status"] == "invalid")
+    assert "nominal.m1: must be > 0" in bad["message"]
+
+
+def test_the_sweep_command_writes_results_summary_and_plots(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["sweep", str(_sweep_file(tmp_path)), "--workers", "0", "--out", str(out),
+                 "--logs"]) == 0
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6
+    assert {"run_id", "controller.type", "nominal.m1", "status", "max_abs_e_x", "max_abs_e_y",
+            "rms_e", "max_abs_tau", "chattering", "wall_s"} <= set(rows[0])
+    summary = (out / "summary.md").read_text()
+    assert "| afsmc80 | 3 | 100.0 % |" in summary
+    assert (out / "error_vs_nominal_m1.png").is_file()
+    assert len(list((out / "logs").glob("*.mcap"))) == 6
+
+
+@pytest.mark.parametrize("path", BAD, ids=lambda p: p.stem)
+def test_a_bad_sweep_file_gives_one_line_exit_2_and_writes_nothing(path, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--workers", "0", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(f"afsmc: error: {path.name}: ")
+    assert not out.exists()
+
+
+def test_the_shipped_robustness_sweep_has_at_least_200_runs():
+    from afsmc.resources import scenario_path
+
+    spec, bases = load_sweep(scenario_path("sweeps/robustness.yaml"))
+    samples = list(expand(spec, bases))
+    assert len(samples) >= 200
+    assert {s.values["controller.type"] for s in samples} == {"smc", "fsmc", "afsmc61",
+                                                             "afsmc80", "shahnazi"}
+    m1 = [s.values["nominal.m1"] for s in samples]
+    assert min(m1) >= 4.0 and max(m1) <= 6.0  # +-20 % of the true 5 kg
+
+
+def test_an_interrupted_sweep_keeps_its_finished_rows(tmp_path):
+    sweep = _sweep_file(tmp_path, TINY.replace("samples: 3", "samples: 200"))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "afsmc.cli", "sweep", str(sweep), "--workers", "0",
+           "--out", str(out), "--quiet"]
+    code, _, err = _interrupt(cmd, signal.SIGINT, out / "results.csv", tmp_path)
+    assert code == 130, err
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert 1 <= len(rows) < 400
+    assert "(interrupted)" in (out / "summary.md").read_text()
