@@ -47,6 +47,7 @@ __all__ = [
     "potential_energy",
     "task_space",
     "task_space_model",
+    "task_space_model_reference",
     "tip_position",
     "velocity_terms",
 ]
@@ -195,11 +196,13 @@ def task_space(
     Shapes: J, M (2, 2); h, Jdot_qd (2,). Returns (M_x (2, 2) in kg, H_x (2,) in N), so that
     M q̈ + h = J^T F is M_x Ẍ + H_x = F. Raises ``SingularConfiguration`` when J is singular.
     """
-    det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
-    scale = math.hypot(J[0, 0], J[1, 0]) * math.hypot(J[0, 1], J[1, 1])
+    (a, b), (c, d) = J.tolist()
+    det = a * d - b * c
+    scale = math.hypot(a, c) * math.hypot(b, d)
     if not abs(det) > SINGULAR_SIN_Q2 * scale:
         raise SingularConfiguration(f"Jacobian is singular (|det J| = {abs(det):.3g})")
-    J_inv = np.linalg.inv(J)
+    J_inv = np.array([[d, -b], [-c, a]]) / det  # the 2x2 adjugate over det (np.linalg.inv's
+    # answer, without its ~15 µs of dispatch per call)
     M_x = J_inv.T @ M @ J_inv
     H_x = J_inv.T @ h - M_x @ Jdot_qd
     return M_x, H_x
@@ -210,8 +213,56 @@ def task_space_model(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(J, M_x, H_x) of the measured point in the base frame, from eq. (11)-(12).
 
-    H_x = V_x qd + G_x excludes the disturbance T_dX, which no model knows.
+    H_x = V_x qd + G_x excludes the disturbance T_dX, which no model knows. The controllers
+    call this once per step, so it is written out on floats: the same sums as ``mass_matrix``,
+    ``bias``, ``jacobian``, ``jacobian_dot_qd`` and ``task_space`` (the reference, held equal by
+    a test), in a fifth of their time.
     """
+    q1, q2 = float(q[0]), float(q[1])
+    qd1, qd2 = float(qd[0]), float(qd[1])
+    L1, g = params.L1, params.g
+    c1, s1 = math.cos(q1), math.sin(q1)
+    # joint space, eq. (1)-(3): M, h = V qd + G, summed over the point masses
+    m11, m12, m22 = params.m1 * L1 * L1, 0.0, 0.0
+    hv = 0.0  # V's coefficient: -sum m L1 r sin(q2 + phi)
+    g1, g2 = params.m1 * g * L1 * c1, 0.0
+    for m, r, phi in _distal_masses(params, payload):
+        c = math.cos(q2 + phi)
+        m11 += m * (L1 * L1 + r * r + 2.0 * L1 * r * c)
+        m12 += m * (r * r + L1 * r * c)
+        m22 += m * r * r
+        hv -= m * L1 * r * math.sin(q2 + phi)
+        ct = math.cos(q1 + q2 + phi)
+        g1 += m * g * (L1 * c1 + r * ct)
+        g2 += m * g * r * ct
+    h1 = hv * (2.0 * qd1 * qd2 + qd2 * qd2) + g1
+    h2 = -hv * qd1 * qd1 + g2
+    # kinematics of the measured point, eq. (5)-(6): J = [[a, b], [c, d]], Jdot qd
+    r, phi = _measured_point(params, payload)
+    th = q1 + q2 + phi
+    st, ct = math.sin(th), math.cos(th)
+    a, b, c, d = -L1 * s1 - r * st, -r * st, L1 * c1 + r * ct, r * ct
+    w = qd1 + qd2
+    jd1 = -L1 * c1 * qd1 * qd1 - r * ct * w * w
+    jd2 = -L1 * s1 * qd1 * qd1 - r * st * w * w
+    # eq. (11)-(12): M_x = J^-T M J^-1, H_x = J^-T h - M_x Jdot qd
+    det = a * d - b * c
+    if not abs(det) > SINGULAR_SIN_Q2 * math.hypot(a, c) * math.hypot(b, d):
+        raise SingularConfiguration(f"Jacobian is singular (|det J| = {abs(det):.3g})")
+    i11, i12, i21, i22 = d / det, -b / det, -c / det, a / det  # J^-1
+    p11, p12 = m11 * i11 + m12 * i21, m11 * i12 + m12 * i22  # P = M J^-1
+    p21, p22 = m12 * i11 + m22 * i21, m12 * i12 + m22 * i22
+    x11, x12 = i11 * p11 + i21 * p21, i11 * p12 + i21 * p22  # M_x = J^-T P
+    x22 = i12 * p12 + i22 * p22
+    H1 = i11 * h1 + i21 * h2 - (x11 * jd1 + x12 * jd2)
+    H2 = i12 * h1 + i22 * h2 - (x12 * jd1 + x22 * jd2)
+    return np.array([[a, b], [c, d]]), np.array([[x11, x12], [x12, x22]]), np.array([H1, H2])
+
+
+def task_space_model_reference(
+    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``task_space_model`` composed from its parts, eq. (1)-(6) then (11)-(12)."""
     J = jacobian(q, params, payload)
     M_x, H_x = task_space(
         J,

@@ -47,7 +47,7 @@ def normalized_basis(s: np.ndarray, centres: np.ndarray, widths: np.ndarray) -> 
     """
     mu = gaussian(s, centres, widths)
     total = mu.sum(axis=1, keepdims=True)
-    if np.all(total > 1e-300):
+    if total.min() > 1e-300:
         return mu / total
     out = np.empty_like(mu)
     for i in range(mu.shape[0]):

@@ -67,8 +67,8 @@ class MujocoPlant:
         self.payload = payload
         self._jacp = np.zeros((3, self.model.nv))
         p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
-        self._pos_idx = [p + i for i in PLANE]
-        self._vel_idx = [v + i for i in PLANE]
+        self._pos = slice(p + PLANE[0], p + PLANE[1] + 1, PLANE[1] - PLANE[0])  # world x, z
+        self._vel = slice(v + PLANE[0], v + PLANE[1] + 1, PLANE[1] - PLANE[0])
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -79,7 +79,8 @@ class MujocoPlant:
     def observe(self) -> Observation:
         d = self.data
         return Observation(
-            d.qpos.copy(), d.qvel.copy(), d.sensordata[self._pos_idx], d.sensordata[self._vel_idx]
+            d.qpos.copy(), d.qvel.copy(), d.sensordata[self._pos].copy(),
+            d.sensordata[self._vel].copy()
         )
 
     def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:

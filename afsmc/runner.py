@@ -15,6 +15,7 @@ escapes from the plant or the controller: what was recorded is returned.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -56,6 +57,11 @@ class PayloadEvent:
             f"({p.offset[0]:g}, {p.offset[1]:g}) m from the link-2 tip"
             + (" (nominal model updated)" if self.update_nominal else "")
         )
+
+
+def _finite(a: np.ndarray, b: np.ndarray) -> bool:
+    """Every entry of two (2,) vectors is finite (their sum is not, if one entry is not)."""
+    return math.isfinite(a[0] + a[1] + b[0] + b[1])
 
 
 def simulate(
@@ -105,6 +111,12 @@ def simulate(
 
     controller.reset()
     plant.reset(np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float))
+    # the loop body writes rows of preallocated arrays and checks plain floats: small numpy
+    # calls (~1 µs each) would cost more than the physics step itself
+    rec_q, rec_qd, rec_x, rec_xd = rec["q"], rec["qd"], rec["x"], rec["xd"]
+    rec_s, rec_F, rec_tau, rec_tau_ext = rec["s"], rec["F"], rec["tau"], rec["tau_ext"]
+    term_rows = [(terms[key], key) for key in controller.term_names]
+    x_des_f = x_des.tolist()
     k = 0
     try:
         for k in range(n):
@@ -118,10 +130,11 @@ def simulate(
                 log.append(EventRecord(float(t[k]), k, ev.kind, ev.describe(), data=data))
             obs = plant.observe()
             q, qd, x, xd = obs.q, obs.qd, obs.x, obs.xd
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            if not _finite(q, qd):
                 status, message = "failed", f"non-finite state at t = {t[k]:.4f} s"
                 break
-            rec["q"][k], rec["qd"][k], rec["x"][k], rec["xd"][k] = q, qd, x, xd
+            rec_q[k], rec_qd[k], rec_x[k], rec_xd[k] = q, qd, x, xd
+            ex, ey = x[0] - x_des_f[k][0], x[1] - x_des_f[k][1]  # true error, before noise
             if sensor_noise is not None:
                 x, xd = x + sensor_noise[k, 0], xd + sensor_noise[k, 1]
                 q, qd = q + sensor_noise[k, 2], qd + sensor_noise[k, 3]
@@ -134,19 +147,19 @@ def simulate(
             )
             tau = out.tau if lim is None else np.clip(out.tau, -lim, lim)
             tau_ext = plant.generalized_force(F_ext[k])
-            rec["e"][k] = rec["x"][k] - x_des[k]
-            rec["s"][k], rec["F"][k], rec["tau"][k], rec["tau_ext"][k] = out.s, out.F, tau, tau_ext
-            for key, value in out.terms.items():
-                terms[key][k] = value
-            if not (np.all(np.isfinite(tau)) and np.all(np.isfinite(out.F))):
+            rec_s[k], rec_F[k], rec_tau[k], rec_tau_ext[k] = out.s, out.F, tau, tau_ext
+            for arr, key in term_rows:
+                arr[k] = out.terms[key]
+            if not _finite(out.tau, out.F):
                 status, message = "failed", f"non-finite torque at t = {t[k]:.4f} s"
                 break
-            if np.abs(out.tau).max() > max_torque:
+            tau_max = max(abs(out.tau[0]), abs(out.tau[1]))
+            if tau_max > max_torque:
                 status = "failed"
-                message = (f"unbounded torque |tau| = {np.abs(out.tau).max():.3g} N m > "
+                message = (f"unbounded torque |tau| = {tau_max:.3g} N m > "
                            f"{max_torque:g} N m at t = {t[k]:.4f} s (near the singularity?)")
                 break
-            err = float(np.hypot(*rec["e"][k]))
+            err = math.hypot(ex, ey)
             if err > max_error:
                 status = "failed"
                 message = (
@@ -168,6 +181,7 @@ def simulate(
     except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
         status, message = "failed", f"numerical failure at t = {t[k]:.4f} s: {exc}"
     kept = min(k, n) if status != "ok" else n
+    rec["e"][:kept] = rec_x[:kept] - x_des[:kept]  # e = X - X_d (14), true tip, in bulk
     level = "info" if status == "ok" else "error"
     log.append(
         EventRecord(

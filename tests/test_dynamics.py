@@ -96,9 +96,18 @@ def test_lagrange_equations_hold_for_the_point_mass_energy(arm, payload, states)
         )
 
 
+def test_the_float_task_space_model_equals_its_composition_from_the_parts(arm, payload, states):
+    for load in (None, payload):
+        for q, qd in states:
+            fast = dyn.task_space_model(q, qd, arm, load)
+            ref = dyn.task_space_model_reference(q, qd, arm, load)
+            for a, b in zip(fast, ref, strict=True):
+                np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
+
+
 def test_task_space_mass_matrix_is_positive_definite(arm, states):
     for q, qd in states:
-        _, M_x, _ = dyn.task_space_model(q, qd, arm)
+        _, M_x, _ = dyn.task_space_model_reference(q, qd, arm)  # the generic J^-T M J^-1
         np.testing.assert_allclose(M_x, M_x.T, atol=1e-9 * np.abs(M_x).max())
         assert np.all(np.linalg.eigvalsh(0.5 * (M_x + M_x.T)) > 0)
 

@@ -72,7 +72,7 @@ class AFSMC61(TaskSpaceController):
     def rho(self, s: np.ndarray) -> np.ndarray:
         """Fuzzy gain rho = eta^T Psi(s) per axis (N), eq. (59); caches Psi for ``rate``."""
         self._psi = self.rules.basis(s)
-        return np.sum(self.eta * self._psi, axis=1)
+        return (self.eta * self._psi).sum(axis=1)
 
     def force(self, sl: Sliding, model: NominalModel):
         rho = self.rho(sl.s)

@@ -127,7 +127,7 @@ class Shahnazi(TaskSpaceController):
         eta, c, zeta, kP, kI, z = self._split()
         mu = gaussian(sl.s, c, zeta)
         psi = mu / np.maximum(mu.sum(axis=1, keepdims=True), 1e-300)
-        rho = np.sum(eta * psi, axis=1)
+        rho = (eta * psi).sum(axis=1)
         pi = kP * sl.s + kI * z
         damping = self.beta @ sl.s
         self._cache = (psi, rho, c)

@@ -89,13 +89,18 @@ def _link_entity(name: str, frame: str, length: float, mass_radius: float, ts, c
     )
 
 
-def _line(name: str, points: np.ndarray, ts, color, thickness: float) -> Any:
+def _points(xy: np.ndarray) -> list[Any]:
+    """Task-space points (x, y) -> Foxglove points in the world x-z plane."""
+    return [fm.Point3(x=x, y=0.0, z=y) for x, y in xy.tolist()]
+
+
+def _line(name: str, points: list[Any], ts, color, thickness: float) -> Any:
     return fm.SceneEntity(
         timestamp=ts, frame_id="world", id=name,
         lines=[fm.LinePrimitive(
             type=fm.LinePrimitiveLineType.LineStrip, thickness=thickness, scale_invariant=True,
             pose=fm.Pose(position=fm.Vector3(), orientation=fm.Quaternion(w=1.0)),
-            points=[fm.Point3(x=float(p[0]), y=0.0, z=float(p[1])) for p in points],
+            points=points,
             color=color)],
     )
 
@@ -209,7 +214,7 @@ def _write_viewer(tf_ch, scene_ch, result: RunResult, n: int, viewer_rate: float
     L1, L2 = float(arm["L1"]), float(arm["L2"])  # type: ignore[index]
     stride = max(1, round(1.0 / (viewer_rate * result.dt)))
     timeline = _payload_timeline(result)
-    path_pts = result.x_des[: n : max(1, n // 400)]
+    path_pts = _points(result.x_des[: n : max(1, n // 400)])  # built once, sent at every update
     x = result.x[:n]
     trail_len = max(2, round(2.0 / (stride * result.dt)))
     blue, green = _color(0.2, 0.45, 0.8), _color(0.2, 0.7, 0.45)
@@ -230,7 +235,7 @@ def _write_viewer(tf_ch, scene_ch, result: RunResult, n: int, viewer_rate: float
             _link_entity("link1", "link1", L1, 0.12, ts, blue),
             _link_entity("link2", "link2", L2, 0.10, ts, green),
             _line("desired_path", path_pts, ts, _color(1.0, 0.6, 0.0, 0.8), 2.0),
-            _line("tip_trail", x[max(0, k - trail_len * stride): k + 1: stride], ts,
+            _line("tip_trail", _points(x[max(0, k - trail_len * stride): k + 1: stride]), ts,
                   _color(0.9, 0.1, 0.1), 3.0),
         ]
         deletions = []
