@@ -213,6 +213,20 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return EXIT_INTERRUPTED if interrupted else EXIT_OK
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from afsmc.bench import format_table, run_bench, write_json
+
+    def say(msg: str) -> None:
+        if not args.quiet:
+            print(f"  measuring: {msg}", file=sys.stderr, flush=True)
+
+    res = run_bench(quick=args.quick, progress=say)
+    print(format_table(res))
+    if args.json:
+        print(f"wrote: {write_json(res, args.json)}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -254,6 +268,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--logs", action="store_true", help="keep each run's MCAP log")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("bench", help="time the closed loop, the control laws and the log")
+    p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    p.add_argument("--quick", action="store_true", help="short runs: a smoke test, not numbers")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("check-model",
                        help="compare a MuJoCo model with the analytic model")

@@ -1,0 +1,248 @@
+"""``afsmc bench``: what a closed-loop step, a control law and a log cost, side by side.
+
+Everything is measured in one process, as the median of ``repeats`` timings (``perf_counter``),
+on the paper scenarios (Table 1 arm, dt = 0.5 ms, RK4):
+
+- ``bare_mj_step_us``: one bare ``mj_step`` of the arm (RK4, no Python work between steps);
+- ``closed_loop_step_us[c]``: one step of ``simulate()`` (sensor read, control law, recording
+  into the result arrays, physics), no file; ``loop_ratio[c]`` = it / bare step;
+- ``controller_call_us[c]``, ``adaptive_parameters[c]``, ``fuzzy_rules[c]``: the law alone;
+- ``logged_step_us``, ``logged_ratio``: a whole AFSMC(80) run plus writing its MCAP log at full
+  rate (every data topic one message per control step), per step;
+- ``mcap_messages_per_s``: messages in that log / the time to write it;
+- ``solve_ivp_speedup``: wall time of the 10 s AFSMC(80) paper run through ``scipy.integrate.
+  solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``.
+
+Numbers depend on the machine and its load; the ``targets`` of the performance issue are
+printed beside them. Nothing here is a test: CI only runs a smoke version (``quick=True``).
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from afsmc import __version__
+from afsmc.resources import PAPER_STEPS, scenario_path
+
+__all__ = ["TARGETS", "format_table", "run_bench", "solve_ivp_closed_loop"]
+
+LOGGED_CONTROLLER = "afsmc80"
+TARGETS = {"loop_ratio": 2.0, "logged_ratio": 4.0, "solve_ivp_speedup": 10.0}
+
+
+def _median_time(fn: Callable[[], Any], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def _paper_scenario(controller: str, duration: float):
+    from afsmc.schema import load_scenario
+
+    name = next(s for s in PAPER_STEPS if s.endswith(f"_{controller}"))
+    return load_scenario(scenario_path(f"paper/{name}.yaml"), [("duration", duration)])
+
+
+def bare_mj_step_us(steps: int, repeats: int) -> float:
+    """µs per bare mj_step of the paper arm (RK4, dt = 0.5 ms), from a generic state."""
+    from afsmc.params import TABLE1_TRUE
+    from afsmc.plant import MujocoPlant
+
+    plant = MujocoPlant(TABLE1_TRUE, timestep=5e-4)
+    m, d = plant.model, plant.data
+
+    def loop() -> None:
+        plant.reset(np.array([0.3, 1.2]), np.zeros(2))
+        d.ctrl[:] = (20.0, 5.0)
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+
+    return _median_time(loop, repeats) / steps * 1e6
+
+
+def closed_loop_step_us(scn, repeats: int) -> tuple[float, Any]:
+    """µs per control step of ``simulate()`` (the model build is outside the timing)."""
+    from afsmc.runner import simulate
+    from afsmc.scenario import build
+
+    times, result = [], None
+    for _ in range(repeats):
+        setup = build(scn)
+        kwargs = setup.simulate_kwargs()
+        t0 = time.perf_counter()
+        result = simulate(**kwargs)
+        times.append(time.perf_counter() - t0)
+        if result.status != "ok":
+            raise RuntimeError(f"{scn.name}: {result.message}")
+    assert result is not None
+    return float(np.median(times)) / (result.steps - 1) * 1e6, result
+
+
+def logged_run(scn, repeats: int) -> tuple[float, float, int]:
+    """(µs per step of run + full-rate log, seconds to write the log, messages in it)."""
+    from mcap.reader import make_reader
+
+    from afsmc.runs import run_and_log
+
+    totals, writes, messages = [], [], 0
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "bench.mcap"
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            logged = run_and_log(scn, out)
+            totals.append(time.perf_counter() - t0)
+            writes.append(logged.write_seconds)
+        with out.open("rb") as f:
+            stats = make_reader(f).get_summary().statistics  # type: ignore[union-attr]
+            messages = int(stats.message_count)
+        steps = logged.result.steps - 1
+    return float(np.median(totals)) / steps * 1e6, float(np.median(writes)), messages
+
+
+def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9):
+    """The same closed loop as one continuous ODE y = (q, qd, state), integrated by
+    ``scipy.integrate.solve_ivp`` (RK45) on the analytic model: the controller is evaluated
+    inside the right-hand side, the disturbance is the scenario's sine. Returns the solution."""
+    from scipy.integrate import solve_ivp
+
+    from afsmc import dynamics as dyn
+    from afsmc.scenario import build
+
+    setup = build(scn)
+    ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
+    amp = np.asarray(scn.disturbance[0].amplitude, dtype=float)
+    omega = float(scn.disturbance[0].omega)
+    ns = ctrl.state.size
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        q, qd = y[0:2], y[2:4]
+        ctrl.state = y[4:]
+        x_d, xd_d, xdd_d = (a[0] for a in traj.sample(np.array([t])))
+        J_true = dyn.jacobian(q, arm)
+        model = ctrl.model(q, qd)
+        sl = ctrl.sliding(model, dyn.tip_position(q, arm), J_true @ qd, x_d, xd_d, xdd_d)
+        F, _ = ctrl.force(sl, model)
+        tau = model.J.T @ F + J_true.T @ (-amp * np.sin(omega * t))
+        qdd = np.linalg.solve(dyn.mass_matrix(q, arm), tau - dyn.bias(q, qd, arm))
+        return np.concatenate([qd, qdd, ctrl.rate(sl) if ns else np.zeros(0)])
+
+    y0 = np.concatenate([setup.q0, setup.qd0, ctrl.state])
+    return solve_ivp(rhs, (0.0, scn.duration), y0, method="RK45", rtol=rtol, atol=atol)
+
+
+def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None,
+              progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """All measurements as one JSON-ready dict. ``quick``: short runs (a smoke test)."""
+    from afsmc.cost import controller_call_us
+    from afsmc.scenario import build
+
+    say = progress or (lambda _msg: None)
+    names = controllers or tuple(s.split("_", 2)[-1] for s in PAPER_STEPS)
+    loop_duration, repeats = (0.2, 1) if quick else (2.0, 5)
+    say("bare mj_step")
+    bare = bare_mj_step_us(500 if quick else 20_000, repeats)
+    out: dict[str, Any] = {
+        "machine": {"python": platform.python_version(), "platform": platform.platform(),
+                    "processor": platform.processor() or platform.machine(),
+                    "mujoco": mujoco.__version__, "numpy": np.__version__,
+                    "afsmc": __version__},
+        "quick": quick,
+        "bare_mj_step_us": bare,
+        "closed_loop_step_us": {}, "loop_ratio": {}, "controller_call_us": {},
+        "adaptive_parameters": {}, "fuzzy_rules": {},
+    }
+    for name in names:
+        say(f"closed loop {name}")
+        scn = _paper_scenario(name, loop_duration)
+        step_us, result = closed_loop_step_us(scn, repeats)
+        controller = build(scn).controller
+        out["closed_loop_step_us"][name] = step_us
+        out["loop_ratio"][name] = step_us / bare
+        out["controller_call_us"][name] = controller_call_us(
+            controller, result, calls=200 if quick else 2000, repeats=repeats)
+        out["adaptive_parameters"][name] = controller.adaptive_parameters
+        out["fuzzy_rules"][name] = controller.fuzzy_rules
+
+    say("logged run")
+    scn = _paper_scenario(LOGGED_CONTROLLER, 0.2 if quick else 10.0)
+    logged_us, write_s, messages = logged_run(scn, 1 if quick else 3)
+    out["logged_step_us"] = logged_us
+    out["logged_ratio"] = logged_us / bare
+    out["logged_controller"] = LOGGED_CONTROLLER
+    out["mcap_messages"] = messages
+    out["mcap_write_s"] = write_s
+    out["mcap_messages_per_s"] = messages / write_s
+
+    say("solve_ivp")
+    scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 10.0)
+    ours = _median_time(lambda: closed_loop_step_us(scn, 1), 1 if quick else 3)
+    t0 = time.perf_counter()
+    sol = solve_ivp_closed_loop(scn)
+    theirs = time.perf_counter() - t0
+    out["solve_ivp_s"] = theirs
+    out["simulate_s"] = ours
+    out["solve_ivp_rhs_evaluations"] = int(sol.nfev)
+    out["solve_ivp_status"] = int(sol.status)
+    out["solve_ivp_speedup"] = theirs / ours
+    out["targets"] = {"loop_ratio": f"<= {TARGETS['loop_ratio']} (afsmc80)",
+                      "logged_ratio": f"<= {TARGETS['logged_ratio']}",
+                      "solve_ivp_speedup": f">= {TARGETS['solve_ivp_speedup']}"}
+    return out
+
+
+def format_table(res: dict[str, Any]) -> str:
+    """The benchmark as a Markdown table (what ``afsmc bench`` prints and the README shows)."""
+    from afsmc.tables import markdown_table
+
+    rows = [[name, f"{res['closed_loop_step_us'][name]:.1f}", f"{res['loop_ratio'][name]:.2f}",
+             f"{res['controller_call_us'][name]:.1f}", res["adaptive_parameters"][name],
+             res["fuzzy_rules"][name]] for name in res["closed_loop_step_us"]]
+    table = markdown_table(["controller", "closed-loop step (µs)", "loop_ratio",
+                            "control law (µs/call)", "adaptive parameters", "fuzzy rules"], rows)
+    met = {
+        "loop_ratio": res["loop_ratio"].get(LOGGED_CONTROLLER, float("nan"))
+        <= TARGETS["loop_ratio"],
+        "logged_ratio": res["logged_ratio"] <= TARGETS["logged_ratio"],
+        "solve_ivp_speedup": res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"],
+    }
+
+    def mark(key: str) -> str:
+        return "met" if met[key] else "NOT met"
+
+    lines = [
+        f"bare mj_step (RK4): {res['bare_mj_step_us']:.2f} µs",
+        "",
+        table,
+        "",
+        f"logged run ({res['logged_controller']}, every topic at full rate): "
+        f"{res['logged_step_us']:.1f} µs/step, logged_ratio {res['logged_ratio']:.2f} "
+        f"(target <= {TARGETS['logged_ratio']}: {mark('logged_ratio')})",
+        f"MCAP: {res['mcap_messages']} messages in {res['mcap_write_s']:.2f} s = "
+        f"{res['mcap_messages_per_s']:,.0f} messages/s",
+        f"solve_ivp (RK45, rtol 1e-6): {res['solve_ivp_s']:.2f} s "
+        f"({res['solve_ivp_rhs_evaluations']} rhs calls) vs simulate() {res['simulate_s']:.2f} s:"
+        f" speedup {res['solve_ivp_speedup']:.1f} (target >= {TARGETS['solve_ivp_speedup']}: "
+        f"{mark('solve_ivp_speedup')})",
+        f"loop_ratio of {LOGGED_CONTROLLER}: target <= {TARGETS['loop_ratio']}: "
+        f"{mark('loop_ratio')}",
+    ]
+    return "\n".join(lines)
+
+
+def write_json(res: dict[str, Any], path: Path | str) -> Path:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(res, indent=2, sort_keys=False) + "\n", encoding="utf-8")
+    return p

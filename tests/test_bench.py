@@ -1,0 +1,41 @@
+"""The benchmark runs end to end (a smoke run: no timing is asserted in CI)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from afsmc.bench import _paper_scenario, solve_ivp_closed_loop
+from afsmc.cli import main
+from afsmc.scenario import run
+
+KEYS = ("bare_mj_step_us", "closed_loop_step_us", "loop_ratio", "controller_call_us",
+        "adaptive_parameters", "fuzzy_rules", "logged_step_us", "logged_ratio",
+        "mcap_messages_per_s", "solve_ivp_speedup")
+
+
+def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--quiet", "--json", str(out)]) == 0
+    res = json.loads(out.read_text())
+    assert set(KEYS) <= set(res)
+    assert set(res["loop_ratio"]) == {"smc", "fsmc", "afsmc61", "afsmc80", "shahnazi"}
+    assert all(v > 0 for v in res["closed_loop_step_us"].values())
+    assert res["adaptive_parameters"]["smc"] == 0
+    assert res["adaptive_parameters"]["afsmc80"] == 10  # 2 axes x 5 rules
+    assert res["fuzzy_rules"]["afsmc61"] == 7
+    assert res["mcap_messages"] > 0 and res["solve_ivp_status"] == 0
+    assert "loop_ratio" in capsys.readouterr().out
+
+
+def test_the_solve_ivp_alternative_integrates_the_same_closed_loop():
+    """Continuous-time RK45 with the law inside the ODE vs our zero-order-hold loop on the
+    analytic plant: the same arm, law and disturbance, so the motions agree closely."""
+    scn = _paper_scenario("afsmc80", 0.05)
+    ours = run(scn, backend="analytic")
+    sol = solve_ivp_closed_loop(scn)
+    assert sol.status == 0
+    q_end = sol.y[0:2, -1]
+    assert np.abs(q_end - ours.q[-1]).max() < 5e-4  # measured 9e-5 after 50 ms
+    assert np.abs(q_end - ours.q[0]).max() > 1e-3  # and the arm did move
