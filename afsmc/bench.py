@@ -111,10 +111,20 @@ def logged_run(scn, repeats: int) -> tuple[float, float, int]:
     return float(np.median(totals)) / steps * 1e6, float(np.median(writes)), messages
 
 
-def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9):
+class _OverBudget(Exception):
+    pass
+
+
+def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9,
+                          budget_s: float | None = None) -> dict[str, Any]:
     """The same closed loop as one continuous ODE y = (q, qd, state), integrated by
     ``scipy.integrate.solve_ivp`` (RK45) on the analytic model: the controller is evaluated
-    inside the right-hand side, the disturbance is the scenario's sine. Returns the solution."""
+    inside the right-hand side, the disturbance is the scenario's sine.
+
+    A sgn(s) law makes this ODE discontinuous on s = 0 (a Filippov system): RK45 keeps
+    rejecting steps across the switching surface and crawls. ``budget_s`` stops it after that
+    many seconds of wall time. Returns {finished, t_reached, seconds, nfev, q_end, sol}.
+    """
     from scipy.integrate import solve_ivp
 
     from afsmc import dynamics as dyn
@@ -126,7 +136,13 @@ def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9):
     omega = float(scn.disturbance[0].omega)
     ns = ctrl.state.size
 
+    reached = [0.0, 0]
+    t0 = time.perf_counter()
+
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        reached[0], reached[1] = max(reached[0], t), reached[1] + 1
+        if budget_s is not None and time.perf_counter() - t0 > budget_s:
+            raise _OverBudget
         q, qd = y[0:2], y[2:4]
         ctrl.state = y[4:]
         x_d, xd_d, xdd_d = (a[0] for a in traj.sample(np.array([t])))
@@ -139,39 +155,59 @@ def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9):
         return np.concatenate([qd, qdd, ctrl.rate(sl) if ns else np.zeros(0)])
 
     y0 = np.concatenate([setup.q0, setup.qd0, ctrl.state])
-    return solve_ivp(rhs, (0.0, scn.duration), y0, method="RK45", rtol=rtol, atol=atol)
+    try:
+        sol = solve_ivp(rhs, (0.0, scn.duration), y0, method="RK45", rtol=rtol, atol=atol)
+    except _OverBudget:
+        return {"finished": False, "t_reached": reached[0], "nfev": reached[1],
+                "seconds": time.perf_counter() - t0, "q_end": None, "sol": None}
+    return {"finished": sol.status == 0, "t_reached": float(sol.t[-1]), "nfev": int(sol.nfev),
+            "seconds": time.perf_counter() - t0, "q_end": sol.y[0:2, -1], "sol": sol}
 
 
 def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None,
+              ivp_budget_s: float = 60.0,
               progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """All measurements as one JSON-ready dict. ``quick``: short runs (a smoke test)."""
+    """All measurements as one JSON-ready dict. ``quick``: short runs (a smoke test).
+    ``ivp_budget_s``: wall-time budget of the solve_ivp run (see ``solve_ivp_closed_loop``)."""
     from afsmc.cost import controller_call_us
     from afsmc.scenario import build
 
     say = progress or (lambda _msg: None)
     names = controllers or tuple(s.split("_", 2)[-1] for s in PAPER_STEPS)
     loop_duration, repeats = (0.2, 1) if quick else (2.0, 5)
-    say("bare mj_step")
-    bare = bare_mj_step_us(500 if quick else 20_000, repeats)
+    say("warm-up")  # the first seconds of a process run up to 2x slower (clocks, caches)
+    closed_loop_step_us(_paper_scenario(LOGGED_CONTROLLER, 0.1 if quick else 3.0), 1)
+    # the machine's speed drifts (a shared VM: +-30 % over seconds), so every repeat times the
+    # bare step and each closed loop back to back, and the ratio is taken within a repeat
+    scenarios = {name: _paper_scenario(name, loop_duration) for name in names}
+    bare_us: list[float] = []
+    step_us: dict[str, list[float]] = {name: [] for name in names}
+    results = {}
+    for r in range(repeats):
+        say(f"bare mj_step and closed loops, repeat {r + 1} of {repeats}")
+        bare_us.append(bare_mj_step_us(500 if quick else 4000, 1))
+        for name in names:
+            us, results[name] = closed_loop_step_us(scenarios[name], 1)
+            step_us[name].append(us)
+    bare = float(np.median(bare_us))
     out: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(),
                     "mujoco": mujoco.__version__, "numpy": np.__version__,
                     "afsmc": __version__},
         "quick": quick,
+        "repeats": repeats,
         "bare_mj_step_us": bare,
         "closed_loop_step_us": {}, "loop_ratio": {}, "controller_call_us": {},
         "adaptive_parameters": {}, "fuzzy_rules": {},
     }
     for name in names:
-        say(f"closed loop {name}")
-        scn = _paper_scenario(name, loop_duration)
-        step_us, result = closed_loop_step_us(scn, repeats)
-        controller = build(scn).controller
-        out["closed_loop_step_us"][name] = step_us
-        out["loop_ratio"][name] = step_us / bare
+        say(f"control law {name}")
+        controller = build(scenarios[name]).controller
+        out["closed_loop_step_us"][name] = float(np.median(step_us[name]))
+        out["loop_ratio"][name] = float(np.median(np.divide(step_us[name], bare_us)))
         out["controller_call_us"][name] = controller_call_us(
-            controller, result, calls=200 if quick else 2000, repeats=repeats)
+            controller, results[name], calls=200 if quick else 2000, repeats=repeats)
         out["adaptive_parameters"][name] = controller.adaptive_parameters
         out["fuzzy_rules"][name] = controller.fuzzy_rules
 
@@ -188,14 +224,18 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     say("solve_ivp")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 10.0)
     ours = _median_time(lambda: closed_loop_step_us(scn, 1), 1 if quick else 3)
-    t0 = time.perf_counter()
-    sol = solve_ivp_closed_loop(scn)
-    theirs = time.perf_counter() - t0
-    out["solve_ivp_s"] = theirs
+    ivp = solve_ivp_closed_loop(scn, budget_s=ivp_budget_s)
     out["simulate_s"] = ours
-    out["solve_ivp_rhs_evaluations"] = int(sol.nfev)
-    out["solve_ivp_status"] = int(sol.status)
-    out["solve_ivp_speedup"] = theirs / ours
+    out["solve_ivp_s"] = ivp["seconds"]
+    out["solve_ivp_finished"] = ivp["finished"]
+    out["solve_ivp_t_reached"] = ivp["t_reached"]
+    out["solve_ivp_rhs_evaluations"] = ivp["nfev"]
+    # unfinished within the budget: solve_ivp needs more than the budget, so budget / ours is
+    # a lower bound of the speedup; the extrapolation assumes it keeps its pace
+    out["solve_ivp_speedup"] = ivp["seconds"] / ours
+    out["solve_ivp_speedup_is_lower_bound"] = not ivp["finished"]
+    out["solve_ivp_speedup_extrapolated"] = (
+        ivp["seconds"] * scn.duration / max(ivp["t_reached"], 1e-12) / ours)
     out["targets"] = {"loop_ratio": f"<= {TARGETS['loop_ratio']} (afsmc80)",
                       "logged_ratio": f"<= {TARGETS['logged_ratio']}",
                       "solve_ivp_speedup": f">= {TARGETS['solve_ivp_speedup']}"}
@@ -231,14 +271,26 @@ def format_table(res: dict[str, Any]) -> str:
         f"(target <= {TARGETS['logged_ratio']}: {mark('logged_ratio')})",
         f"MCAP: {res['mcap_messages']} messages in {res['mcap_write_s']:.2f} s = "
         f"{res['mcap_messages_per_s']:,.0f} messages/s",
-        f"solve_ivp (RK45, rtol 1e-6): {res['solve_ivp_s']:.2f} s "
-        f"({res['solve_ivp_rhs_evaluations']} rhs calls) vs simulate() {res['simulate_s']:.2f} s:"
-        f" speedup {res['solve_ivp_speedup']:.1f} (target >= {TARGETS['solve_ivp_speedup']}: "
-        f"{mark('solve_ivp_speedup')})",
+        ivp_line(res),
         f"loop_ratio of {LOGGED_CONTROLLER}: target <= {TARGETS['loop_ratio']}: "
         f"{mark('loop_ratio')}",
     ]
     return "\n".join(lines)
+
+
+def ivp_line(res: dict[str, Any]) -> str:
+    """The solve_ivp comparison in one line (finished, or stopped at its time budget)."""
+    ok = res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"]
+    verdict = f"target >= {TARGETS['solve_ivp_speedup']}: {'met' if ok else 'NOT met'}"
+    if res["solve_ivp_finished"]:
+        return (f"solve_ivp (RK45, rtol 1e-6): {res['solve_ivp_s']:.2f} s "
+                f"({res['solve_ivp_rhs_evaluations']} rhs calls) vs simulate() "
+                f"{res['simulate_s']:.2f} s: speedup {res['solve_ivp_speedup']:.1f} ({verdict})")
+    return (f"solve_ivp (RK45, rtol 1e-6) reached t = {res['solve_ivp_t_reached']:.3f} s of the "
+            f"run in {res['solve_ivp_s']:.1f} s ({res['solve_ivp_rhs_evaluations']} rhs calls; "
+            f"sgn(s) makes the ODE discontinuous) vs simulate() {res['simulate_s']:.2f} s for all "
+            f"of it: speedup >= {res['solve_ivp_speedup']:.0f}, about "
+            f"{res['solve_ivp_speedup_extrapolated']:.0f} at its pace ({verdict})")
 
 
 def write_json(res: dict[str, Any], path: Path | str) -> Path:

@@ -220,7 +220,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"  measuring: {msg}", file=sys.stderr, flush=True)
 
-    res = run_bench(quick=args.quick, progress=say)
+    res = run_bench(quick=args.quick, ivp_budget_s=args.ivp_budget, progress=say)
     print(format_table(res))
     if args.json:
         print(f"wrote: {write_json(res, args.json)}")
@@ -272,6 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="time the closed loop, the control laws and the log")
     p.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     p.add_argument("--quick", action="store_true", help="short runs: a smoke test, not numbers")
+    p.add_argument("--ivp-budget", type=float, default=60.0, metavar="S",
+                   help="stop the solve_ivp comparison after S seconds (default 60)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_bench)
 

@@ -24,8 +24,9 @@ TERMS_5 = ("NB", "NS", "ZE", "PS", "PB")
 
 def zmf(s: np.ndarray, half_width: float = 0.5) -> np.ndarray:
     """Eq. (49), A_1^1: 1 for s <= -a, 0 for s >= a, quadratic in between (a = half_width)."""
-    u = np.clip(np.asarray(s, dtype=float) / (2.0 * half_width) + 0.5, 0.0, 1.0)  # 0 .. 1
-    return np.where(u <= 0.5, 1.0 - 2.0 * u * u, 2.0 * (u - 1.0) ** 2)
+    u = np.asarray(s, dtype=float) / (2.0 * half_width) + 0.5
+    u = np.minimum(np.maximum(u, 0.0), 1.0)  # clipped to 0 .. 1 (np.clip costs 3x more)
+    return np.where(u <= 0.5, 1.0 - 2.0 * u * u, 2.0 * (u - 1.0) * (u - 1.0))
 
 
 def smf(s: np.ndarray, half_width: float = 0.5) -> np.ndarray:

@@ -20,7 +20,7 @@ from afsmc.params import ArmParams, Payload
 
 __all__ = ["BACKENDS", "AnalyticPlant", "MujocoPlant", "Observation", "Plant", "make_plant"]
 
-PLANE = [0, 2]  # world x, z are the task-space x, y
+XZ = slice(0, 3, 2)  # world x, z (of a 3-vector) are the task-space x, y
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,8 +67,8 @@ class MujocoPlant:
         self.payload = payload
         self._jacp = np.zeros((3, self.model.nv))
         p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
-        self._pos = slice(p + PLANE[0], p + PLANE[1] + 1, PLANE[1] - PLANE[0])  # world x, z
-        self._vel = slice(v + PLANE[0], v + PLANE[1] + 1, PLANE[1] - PLANE[0])
+        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (views, not copies)
+        self._vel = slice(v, v + 3, 2)
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
@@ -86,7 +86,7 @@ class MujocoPlant:
     def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:
         """tau_ext = J_true(q)^T F_ext for a force F_ext (N) at the tool point (MuJoCo's J)."""
         mujoco.mj_jacSite(self.model, self.data, self._jacp, None, self.ids.tool_site)
-        return self._jacp[PLANE].T @ F_ext
+        return self._jacp[XZ].T @ F_ext
 
     def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
         d = self.data

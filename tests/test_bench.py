@@ -25,7 +25,7 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     assert res["adaptive_parameters"]["smc"] == 0
     assert res["adaptive_parameters"]["afsmc80"] == 10  # 2 axes x 5 rules
     assert res["fuzzy_rules"]["afsmc61"] == 7
-    assert res["mcap_messages"] > 0 and res["solve_ivp_status"] == 0
+    assert res["mcap_messages"] > 0 and res["solve_ivp_finished"]
     assert "loop_ratio" in capsys.readouterr().out
 
 
@@ -34,8 +34,8 @@ def test_the_solve_ivp_alternative_integrates_the_same_closed_loop():
     analytic plant: the same arm, law and disturbance, so the motions agree closely."""
     scn = _paper_scenario("afsmc80", 0.05)
     ours = run(scn, backend="analytic")
-    sol = solve_ivp_closed_loop(scn)
-    assert sol.status == 0
-    q_end = sol.y[0:2, -1]
+    ivp = solve_ivp_closed_loop(scn)
+    assert ivp["finished"]
+    q_end = ivp["q_end"]
     assert np.abs(q_end - ours.q[-1]).max() < 5e-4  # measured 9e-5 after 50 ms
     assert np.abs(q_end - ours.q[0]).max() > 1e-3  # and the arm did move
