@@ -17,6 +17,7 @@ row. A failed, diverged or invalid sample is a row with its status; it never sto
 from __future__ import annotations
 
 import itertools
+import signal
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -212,13 +213,18 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
         for key in METRIC_COLUMNS:
             row[key] = float(logged.metrics.get(key, float("nan")))
     except UserError as exc:
-        row.update(status="invalid", message=str(exc),
-                   controller=(sample.scenario.get("controller") or {}).get("type", ""))
+        row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
-        row.update(status="error", message=f"{type(exc).__name__}: {exc}",
-                   controller=(sample.scenario.get("controller") or {}).get("type", ""))
+        row = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
+    """The row of a sample that produced no metrics."""
+    return {"run_id": sample.run_id, "base": sample.base, **sample.values, "status": status,
+            "message": message,
+            "controller": (sample.scenario.get("controller") or {}).get("type", "")}
 
 
 def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = None,
@@ -248,29 +254,44 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
+        # workers start with SIGINT ignored (inherited across exec), so a Ctrl-C at the
+        # terminal, which reaches the whole process group, stops only this driver: it cancels
+        # the tasks and closes the cluster, and no worker dies printing a traceback
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+        finally:
+            signal.signal(signal.SIGINT, handler)
         client = Client(cluster)
     else:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout="5s")
         except OSError as exc:
             raise UserError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     futures = []
     try:
         futures = client.map(run_sample, samples, log_dir=log_dir, pure=False)
+        sample_of = {f.key: s for f, s in zip(futures, samples, strict=True)}
         for future in as_completed(futures):
-            row = future.result()
-            if row["status"] == "interrupted":  # a worker got the terminal's Ctrl-C too
+            try:
+                row = future.result()
+            except Exception as exc:  # the worker died under it (KilledWorker, ...): a row
+                row = _error_row(sample_of[future.key], "error", f"{type(exc).__name__}: {exc}")
+            if row["status"] == "interrupted":  # a worker got a Ctrl-C of its own
                 raise KeyboardInterrupt
             rows.append(row)
             if on_row:
                 on_row(row, len(rows), total)
     except KeyboardInterrupt:
         interrupted = True
-        client.cancel(futures)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        try:
+            if interrupted:
+                client.cancel(futures)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        except KeyboardInterrupt:  # a second Ctrl-C: leave the workers to die with us
+            interrupted = True
     return sorted(rows, key=lambda r: r["run_id"]), interrupted

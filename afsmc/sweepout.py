@@ -22,23 +22,27 @@ def columns_for(varied: Sequence[str]) -> list[str]:
 
 
 class CsvRows:
-    """results.csv written row by row as runs finish, so an interrupted sweep keeps them."""
+    """results.csv written row by row as runs finish, so an interrupted sweep keeps them.
+    The file is created with the first row: a sweep that cannot start writes nothing."""
 
     def __init__(self, path: Path, columns: list[str]) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
         self.columns = columns
-        self._f = path.open("w", newline="", encoding="utf-8")
-        self._w = csv.DictWriter(self._f, fieldnames=columns, extrasaction="ignore")
-        self._w.writeheader()
-        self._f.flush()
+        self._f: Any = None
+        self._w: Any = None
 
     def add(self, row: dict[str, Any]) -> None:
+        if self._f is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._f = self.path.open("w", newline="", encoding="utf-8")
+            self._w = csv.DictWriter(self._f, fieldnames=self.columns, extrasaction="ignore")
+            self._w.writeheader()
         self._w.writerow(row)
         self._f.flush()
 
     def close(self) -> None:
-        self._f.close()
+        if self._f is not None:
+            self._f.close()
 
 
 def _finite(values) -> np.ndarray:
@@ -81,6 +85,7 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], var
                   summary: str) -> list[Path]:
     """Final, sorted results.csv (+ parquet), summary.md and one plot per varied field."""
     written = []
+    out.mkdir(parents=True, exist_ok=True)
     path = out / "results.csv"
     with path.open("w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")

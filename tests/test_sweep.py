@@ -122,3 +122,40 @@ def test_an_interrupted_sweep_keeps_its_finished_rows(tmp_path):
         rows = list(csv.DictReader(f))
     assert 1 <= len(rows) < 400
     assert "(interrupted)" in (out / "summary.md").read_text()
+
+
+def test_an_unreachable_scheduler_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["sweep", str(_sweep_file(tmp_path)), "--scheduler", "tcp://127.0.0.1:9",
+                 "--out", str(out)])
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--scheduler tcp://127.0.0.1:9: cannot connect" in err
+    assert not out.exists()
+
+
+def test_a_ctrl_c_to_the_whole_process_group_stops_a_dask_sweep_cleanly(tmp_path):
+    """A terminal's Ctrl-C reaches the driver and every worker process: the driver keeps its
+    rows and exits 130, and no worker prints a traceback."""
+    import os
+    import subprocess
+    import time
+
+    sweep = _sweep_file(tmp_path, TINY.replace("samples: 3", "samples: 200"))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "afsmc.cli", "sweep", str(sweep), "--workers", "2", "--out",
+         str(out), "--quiet"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        start_new_session=True)
+    csv_path = out / "results.csv"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not (
+            csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()
+    assert "Traceback" not in err.decode()
+    with csv_path.open() as f:
+        assert 2 <= len(list(csv.DictReader(f))) < 400
+    assert "(interrupted)" in (out / "summary.md").read_text()
