@@ -49,7 +49,7 @@ def _median_time(fn: Callable[[], Any], repeats: int) -> float:
 
 
 def _paper_scenario(controller: str, duration: float):
-    from afsmc.schema import load_scenario
+    from afsmc.scenario_file import load_scenario
 
     name = next(s for s in PAPER_STEPS if s.endswith(f"_{controller}"))
     return load_scenario(scenario_path(f"paper/{name}.yaml"), [("duration", duration)])

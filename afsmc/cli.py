@@ -85,7 +85,7 @@ def _install_sigterm() -> None:
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.runs import default_log_path, run_and_log
     from afsmc.scenario import load_checked
-    from afsmc.schema import parse_overrides
+    from afsmc.scenario_file import parse_overrides
 
     scn = load_checked(args.scenario, parse_overrides(args.set or []))
     out = Path(args.out) if args.out else default_log_path(scn)

@@ -17,7 +17,8 @@ from afsmc.paper import STEP_SCENARIOS
 from afsmc.resources import BASELINES, scenario_path
 from afsmc.runs import LoggedRun, run_and_log
 from afsmc.scenario import make_controller
-from afsmc.schema import Scenario, apply_overrides, read_yaml, scenario_from_dict
+from afsmc.scenario_file import apply_overrides, read_yaml, scenario_from_dict
+from afsmc.schema import Scenario
 from afsmc.validate import ValidationReport, validate_log
 
 __all__ = ["RUNS", "Reproduction", "reproduce"]

@@ -8,7 +8,8 @@ from pathlib import Path
 from afsmc import __version__, mcaplog, metrics
 from afsmc.result import RunResult
 from afsmc.scenario import run
-from afsmc.schema import Scenario, to_yaml
+from afsmc.scenario_file import to_yaml
+from afsmc.schema import Scenario
 
 __all__ = ["LoggedRun", "default_log_path", "run_and_log"]
 

@@ -227,10 +227,10 @@ def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarra
 
 
 def load_checked(path, overrides=None) -> Scenario:
-    """``schema.load_scenario`` plus ``preflight``; every error names the file and the field."""
+    """``scenario_file.load_scenario`` plus ``preflight``; errors name the file and the field."""
     from pathlib import Path
 
-    from afsmc.schema import load_scenario
+    from afsmc.scenario_file import load_scenario
 
     scn = load_scenario(path, overrides)
     try:

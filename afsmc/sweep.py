@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from afsmc.errors import UserError
-from afsmc.schema import apply_overrides, format_validation_error, read_yaml
+from afsmc.scenario_file import apply_overrides, format_validation_error, read_yaml
 
 __all__ = [
     "METRIC_COLUMNS",
@@ -144,7 +144,7 @@ def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
         bases[base] = scn
     # a field that does not exist is an error of the sweep file, not N failed rows: validate
     # the first sample of every base and grid point and refuse unknown keys
-    from afsmc.schema import scenario_from_dict
+    from afsmc.scenario_file import scenario_from_dict
 
     for base, scn in bases.items():  # the fixed part must be valid on its own
         scenario_from_dict(_override(scn, spec.set), source=f"{p.name}: set on {base}")
@@ -196,7 +196,7 @@ def expand(spec: SweepSpec, bases: dict[str, dict[str, Any]]) -> Iterator[Sample
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     """Run one sample (in a worker or in-process); always returns a row, never raises."""
     from afsmc.runs import run_and_log
-    from afsmc.schema import scenario_from_dict
+    from afsmc.scenario_file import scenario_from_dict
 
     t0 = time.perf_counter()
     row: dict[str, Any] = {"run_id": sample.run_id, "base": sample.base, **sample.values}

@@ -102,7 +102,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     import yaml
 
     from afsmc.scenario import payload_events, payload_of, run, true_params
-    from afsmc.schema import scenario_from_dict
+    from afsmc.scenario_file import scenario_from_dict
 
     if not data.scenario_yaml:
         raise UserError(f"{name}: the log has no scenario.yaml attachment")

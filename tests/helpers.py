@@ -5,7 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 from afsmc.resources import scenario_path
-from afsmc.schema import Scenario, apply_overrides, read_yaml, scenario_from_dict
+from afsmc.scenario_file import apply_overrides, read_yaml, scenario_from_dict
+from afsmc.schema import Scenario
 
 
 def shipped(relative: str, **overrides: Any) -> Scenario:
