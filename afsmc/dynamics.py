@@ -103,15 +103,20 @@ def mass_matrix(q: np.ndarray, params: ArmParams, payload: Payload | None = None
     return np.array([[m11, m12], [m12, m22]])
 
 
+def _coriolis_coefficient(q: np.ndarray, params: ArmParams, payload: Payload | None) -> float:
+    """h(q2) = -sum m L1 r sin(q2 + phi) over link 2's masses (kg m^2): V = h [[qd2, qd1 + qd2],
+    [-qd1, 0]]."""
+    q2 = float(q[1])
+    return -sum(m * params.L1 * r * math.sin(q2 + phi) for m, r, phi in
+                _distal_masses(params, payload))
+
+
 def coriolis_matrix(
     q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
 ) -> np.ndarray:
     """Coriolis/centrifugal matrix V(q, qd) (kg m^2/s), shape (2, 2), Christoffel form."""
-    q2 = float(q[1])
+    h = _coriolis_coefficient(q, params, payload)
     qd1, qd2 = float(qd[0]), float(qd[1])
-    h = 0.0
-    for m, r, phi in _distal_masses(params, payload):
-        h -= m * params.L1 * r * math.sin(q2 + phi)
     return np.array([[h * qd2, h * (qd1 + qd2)], [-h * qd1, 0.0]])
 
 
@@ -119,11 +124,8 @@ def velocity_terms(
     q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
 ) -> np.ndarray:
     """V(q, qd) qd (N m), shape (2,)."""
-    q2 = float(q[1])
+    h = _coriolis_coefficient(q, params, payload)
     qd1, qd2 = float(qd[0]), float(qd[1])
-    h = 0.0
-    for m, r, phi in _distal_masses(params, payload):
-        h -= m * params.L1 * r * math.sin(q2 + phi)
     return np.array([h * (2.0 * qd1 * qd2 + qd2 * qd2), -h * qd1 * qd1])
 
 

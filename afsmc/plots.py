@@ -52,54 +52,46 @@ def tip_path(results: Sequence[RunResult], path: Path | str, *, title: str = "",
     return save(fig, path)
 
 
-def tracking_errors(results: Sequence[RunResult], path: Path | str, *, title: str = "",
-                    labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
-    """e_x, e_y against time (paper Figs. 4, 6, 8, 12, 15); a zoomed row after the transient."""
+def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
+                 names: tuple[str, str], title: str, labels: Sequence[str] | None,
+                 zoom_after: float | None) -> Path:
+    """Two panels (one per axis or joint) of ``series`` against time, and a zoomed row after
+    ``zoom_after`` s; the first run drawn a little stronger."""
     rows = 2 if zoom_after is not None else 1
     fig, axes = plt.subplots(rows, 2, figsize=(10, 3.2 * rows), squeeze=False)
     for i, r in enumerate(results):
+        values = r.series[series]
+        style = {"lw": 0.8, "alpha": 0.9 if i == 0 else 0.75}
         for j in range(2):
-            axes[0, j].plot(r.t, r.e[:, j], lw=0.8, label=_label(r, labels, i))
+            axes[0, j].plot(r.t, values[:, j], label=_label(r, labels, i), **style)
             if zoom_after is not None:
                 late = r.t >= zoom_after
-                axes[1, j].plot(r.t[late], r.e[late, j], lw=0.8)
-    for j, axis in enumerate("xy"):
-        axes[0, j].set_title(f"e_{axis} (m)")
-        for a in axes[:, j]:
-            a.grid(alpha=0.3)
-            a.set_xlabel("t (s)")
+                axes[1, j].plot(r.t[late], values[late, j], **style)
+    for j, name in enumerate(names):
+        axes[0, j].set_title(name)
         if zoom_after is not None:
-            axes[1, j].set_title(f"e_{axis} (m), t >= {zoom_after:g} s")
+            axes[1, j].set_title(f"{name}, t >= {zoom_after:g} s")
+        for a in axes[:, j]:
+            a.set_xlabel("t (s)")
+            a.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle(title or "Tracking error")
+    fig.suptitle(title)
     fig.tight_layout()
     return save(fig, path)
+
+
+def tracking_errors(results: Sequence[RunResult], path: Path | str, *, title: str = "",
+                    labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
+    """e_x, e_y against time (paper Figs. 4, 6, 8, 12, 15); a zoomed row after the transient."""
+    return _series_pair(results, path, series="e", names=("e_x (m)", "e_y (m)"),
+                        title=title or "Tracking error", labels=labels, zoom_after=zoom_after)
 
 
 def joint_torques(results: Sequence[RunResult], path: Path | str, *, title: str = "",
                   labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
     """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16); a row after the transient."""
-    rows = 2 if zoom_after is not None else 1
-    fig, axes = plt.subplots(rows, 2, figsize=(10, 3.2 * rows), squeeze=False)
-    for i, r in enumerate(results):
-        for j in range(2):
-            style = {"lw": 0.7, "alpha": 0.9 if i == 0 else 0.75}
-            axes[0, j].plot(r.t, r.tau[:, j], label=_label(r, labels, i), **style)
-            if zoom_after is not None:
-                late = r.t >= zoom_after
-                axes[1, j].plot(r.t[late], r.tau[late, j], **style)
-    for j in range(2):
-        axes[0, j].set_title(f"tau_{j + 1} (N m)")
-        if zoom_after is not None:
-            axes[1, j].set_title(f"tau_{j + 1} (N m), t >= {zoom_after:g} s")
-        for a in axes[:, j]:
-            a.set_xlabel("t (s)")
-            a.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
-
-    fig.suptitle(title or "Joint torques")
-    fig.tight_layout()
-    return save(fig, path)
+    return _series_pair(results, path, series="tau", names=("tau_1 (N m)", "tau_2 (N m)"),
+                        title=title or "Joint torques", labels=labels, zoom_after=zoom_after)
 
 
 def adaptive_gains(results: Sequence[RunResult], path: Path | str, *, term: str = "rho",
