@@ -91,6 +91,7 @@ def test_compare_prints_a_table_and_writes_plots(tmp_path, capsys):
 
 @pytest.mark.parametrize("content, needle", [
     (b"", "not a readable MCAP log"),
+    (b"hello\n", "not a readable MCAP log"),  # shorter than the MCAP magic
     (b"this is not mcap at all" * 10, "not a readable MCAP log"),
 ])
 def test_compare_refuses_a_file_that_is_not_a_log(content, needle, tmp_path, capsys):

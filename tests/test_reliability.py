@@ -101,3 +101,30 @@ def test_a_log_missing_a_topic_is_refused(tmp_path, capsys):
     assert main(["compare", str(path)]) == 2
     assert "missing topic" in capsys.readouterr().err
     assert main(["validate", str(path)]) == 2
+
+
+def test_corrupted_and_truncated_logs_are_refused_in_one_line_never_with_a_traceback(
+        tmp_path, capsys):
+    good = tmp_path / "good.mcap"
+    assert main(["run", str(scenario_path("paper/step3_2_afsmc80.yaml")), "--set",
+                 "duration=0.1", "--out", str(good), "--quiet"]) == 0
+    data = good.read_bytes()
+    rng = np.random.default_rng(5)
+    cases = [data[:cut] for cut in (0, 5, 8, 40, *rng.integers(0, len(data), 8))]
+    for _ in range(24):  # flipped bytes: chunk data, records, summary, attachments
+        corrupt = bytearray(data)
+        for pos in rng.integers(0, len(corrupt), 2):
+            corrupt[pos] ^= 0x5A
+        cases.append(bytes(corrupt))
+    refused = 0
+    for i, content in enumerate(cases):
+        path = tmp_path / f"case{i}.mcap"
+        path.write_bytes(content)
+        for command in ("compare", "validate"):
+            code = main([command, str(path), *(["--no-rerun"] if command == "validate" else [])])
+            err = capsys.readouterr().err.strip()
+            assert code in (0, 1, 2), (i, command)
+            if code == 2:
+                refused += 1
+                assert len(err.splitlines()) == 1 and err.startswith("afsmc: error: "), err
+    assert refused >= len(cases)  # every truncation, and most flips, are refused

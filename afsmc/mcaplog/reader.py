@@ -7,6 +7,7 @@ file (mcap-protobuf-support), JSON channels with orjson. Any unreadable or incom
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -68,15 +69,31 @@ def read_summary(path: Path | str) -> tuple[dict[str, str], dict[str, dict[str, 
             attachments = {a.name: a.data for a in reader.iter_attachments()}
     except UserError:
         raise
-    except (McapError, ValueError, EOFError, KeyError, OSError) as exc:
+    except Exception as exc:  # the file is untrusted input: any decoding failure is bad input
         raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
     return topics, metadata, attachments
 
 
 def read(path: Path | str) -> LogData:
-    """Read a log written by ``afsmc.mcaplog.write`` back into a ``RunResult``."""
+    """Read a log written by ``afsmc.mcaplog.write`` back into a ``RunResult``.
+
+    Raises ``UserError`` (one line) for a file that is missing, not MCAP, truncated, corrupt
+    (bad chunk CRC or compression, undecodable records) or not an afsmc log.
+    """
     p = Path(path)
+    try:
+        return _read(p)
+    except UserError:
+        raise
+    except Exception as exc:  # the file is untrusted input: any decoding failure is bad input
+        raise UserError(f"{p}: corrupt log ({type(exc).__name__}: {exc})") from None
+
+
+def _read(p: Path) -> LogData:
     topics, metadata, attachments = read_summary(p)
+    for name in (S.ATTACHMENT_SCENARIO, S.ATTACHMENT_MODEL):  # text, or the log is corrupt
+        if name in attachments:
+            attachments[name].decode()
     if S.METADATA_RUN not in metadata:
         missing = [t for t in S.DATA_TOPICS if t not in topics]
         what = f"topic {missing[0]}" if missing else f"metadata record {S.METADATA_RUN}"
@@ -128,7 +145,8 @@ def read(path: Path | str) -> LogData:
                     t = decoded.timestamp.seconds + 1e-9 * decoded.timestamp.nanos
                     events.append(EventRecord(t, -1, kind, text[len(kind) + 3:],
                                               _LEVEL_NAMES.get(int(decoded.level), "info")))
-    except (McapError, ValueError, EOFError, KeyError, OSError, orjson.JSONDecodeError) as exc:
+    except (McapError, ValueError, EOFError, KeyError, OSError, struct.error,
+            orjson.JSONDecodeError) as exc:
         raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
     if S.METADATA_EVENTS in metadata:  # the full records (with payload data), in run order
         events = [EventRecord(float(e["t"]), int(e["step"]), e["kind"], e["message"],
