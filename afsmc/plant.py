@@ -67,7 +67,8 @@ class MujocoPlant:
         self.payload = payload
         self._jacp = np.zeros((3, self.model.nv))
         p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
-        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (views, not copies)
+        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic slice:
+        # a third of the cost of a fancy index)
         self._vel = slice(v, v + 3, 2)
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:

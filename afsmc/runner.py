@@ -60,7 +60,8 @@ class PayloadEvent:
 
 
 def _finite(a: np.ndarray, b: np.ndarray) -> bool:
-    """Every entry of two (2,) vectors is finite (their sum is not, if one entry is not)."""
+    """Every entry of two (2,) vectors is finite: their sum is not if one entry is not (and
+    finite entries cannot overflow it: they are bounded far below 1e308 by max_torque)."""
     return math.isfinite(a[0] + a[1] + b[0] + b[1])
 
 
