@@ -105,8 +105,9 @@ def logged_run(scn, repeats: int) -> tuple[float, float, int]:
             totals.append(time.perf_counter() - t0)
             writes.append(logged.write_seconds)
         with out.open("rb") as f:
-            stats = make_reader(f).get_summary().statistics  # type: ignore[union-attr]
-            messages = int(stats.message_count)
+            summary = make_reader(f).get_summary()
+            assert summary is not None and summary.statistics is not None
+            messages = int(summary.statistics.message_count)
         steps = logged.result.steps - 1
     return float(np.median(totals)) / steps * 1e6, float(np.median(writes)), messages
 

@@ -68,9 +68,11 @@ class Distribution(BaseModel):
 
     def draw(self, rng: np.random.Generator, n: int) -> list[Any]:
         if self.uniform is not None:
-            return rng.uniform(*self.uniform, n).tolist()
+            low, high = self.uniform
+            return rng.uniform(low, high, n).tolist()
         if self.normal is not None:
-            return rng.normal(*self.normal, n).tolist()
+            mu, sigma = self.normal
+            return rng.normal(mu, sigma, n).tolist()
         assert self.choice is not None
         return [self.choice[i] for i in rng.integers(0, len(self.choice), n)]
 
