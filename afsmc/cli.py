@@ -122,7 +122,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         from afsmc import plots
 
         results = [d.result for _, d in pairs]
-        names = [row["log"] for row, _ in pairs]
+        names = [str(row["log"]) for row, _ in pairs]
         out = Path(args.plots)
         written = [
             plots.tip_path(results, out / "tip_path.png", labels=names),

@@ -100,4 +100,5 @@ def compare_model(
             ],
         )
         count += 1
-    return ModelDeviation(*map(float, worst), states=count)
+    mass_matrix, bias, jacobian, tip = map(float, worst)
+    return ModelDeviation(mass_matrix, bias, jacobian, tip, states=count)

@@ -154,7 +154,8 @@ def rk4_step(accel, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float):
     return q_next, qd_next
 
 
-BACKENDS = {"mujoco": MujocoPlant, "analytic": AnalyticPlant}
+BACKENDS: dict[str, type[MujocoPlant] | type[AnalyticPlant]] = {
+    "mujoco": MujocoPlant, "analytic": AnalyticPlant}
 
 
 def make_plant(

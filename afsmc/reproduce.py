@@ -73,6 +73,7 @@ def reproduce(out: Path | str, *, duration: float | None = None, validate: bool 
             f"max|e| = ({m.get('max_abs_e_x', float('nan')):.2e}, "
             f"{m.get('max_abs_e_y', float('nan')):.2e}) m")
         if validate:
+            assert logged.path is not None  # reproduce always writes a log
             rep.validations[name] = validate_log(logged.path)
             verdict = "ok" if rep.validations[name].ok else "FAIL"
             say(f"  {'':<16} validation against the analytic model: {verdict}")

@@ -95,6 +95,9 @@ def simulate(
     """
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
+    if feedback == "nominal_fk" and nominal is None:
+        raise ValueError("feedback 'nominal_fk' needs the nominal parameters")
+    fk_params = nominal if nominal is not None else plant.true_params  # used only by nominal_fk
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
     x_des, xd_des, xdd_des = trajectory.sample(t)
@@ -140,8 +143,8 @@ def simulate(
                 x, xd = x + sensor_noise[k, 0], xd + sensor_noise[k, 1]
                 q, qd = q + sensor_noise[k, 2], qd + sensor_noise[k, 3]
             if feedback == "nominal_fk":
-                x = dyn.tip_position(q, nominal, controller.nominal_payload)
-                xd = dyn.jacobian(q, nominal, controller.nominal_payload) @ qd
+                x = dyn.tip_position(q, fk_params, controller.nominal_payload)
+                xd = dyn.jacobian(q, fk_params, controller.nominal_payload) @ qd
             state[k] = controller.state
             out = controller.step(
                 q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k], xdd_des=xdd_des[k]

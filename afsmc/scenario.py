@@ -145,7 +145,7 @@ def make_controller(scn: Scenario) -> TaskSpaceController:
     kw = spec.model_dump(exclude={"type", "lam", "feedback"})
     kw.pop("eta0_gain", None)
     if "rules" in kw:
-        rules = make_rules(spec.rules)
+        rules = make_rules(spec.rules)  # type: ignore[union-attr]
         kw["rules"] = rules
         if getattr(spec, "eta0", None) is not None:
             kw["eta0"] = np.asarray(spec.eta0, dtype=float)  # type: ignore[union-attr]
@@ -158,33 +158,39 @@ def make_controller(scn: Scenario) -> TaskSpaceController:
         "nominal_payload": payload_of(scn.nominal.payload),
     }
     try:
-        return REGISTRY[spec.type](**common, **kw)
+        return REGISTRY[spec.type](**common, **kw)  # type: ignore[arg-type]
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
+
+
+def _pair(values) -> tuple[float, float]:
+    """A validated two-item list of the schema as the (x, y) tuple the math layer takes."""
+    a, b = values
+    return float(a), float(b)
 
 
 def make_trajectory(scn: Scenario) -> Trajectory:
     t = scn.trajectory
     if t.type == "circle":
-        return Circle(tuple(t.centre), t.radius, t.period, t.phase)
+        return Circle(_pair(t.centre), t.radius, t.period, t.phase)
     if t.type == "figure_eight":
-        return FigureEight(tuple(t.centre), tuple(t.amplitude), t.period)
+        return FigureEight(_pair(t.centre), _pair(t.amplitude), t.period)
     if t.type == "minimum_jerk":
-        return MinimumJerk(tuple(t.start), tuple(t.goal), t.move_time, t.t0)
-    return Hold(tuple(t.point))
+        return MinimumJerk(_pair(t.start), _pair(t.goal), t.move_time, t.t0)
+    return Hold(_pair(t.point))
 
 
 def make_disturbances(scn: Scenario) -> list[Disturbance]:
     out: list[Disturbance] = []
     for d in scn.disturbance:
         if d.type == "sine":
-            out.append(Sine(tuple(d.amplitude), d.omega, d.phase))
+            out.append(Sine(_pair(d.amplitude), d.omega, d.phase))
         elif d.type == "step":
-            out.append(Step(tuple(d.value), d.t0))
+            out.append(Step(_pair(d.value), d.t0))
         elif d.type == "constant":
-            out.append(Constant(tuple(d.value)))
+            out.append(Constant(_pair(d.value)))
         else:
-            out.append(WhiteNoise(tuple(d.sigma)))
+            out.append(WhiteNoise(_pair(d.sigma)))
     return out
 
 

@@ -119,7 +119,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     notes: list[str] = []
 
     checks += _static(data, arm, r, held, name)
-    every = int(r.info.get("every", 1))
+    every = int(r.info.get("every", 1))  # type: ignore[call-overload]
     if every == 1:
         checks += _replay(r, arm, held, scn.dt, scn.plant.substeps)
     else:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from afsmc.controllers.base import (
@@ -40,7 +42,7 @@ class AFSMC61(TaskSpaceController):
     """
 
     name = "afsmc61"
-    term_names = ("rho", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("rho", "damping")
 
     def __init__(self, *, beta, rules: RuleBase, delta, eta0, **common) -> None:
         self.beta = as_gain_matrix(beta, "beta")
@@ -93,7 +95,7 @@ class AFSMC80(AFSMC61):
     """
 
     name = "afsmc80"
-    term_names = ("rho", "robust", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("rho", "robust", "damping")
 
     def __init__(
         self, *, Gamma, gamma_mode: str = "sign", gamma_width: float = 0.01, **kwargs

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from afsmc.controllers.base import (
@@ -24,7 +26,7 @@ class ComputedTorque(TaskSpaceController):
     """
 
     name = "computed_torque"
-    term_names = ("pd",)
+    term_names: ClassVar[tuple[str, ...]] = ("pd",)
 
     def __init__(self, *, Kp, Kd, **common) -> None:
         self.Kp = as_pair(Kp, "Kp")
@@ -46,7 +48,7 @@ class SuperTwisting(TaskSpaceController):
     """
 
     name = "super_twisting"
-    term_names = ("twisting", "v", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("twisting", "v", "damping")
 
     def __init__(self, *, k1, k2, beta, **common) -> None:
         self.k1 = as_pair(k1, "k1")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from afsmc.controllers.base import (
     NominalModel,
     Sliding,
@@ -29,7 +31,7 @@ class FSMC(TaskSpaceController):
     """
 
     name = "fsmc"
-    term_names = ("F_p", "F_n", "w_p")
+    term_names: ClassVar[tuple[str, ...]] = ("F_p", "F_n", "w_p")
     fuzzy_rules = 2
 
     def __init__(self, *, K, beta, half_width: float = 0.5, **common) -> None:

@@ -21,6 +21,8 @@ with projection: zeta_j >= zeta_min, kP, kI >= 0. It adapts 3 M + 2 parameters p
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from afsmc.controllers.base import (
@@ -47,7 +49,7 @@ class Shahnazi(TaskSpaceController):
     """
 
     name = "shahnazi"
-    term_names = ("rho", "pi", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
 
     def __init__(
         self,

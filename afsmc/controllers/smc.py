@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from afsmc.controllers.base import (
@@ -22,7 +24,7 @@ class SMC19(TaskSpaceController):
     """
 
     name = "smc19"
-    term_names = ("switching",)
+    term_names: ClassVar[tuple[str, ...]] = ("switching",)
 
     def __init__(self, *, K, **common) -> None:
         self.K = as_pair(K, "K")
@@ -40,7 +42,7 @@ class SMC36(TaskSpaceController):
     """
 
     name = "smc"
-    term_names = ("switching", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
     def __init__(self, *, K, beta, **common) -> None:
         self.K = as_pair(K, "K")
@@ -60,7 +62,7 @@ class SMCBoundary(TaskSpaceController):
     """
 
     name = "smc_boundary"
-    term_names = ("switching", "damping")
+    term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
     def __init__(self, *, K, beta, phi, **common) -> None:
         self.K = as_pair(K, "K")

@@ -177,7 +177,8 @@ def _write(tmp: Path, result: RunResult, *, scenario_yaml, model_xml, metrics, e
 
         _write_viewer(tf_ch, scene_ch, result, n, viewer_rate)
         for ev in result.events:
-            events_ch.log(fm.Log(timestamp=_stamp(ev.t), level=_LEVELS.get(ev.level),
+            level = _LEVELS.get(ev.level, fm.LogLevel.Info)
+            events_ch.log(fm.Log(timestamp=_stamp(ev.t), level=level,
                                  message=f"[{ev.kind}] {ev.message}", name="afsmc"),
                           log_time=_ns(ev.t))
 
