@@ -11,7 +11,9 @@ on the paper scenarios (Table 1 arm, dt = 0.5 ms, RK4):
   rate (every data topic one message per control step), per step;
 - ``mcap_messages_per_s``: messages in that log / the time to write it;
 - ``solve_ivp_speedup``: wall time of the 10 s AFSMC(80) paper run through ``scipy.integrate.
-  solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``.
+  solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``;
+  ``solve_ivp_per_period_speedup``: the same against the sampled-data loop with one solve_ivp
+  call per control period (the closest alternative to what ``simulate()`` does).
 
 Numbers depend on the machine and its load; the ``targets`` of the performance issue are
 printed beside them. Nothing here is a test: CI only runs a smoke version (``quick=True``).
@@ -165,6 +167,46 @@ def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9,
             "seconds": time.perf_counter() - t0, "q_end": sol.y[0:2, -1], "sol": sol}
 
 
+def solve_ivp_per_period(scn) -> dict[str, Any]:
+    """The same sampled-data loop as ``simulate()`` (zero-order hold on tau and the disturbance
+    over each control period, the tip measured on the true arm), with the plant integrated by
+    one ``solve_ivp`` (RK45, rtol 1e-6) call per period on the analytic model instead of RK4.
+    Returns {seconds, nfev, q}: q (N, 2) is the joint trajectory at the control instants."""
+    from scipy.integrate import solve_ivp
+
+    from afsmc import dynamics as dyn
+    from afsmc.scenario import build
+
+    setup = build(scn)
+    ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
+    n = round(scn.duration / scn.dt) + 1
+    ts = np.arange(n) * scn.dt
+    x_des, xd_des, xdd_des = traj.sample(ts)
+    F_ext = -np.asarray(setup.T_dX)
+
+    def rhs(_t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        q, qd = y[:2], y[2:]
+        qdd = np.linalg.solve(dyn.mass_matrix(q, arm), tau - dyn.bias(q, qd, arm))
+        return np.concatenate([qd, qdd])
+
+    t0 = time.perf_counter()
+    ctrl.reset()
+    q, qd = setup.q0.copy(), setup.qd0.copy()
+    qs, nfev = np.zeros((n, 2)), 0
+    qs[0] = q
+    for k in range(n - 1):
+        J = dyn.jacobian(q, arm)
+        out = ctrl.step(q=q, qd=qd, x=dyn.tip_position(q, arm), xd=J @ qd, x_des=x_des[k],
+                        xd_des=xd_des[k], xdd_des=xdd_des[k])
+        tau = out.tau + J.T @ F_ext[k]
+        sol = solve_ivp(rhs, (ts[k], ts[k + 1]), np.concatenate([q, qd]), args=(tau,),
+                        method="RK45", rtol=1e-6, atol=1e-9)
+        nfev += int(sol.nfev)
+        q, qd = sol.y[:2, -1], sol.y[2:, -1]
+        qs[k + 1] = q
+    return {"seconds": time.perf_counter() - t0, "nfev": nfev, "q": qs}
+
+
 def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None,
               ivp_budget_s: float = 60.0,
               progress: Callable[[str], None] | None = None) -> dict[str, Any]:
@@ -237,6 +279,11 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     out["solve_ivp_speedup_is_lower_bound"] = not ivp["finished"]
     out["solve_ivp_speedup_extrapolated"] = (
         ivp["seconds"] * scn.duration / max(ivp["t_reached"], 1e-12) / ours)
+    say("solve_ivp per control period")
+    zoh = solve_ivp_per_period(scn)
+    out["solve_ivp_per_period_s"] = zoh["seconds"]
+    out["solve_ivp_per_period_rhs_evaluations"] = zoh["nfev"]
+    out["solve_ivp_per_period_speedup"] = zoh["seconds"] / ours
     out["targets"] = {"loop_ratio": f"<= {TARGETS['loop_ratio']} (afsmc80)",
                       "logged_ratio": f"<= {TARGETS['logged_ratio']}",
                       "solve_ivp_speedup": f">= {TARGETS['solve_ivp_speedup']}"}
@@ -273,6 +320,10 @@ def format_table(res: dict[str, Any]) -> str:
         f"MCAP: {res['mcap_messages']} messages in {res['mcap_write_s']:.2f} s = "
         f"{res['mcap_messages_per_s']:,.0f} messages/s",
         ivp_line(res),
+        "solve_ivp once per control period (the same zero-order-hold loop, RK45 instead of "
+        f"RK4): {res['solve_ivp_per_period_s']:.2f} s "
+        f"({res['solve_ivp_per_period_rhs_evaluations']} rhs calls): simulate() is "
+        f"{res['solve_ivp_per_period_speedup']:.1f} times faster",
         f"loop_ratio of {LOGGED_CONTROLLER}: target <= {TARGETS['loop_ratio']}: "
         f"{mark('loop_ratio')}",
     ]

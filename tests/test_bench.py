@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from afsmc.bench import _paper_scenario, solve_ivp_closed_loop
+from afsmc.bench import _paper_scenario, solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.cli import main
 from afsmc.scenario import run
 
@@ -39,3 +39,14 @@ def test_the_solve_ivp_alternative_integrates_the_same_closed_loop():
     q_end = ivp["q_end"]
     assert np.abs(q_end - ours.q[-1]).max() < 5e-4  # measured 9e-5 after 50 ms
     assert np.abs(q_end - ours.q[0]).max() > 1e-3  # and the arm did move
+
+
+def test_one_solve_ivp_per_control_period_reproduces_the_analytic_plant_run():
+    """The sampled-data loop with scipy's RK45 (rtol 1e-6) over each period lands where our
+    fixed-step RK4 analytic plant does: an independent check of the plant's integrator."""
+    scn = _paper_scenario("afsmc80", 0.1)
+    ours = run(scn, backend="analytic")
+    zoh = solve_ivp_per_period(scn)
+    assert zoh["q"].shape == ours.q.shape
+    assert np.abs(zoh["q"] - ours.q).max() < 1e-9  # measured 1.5e-14 over 2 s
+    assert np.abs(ours.q[-1] - ours.q[0]).max() > 1e-2
