@@ -35,7 +35,8 @@ import numpy as np
 from afsmc import __version__
 from afsmc.resources import PAPER_STEPS, scenario_path
 
-__all__ = ["TARGETS", "format_table", "run_bench", "solve_ivp_closed_loop"]
+__all__ = ["LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench", "solve_ivp_closed_loop",
+           "solve_ivp_per_period", "write_json"]
 
 LOGGED_CONTROLLER = "afsmc80"
 TARGETS = {"loop_ratio": 2.0, "logged_ratio": 4.0, "solve_ivp_speedup": 10.0}
@@ -131,10 +132,14 @@ def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9,
     from scipy.integrate import solve_ivp
 
     from afsmc import dynamics as dyn
+    from afsmc.plant import AnalyticPlant
     from afsmc.scenario import build
 
     setup = build(scn)
     ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
+    accel = AnalyticPlant(arm, timestep=scn.dt).acceleration  # eq. (1), true parameters
+    if [d.type for d in scn.disturbance] != ["sine"]:
+        raise ValueError("solve_ivp_closed_loop: the disturbance must be one sine (the paper's)")
     amp = np.asarray(scn.disturbance[0].amplitude, dtype=float)
     omega = float(scn.disturbance[0].omega)
     ns = ctrl.state.size
@@ -154,8 +159,7 @@ def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9,
         sl = ctrl.sliding(model, dyn.tip_position(q, arm), J_true @ qd, x_d, xd_d, xdd_d)
         F, _ = ctrl.force(sl, model)
         tau = model.J.T @ F + J_true.T @ (-amp * np.sin(omega * t))
-        qdd = np.linalg.solve(dyn.mass_matrix(q, arm), tau - dyn.bias(q, qd, arm))
-        return np.concatenate([qd, qdd, ctrl.rate(sl) if ns else np.zeros(0)])
+        return np.concatenate([qd, accel(q, qd, tau), ctrl.rate(sl) if ns else np.zeros(0)])
 
     y0 = np.concatenate([setup.q0, setup.qd0, ctrl.state])
     try:
@@ -175,19 +179,19 @@ def solve_ivp_per_period(scn) -> dict[str, Any]:
     from scipy.integrate import solve_ivp
 
     from afsmc import dynamics as dyn
+    from afsmc.plant import AnalyticPlant
     from afsmc.scenario import build
 
     setup = build(scn)
     ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
+    accel = AnalyticPlant(arm, timestep=scn.dt).acceleration  # eq. (1), true parameters
     n = round(scn.duration / scn.dt) + 1
     ts = np.arange(n) * scn.dt
     x_des, xd_des, xdd_des = traj.sample(ts)
     F_ext = -np.asarray(setup.T_dX)
 
     def rhs(_t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        q, qd = y[:2], y[2:]
-        qdd = np.linalg.solve(dyn.mass_matrix(q, arm), tau - dyn.bias(q, qd, arm))
-        return np.concatenate([qd, qdd])
+        return np.concatenate([y[2:], accel(y[:2], y[2:], tau)])
 
     t0 = time.perf_counter()
     ctrl.reset()
