@@ -7,13 +7,11 @@ file (mcap-protobuf-support), JSON channels with orjson. Any unreadable or incom
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import orjson
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
@@ -86,7 +84,7 @@ def read(path: Path | str) -> LogData:
     except UserError:
         raise
     except Exception as exc:  # the file is untrusted input: any decoding failure is bad input
-        raise UserError(f"{p}: corrupt log ({type(exc).__name__}: {exc})") from None
+        raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
 
 
 def _read(p: Path) -> LogData:
@@ -112,42 +110,38 @@ def _read(p: Path) -> LogData:
     times: list[float] = []
     events: list[EventRecord] = []
     counts = dict.fromkeys(topics, 0)
-    try:
-        with _open(p) as f:
-            reader = make_reader(f, decoder_factories=[DecoderFactory()])
-            json_topics = [S.TASK, S.CONTROL, S.ADAPTATION, S.DISTURBANCE]
-            for _, channel, message in reader.iter_messages(topics=json_topics):
-                msg = orjson.loads(message.data)
-                counts[channel.topic] += 1
-                if channel.topic == S.TASK:
-                    times.append(msg["t"])
-                    for key in ("x", "x_des", "xd", "xd_des", "e", "s"):
-                        columns[key].append(msg[key])
-                elif channel.topic == S.CONTROL:
-                    columns["F"].append(msg["F"])
-                    columns["tau"].append(msg["tau"])
-                    for name in term_names:
-                        terms[name].append(msg[name])
-                elif channel.topic == S.ADAPTATION:
-                    state.append([msg["state"][label] for label in labels])
-                else:
-                    columns["F_ext"].append(msg["F_ext"])
-                    columns["tau_ext"].append(msg["tau_ext"])
-            for _, channel, _, decoded in reader.iter_decoded_messages(
-                    topics=[S.JOINT_STATES, S.EVENTS]):
-                counts[channel.topic] += 1
-                if channel.topic == S.JOINT_STATES:
-                    columns["q"].append([j.position for j in decoded.joints])
-                    columns["qd"].append([j.velocity for j in decoded.joints])
-                else:
-                    text = decoded.message
-                    kind = text[1:text.index("]")] if text.startswith("[") else "log"
-                    t = decoded.timestamp.seconds + 1e-9 * decoded.timestamp.nanos
-                    events.append(EventRecord(t, -1, kind, text[len(kind) + 3:],
-                                              _LEVEL_NAMES.get(int(decoded.level), "info")))
-    except (McapError, ValueError, EOFError, KeyError, OSError, struct.error,
-            orjson.JSONDecodeError) as exc:
-        raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
+    with _open(p) as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        json_topics = [S.TASK, S.CONTROL, S.ADAPTATION, S.DISTURBANCE]
+        for _, channel, message in reader.iter_messages(topics=json_topics):
+            msg = orjson.loads(message.data)
+            counts[channel.topic] += 1
+            if channel.topic == S.TASK:
+                times.append(msg["t"])
+                for key in ("x", "x_des", "xd", "xd_des", "e", "s"):
+                    columns[key].append(msg[key])
+            elif channel.topic == S.CONTROL:
+                columns["F"].append(msg["F"])
+                columns["tau"].append(msg["tau"])
+                for name in term_names:
+                    terms[name].append(msg[name])
+            elif channel.topic == S.ADAPTATION:
+                state.append([msg["state"][label] for label in labels])
+            else:
+                columns["F_ext"].append(msg["F_ext"])
+                columns["tau_ext"].append(msg["tau_ext"])
+        for _, channel, _, decoded in reader.iter_decoded_messages(
+                topics=[S.JOINT_STATES, S.EVENTS]):
+            counts[channel.topic] += 1
+            if channel.topic == S.JOINT_STATES:
+                columns["q"].append([j.position for j in decoded.joints])
+                columns["qd"].append([j.velocity for j in decoded.joints])
+            else:
+                text = decoded.message
+                kind = text[1:text.index("]")] if text.startswith("[") else "log"
+                t = decoded.timestamp.seconds + 1e-9 * decoded.timestamp.nanos
+                events.append(EventRecord(t, -1, kind, text[len(kind) + 3:],
+                                          _LEVEL_NAMES.get(int(decoded.level), "info")))
     if S.METADATA_EVENTS in metadata:  # the full records (with payload data), in run order
         events = [EventRecord(float(e["t"]), int(e["step"]), e["kind"], e["message"],
                               e["level"], dict(e["data"]))
