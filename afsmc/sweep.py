@@ -204,9 +204,7 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     row: dict[str, Any] = {"run_id": sample.run_id, "base": sample.base, **sample.values}
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
-        from afsmc.scenario import preflight
-
-        preflight(scn)
+        # run_and_log builds the run; its preflight refuses a bad path or gain (UserError)
         out = None if log_dir is None else Path(log_dir) / f"{scn.name}.mcap"
         logged = run_and_log(scn, out)
         row["controller"] = logged.result.controller
