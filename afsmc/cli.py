@@ -22,9 +22,9 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_check_model(args: argparse.Namespace) -> int:
     import mujoco
 
-    from afsmc.model import model_path
-    from afsmc.modelcheck import compare_model, sample_states
-    from afsmc.params import TABLE1_TRUE, InvalidParameter
+    from afsmc.arm.mjcf import model_path
+    from afsmc.arm.params import TABLE1_TRUE, InvalidParameter
+    from afsmc.check.model_check import compare_model, sample_states
 
     path = Path(args.model) if args.model else model_path()
     if not path.is_file():
@@ -83,9 +83,9 @@ def _install_sigterm() -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from afsmc.runs import default_log_path, run_and_log
-    from afsmc.scenario import load_checked
-    from afsmc.scenario_file import parse_overrides
+    from afsmc.scenario.build import load_checked
+    from afsmc.scenario.files import parse_overrides
+    from afsmc.study.logged_run import default_log_path, run_and_log
 
     scn = load_checked(args.scenario, parse_overrides(args.set or []))
     out = Path(args.out) if args.out else default_log_path(scn)
@@ -114,12 +114,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from afsmc.compare import compare_logs, format_comparison
+    from afsmc.study.compare import compare_logs, format_comparison
 
     pairs = compare_logs([Path(p) for p in args.logs])
     print(format_comparison([row for row, _ in pairs]))
     if args.plots:
-        from afsmc import plots
+        from afsmc.study import plots
 
         results = [d.result for _, d in pairs]
         names = [str(row["log"]) for row, _ in pairs]
@@ -137,7 +137,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from afsmc.validate import validate_log
+    from afsmc.check.validate import validate_log
 
     code = EXIT_OK
     for log in args.logs:
@@ -150,7 +150,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     import shutil
 
-    from afsmc.reproduce import reproduce
+    from afsmc.study.reproduce import reproduce
 
     out = Path(args.out)
     print(f"afsmc reproduce: the paper's five steps, 4 baselines, 2 payload experiments -> {out}")
@@ -172,8 +172,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import os
     import time
 
-    from afsmc.sweep import expand, load_sweep, run_sweep
-    from afsmc.sweepout import CsvRows, columns_for, summarize, write_outputs
+    from afsmc.study.sweep import expand, load_sweep, run_sweep
+    from afsmc.study.sweep_output import CsvRows, columns_for, summarize, write_outputs
 
     spec, bases = load_sweep(args.sweep)
     samples = list(expand(spec, bases))
@@ -214,7 +214,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from afsmc.bench import format_table, run_bench, write_json
+    from afsmc.study.bench import format_table, run_bench, write_json
 
     def say(msg: str) -> None:
         if not args.quiet:

@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/check_targets.py [--json bench/results/latest.json]
 
-Runs ``afsmc bench`` (afsmc/bench.py) and checks the targets of the performance issue on
+Runs ``afsmc bench`` (afsmc/study/bench.py) and checks the targets of the performance issue on
 AFSMC (80): loop_ratio <= 2, logged_ratio <= 4, solve_ivp_speedup >= 10. Timings depend on the
 machine and its load; run it on an idle machine.
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from afsmc.bench import LOGGED_CONTROLLER, TARGETS, format_table, run_bench, write_json
+from afsmc.study.bench import LOGGED_CONTROLLER, TARGETS, format_table, run_bench, write_json
 
 
 def main() -> int:

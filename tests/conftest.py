@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afsmc.params import TABLE1_NOMINAL, TABLE1_TRUE, ArmParams, Payload
+from afsmc.arm.params import TABLE1_NOMINAL, TABLE1_TRUE, ArmParams, Payload
 
 OTHER_ARMS = [
     TABLE1_NOMINAL,

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from afsmc.resources import scenario_path
-from afsmc.scenario_file import apply_overrides, read_yaml, scenario_from_dict
-from afsmc.schema import Scenario
+from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
+from afsmc.scenario.schema import Scenario
+from afsmc.scenario.shipped import scenario_path
 
 
 def shipped(relative: str, **overrides: Any) -> Scenario:

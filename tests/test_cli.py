@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from afsmc import mcaplog
+from afsmc import log as mcaplog
 from afsmc.cli import main
-from afsmc.resources import scenario_path
+from afsmc.scenario.shipped import scenario_path
 
 BAD = sorted((Path(__file__).parent / "bad_scenarios").glob("*.yaml"))
 

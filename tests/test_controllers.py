@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afsmc import dynamics as dyn
-from afsmc.controllers import REGISTRY
-from afsmc.fuzzy import smf, zmf
-from afsmc.params import TABLE1_NOMINAL, TABLE1_TRUE
-from afsmc.scenario import make_controller
+from afsmc.arm import dynamics as dyn
+from afsmc.arm import kinematics as kin
+from afsmc.arm.params import TABLE1_NOMINAL, TABLE1_TRUE
+from afsmc.control import REGISTRY
+from afsmc.control.fuzzy import smf, zmf
+from afsmc.scenario.build import make_controller
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 
@@ -21,12 +22,12 @@ def controller(name: str):
 def inputs(rng: np.random.Generator) -> dict[str, np.ndarray]:
     q = np.array([0.3, 1.4]) + rng.normal(0, 0.1, 2)
     qd = rng.normal(0, 0.5, 2)
-    x = dyn.tip_position(q, TABLE1_TRUE)
+    x = kin.tip_position(q, TABLE1_TRUE)
     return {
         "q": q,
         "qd": qd,
         "x": x,
-        "xd": dyn.jacobian(q, TABLE1_TRUE) @ qd,
+        "xd": kin.jacobian(q, TABLE1_TRUE) @ qd,
         "x_des": x + rng.normal(0, 0.003, 2),
         "xd_des": rng.normal(0, 0.1, 2),
         "xdd_des": rng.normal(0, 0.3, 2),
@@ -45,7 +46,7 @@ def test_torque_is_the_nominal_jacobian_transpose_times_the_force(name):
     ctrl = controller(name)
     kw = inputs(np.random.default_rng(1))
     out = ctrl.step(**kw)
-    J_hat = dyn.jacobian(kw["q"], TABLE1_NOMINAL)
+    J_hat = kin.jacobian(kw["q"], TABLE1_NOMINAL)
     np.testing.assert_allclose(out.tau, J_hat.T @ out.F, rtol=1e-12)
     np.testing.assert_allclose(
         out.s, (kw["xd"] - kw["xd_des"]) + ctrl.lam * (kw["x"] - kw["x_des"])
@@ -153,6 +154,6 @@ def test_shahnazi_adapts_more_parameters_than_afsmc80():
 
 
 def test_shahnazi_is_documented_as_a_reconstruction():
-    from afsmc.controllers import shahnazi
+    from afsmc.control import shahnazi
 
     assert "RECONSTRUCTION" in shahnazi.__doc__

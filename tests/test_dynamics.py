@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afsmc import dynamics as dyn
-from afsmc.params import TABLE1_TRUE
+from afsmc.arm import closed_forms
+from afsmc.arm import dynamics as dyn
+from afsmc.arm import kinematics as kin
+from afsmc.arm.params import TABLE1_TRUE
 
 
 def numeric_derivative(f, x, h=1e-6):
@@ -64,18 +66,18 @@ def test_gravity_is_the_gradient_of_potential_energy(arm, payload, states):
 
 def test_jacobian_matches_finite_differences_of_the_tip_position(arm, payload, states):
     for q, _ in states:
-        Jfd = numeric_derivative(lambda x: dyn.tip_position(x, arm, payload), q)
-        np.testing.assert_allclose(dyn.jacobian(q, arm, payload), Jfd, rtol=1e-7, atol=1e-8)
+        Jfd = numeric_derivative(lambda x: kin.tip_position(x, arm, payload), q)
+        np.testing.assert_allclose(kin.jacobian(q, arm, payload), Jfd, rtol=1e-7, atol=1e-8)
 
 
 def test_jacobian_dot_qd_matches_finite_differences_along_the_motion(arm, payload, states):
     for q, qd in states:
         h = 1e-6
-        Jdot = (dyn.jacobian(q + h * qd, arm, payload) - dyn.jacobian(q - h * qd, arm, payload)) / (
+        Jdot = (kin.jacobian(q + h * qd, arm, payload) - kin.jacobian(q - h * qd, arm, payload)) / (
             2 * h
         )
         np.testing.assert_allclose(
-            dyn.jacobian_dot_qd(q, qd, arm, payload), Jdot @ qd, rtol=1e-6, atol=1e-6
+            kin.jacobian_dot_qd(q, qd, arm, payload), Jdot @ qd, rtol=1e-6, atol=1e-6
         )
 
 
@@ -119,7 +121,7 @@ def test_task_space_dynamics_reproduce_joint_space_accelerations(arm, payload, s
         tau = rng.normal(0, 20, 2)
         qdd = np.linalg.solve(dyn.mass_matrix(q, arm, payload), tau - dyn.bias(q, qd, arm, payload))
         J, M_x, H_x = dyn.task_space_model(q, qd, arm, payload)
-        Xdd = J @ qdd + dyn.jacobian_dot_qd(q, qd, arm, payload)
+        Xdd = J @ qdd + kin.jacobian_dot_qd(q, qd, arm, payload)
         np.testing.assert_allclose(M_x @ Xdd + H_x, np.linalg.solve(J.T, tau), rtol=1e-8, atol=1e-8)
 
 
@@ -127,12 +129,12 @@ def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_clos
     arm, states
 ):
     for q, qd in states:
-        J3 = dyn.paper_jacobian_tip_frame(q, arm)
+        J3 = closed_forms.paper_jacobian_tip_frame(q, arm)
         h = 1e-6
         J3dot_qd = (
             (
-                dyn.paper_jacobian_tip_frame(q + h * qd, arm)
-                - dyn.paper_jacobian_tip_frame(q - h * qd, arm)
+                closed_forms.paper_jacobian_tip_frame(q + h * qd, arm)
+                - closed_forms.paper_jacobian_tip_frame(q - h * qd, arm)
             )
             / (2 * h)
             @ qd
@@ -141,11 +143,11 @@ def test_generic_transform_with_the_tip_frame_jacobian_equals_the_corrected_clos
         M_x, H_x = dyn.task_space(J3, M, dyn.bias(q, qd, arm), J3dot_qd)
         _, G_x = dyn.task_space(J3, M, dyn.gravity(q, arm), np.zeros(2))
         scale = np.abs(M_x).max()
-        np.testing.assert_allclose(M_x, dyn.paper_mass_matrix_x(q, arm), atol=1e-9 * scale)
-        np.testing.assert_allclose(G_x, dyn.paper_gravity_x(q, arm), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(M_x, closed_forms.paper_mass_matrix_x(q, arm), atol=1e-9 * scale)
+        np.testing.assert_allclose(G_x, closed_forms.paper_gravity_x(q, arm), rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(
             H_x,
-            dyn.paper_velocity_terms_x(q, qd, arm) + dyn.paper_gravity_x(q, arm),
+            closed_forms.paper_velocity_terms_x(q, qd, arm) + closed_forms.paper_gravity_x(q, arm),
             rtol=1e-6,
             atol=1e-6 * np.abs(H_x).max(),
         )
@@ -156,8 +158,8 @@ def test_tip_frame_jacobian_is_the_base_jacobian_rotated_into_link_2(states):
         a = q[0] + q[1]
         R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
         np.testing.assert_allclose(
-            dyn.paper_jacobian_tip_frame(q, TABLE1_TRUE),
-            R.T @ dyn.jacobian(q, TABLE1_TRUE),
+            closed_forms.paper_jacobian_tip_frame(q, TABLE1_TRUE),
+            R.T @ kin.jacobian(q, TABLE1_TRUE),
             atol=1e-12,
         )
 
@@ -165,22 +167,22 @@ def test_tip_frame_jacobian_is_the_base_jacobian_rotated_into_link_2(states):
 @pytest.mark.parametrize("q2", [0.0, np.pi, 1e-5, -np.pi + 1e-6])
 def test_a_state_at_the_elbow_singularity_raises(q2):
     q, qd = np.array([0.4, q2]), np.array([0.1, 0.2])
-    with pytest.raises(dyn.SingularConfiguration):
+    with pytest.raises(kin.SingularConfiguration):
         dyn.task_space_model(q, qd, TABLE1_TRUE)
-    with pytest.raises(dyn.SingularConfiguration):
-        dyn.paper_mass_matrix_x(q, TABLE1_TRUE)
+    with pytest.raises(kin.SingularConfiguration):
+        closed_forms.paper_mass_matrix_x(q, TABLE1_TRUE)
 
 
 def test_inverse_kinematics_inverts_the_forward_kinematics(arm, payload, states):
     for q, _ in states:
-        x = dyn.tip_position(q, arm, payload)
-        elbow = 1 if dyn.manipulability_sin(q, arm, payload) > 0 else -1
-        q_back = dyn.inverse_kinematics(x, arm, payload, elbow=elbow)
-        np.testing.assert_allclose(dyn.tip_position(q_back, arm, payload), x, atol=1e-10)
+        x = kin.tip_position(q, arm, payload)
+        elbow = 1 if kin.manipulability_sin(q, arm, payload) > 0 else -1
+        q_back = kin.inverse_kinematics(x, arm, payload, elbow=elbow)
+        np.testing.assert_allclose(kin.tip_position(q_back, arm, payload), x, atol=1e-10)
 
 
 def test_inverse_kinematics_rejects_points_out_of_reach():
-    with pytest.raises(dyn.Unreachable):
-        dyn.inverse_kinematics(np.array([2.0, 0.0]), TABLE1_TRUE)
-    with pytest.raises(dyn.Unreachable):
-        dyn.inverse_kinematics(np.array([0.1, 0.0]), TABLE1_TRUE)
+    with pytest.raises(kin.Unreachable):
+        kin.inverse_kinematics(np.array([2.0, 0.0]), TABLE1_TRUE)
+    with pytest.raises(kin.Unreachable):
+        kin.inverse_kinematics(np.array([0.1, 0.0]), TABLE1_TRUE)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from afsmc.fuzzy import RuleBase, gaussian, normalized_basis, smf, zmf
+from afsmc.control.fuzzy import RuleBase, gaussian, normalized_basis, smf, zmf
 
 
 def test_z_and_s_functions_follow_eq_49_and_50_piecewise():

@@ -11,11 +11,11 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from afsmc import mcaplog
-from afsmc.mcaplog import schemas as S
-from afsmc.modelcheck import compare_model, sample_states
-from afsmc.params import ArmParams, Payload
-from afsmc.runs import run_and_log
+from afsmc import log as mcaplog
+from afsmc.arm.params import ArmParams, Payload
+from afsmc.check.model_check import compare_model, sample_states
+from afsmc.log import contract as S
+from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 
@@ -122,7 +122,7 @@ def test_non_finite_rows_never_reach_the_file(tmp_path):
 
 
 def test_a_failed_write_leaves_no_file_behind(tmp_path, monkeypatch):
-    from afsmc.mcaplog import writer
+    from afsmc.log import writer
 
     logged = run_and_log(shipped("paper/step1_smc.yaml", duration=0.1), None)
 
@@ -138,8 +138,8 @@ def test_a_failed_write_leaves_no_file_behind(tmp_path, monkeypatch):
 
 def test_a_grasp_really_changes_the_plant_and_shows_in_the_error():
     scn = shipped("payload_grasp.yaml", duration=7.0)
-    from afsmc.runner import simulate
-    from afsmc.scenario import build
+    from afsmc.scenario.build import build
+    from afsmc.sim.runner import simulate
 
     setup = build(scn)
     result = simulate(**setup.simulate_kwargs())
@@ -158,8 +158,8 @@ def test_a_grasp_really_changes_the_plant_and_shows_in_the_error():
     assert np.abs(result.e[late]).max() < 1e-3  # and the controller recovers while holding it
 
 
-def test_the_tool_change_moves_the_measured_point_by_015_m():
-    from afsmc.scenario import run
+def test_the_tool_change_moves_themeasured_point_by_015_m():
+    from afsmc.scenario.build import run
 
     result = run(shipped("tool_change.yaml", duration=4.0))
     k = round(3.0 / 0.0005)

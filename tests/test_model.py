@@ -6,10 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from afsmc import dynamics as dyn
-from afsmc.model import ModelIds, apply_payload, build_model, model_path
-from afsmc.modelcheck import compare_model, sample_states
-from afsmc.params import TABLE1_TRUE
+from afsmc.arm import dynamics as dyn
+from afsmc.arm import kinematics as kin
+from afsmc.arm.mjcf import ModelIds, apply_payload, build_model, model_path
+from afsmc.arm.params import TABLE1_TRUE
+from afsmc.check.model_check import compare_model, sample_states
 
 
 def test_the_shipped_model_file_is_the_table1_arm():
@@ -55,10 +56,10 @@ def test_the_tip_sensors_read_the_tool_point_position_and_velocity(payload):
         pos = data.sensordata[ids.tip_pos_adr : ids.tip_pos_adr + 3]
         vel = data.sensordata[ids.tip_vel_adr : ids.tip_vel_adr + 3]
         np.testing.assert_allclose(
-            pos[[0, 2]], dyn.tip_position(q, TABLE1_TRUE, payload), atol=1e-12
+            pos[[0, 2]], kin.tip_position(q, TABLE1_TRUE, payload), atol=1e-12
         )
         np.testing.assert_allclose(
-            vel[[0, 2]], dyn.jacobian(q, TABLE1_TRUE, payload) @ qd, atol=1e-12
+            vel[[0, 2]], kin.jacobian(q, TABLE1_TRUE, payload) @ qd, atol=1e-12
         )
         assert pos[1] == vel[1] == 0.0
 

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from afsmc.params import TABLE1_NOMINAL, TABLE1_TRUE, ArmParams, InvalidParameter, Payload
+from afsmc.arm.params import TABLE1_NOMINAL, TABLE1_TRUE, ArmParams, InvalidParameter, Payload
 
 
 def test_table1_holds_the_papers_true_and_estimated_values():

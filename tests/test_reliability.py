@@ -14,11 +14,11 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
-from afsmc import mcaplog
+from afsmc import log as mcaplog
 from afsmc.cli import main
-from afsmc.resources import scenario_path
-from afsmc.runs import run_and_log
-from afsmc.scenario import run
+from afsmc.scenario.build import run
+from afsmc.scenario.shipped import scenario_path
+from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 

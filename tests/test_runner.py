@@ -7,10 +7,11 @@ import itertools
 import numpy as np
 import pytest
 
-from afsmc import dynamics as dyn
-from afsmc.metrics import total_variation
-from afsmc.plant import rk4_step
-from afsmc.scenario import build, run
+from afsmc.arm import dynamics as dyn
+from afsmc.arm import kinematics as kin
+from afsmc.scenario.build import build, run
+from afsmc.sim.plant import rk4_step
+from afsmc.study.metrics import total_variation
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 
@@ -66,7 +67,7 @@ def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
         ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=0.2, **{"plant.backend": "analytic"}
     )
     result = run(scn)
-    from afsmc.scenario import true_params
+    from afsmc.scenario.build import true_params
 
     arm = true_params(scn)
 
@@ -90,7 +91,7 @@ def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
     np.testing.assert_allclose(result.F_ext, -5.0 * np.sin(t)[:, None] * np.ones(2))
     arm = build(scn).plant.true_params
     for k in (0, 500, 1999):
-        J = dyn.jacobian(result.q[k], arm)
+        J = kin.jacobian(result.q[k], arm)
         np.testing.assert_allclose(result.tau_ext[k], J.T @ result.F_ext[k], atol=1e-10)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
-from afsmc.sweep import expand, load_sweep, run_sweep
+from afsmc.study.sweep import expand, load_sweep, run_sweep
 
 from .test_reliability import _interrupt
 
@@ -100,7 +100,7 @@ def test_a_bad_sweep_file_gives_one_line_exit_2_and_writes_nothing(path, tmp_pat
 
 
 def test_the_shipped_robustness_sweep_has_at_least_200_runs():
-    from afsmc.resources import scenario_path
+    from afsmc.scenario.shipped import scenario_path
 
     spec, bases = load_sweep(scenario_path("sweeps/robustness.yaml"))
     samples = list(expand(spec, bases))

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from afsmc.params import TABLE1_TRUE, Payload
-from afsmc.trajectories import Circle, FigureEight, Hold, MinimumJerk, PathError, check_path
+from afsmc.arm.params import TABLE1_TRUE, Payload
+from afsmc.sim.trajectories import Circle, FigureEight, Hold, MinimumJerk, PathError, check_path
 
 PATHS = [
     Circle((1.0, 0.5), 0.3, 6.0, 0.4),

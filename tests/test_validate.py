@@ -7,11 +7,11 @@ import copy
 import numpy as np
 import pytest
 
-from afsmc import mcaplog
+from afsmc import log as mcaplog
+from afsmc.check.validate import validate_data, validate_log
 from afsmc.cli import main
-from afsmc.resources import scenarios_dir
-from afsmc.runs import run_and_log
-from afsmc.validate import validate_data, validate_log
+from afsmc.scenario.shipped import scenarios_dir
+from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 
@@ -89,7 +89,7 @@ def test_validate_refuses_a_missing_file(tmp_path, capsys):
 
 
 def test_the_analytic_and_mujoco_plants_agree_on_a_closed_loop_run():
-    from afsmc.scenario import run
+    from afsmc.scenario.build import run
 
     scn = shipped("paper/step3_2_afsmc80.yaml", duration=3.0)
     a, b = run(scn, backend="mujoco"), run(scn, backend="analytic")

@@ -1,0 +1,154 @@
+"""The MuJoCo model of the arm: one MJCF file, many truths.
+
+``models/two_link_elbow.xml`` holds the arm of paper Table 1. ``build_model`` edits it through
+``mujoco.MjSpec`` for any true parameters, gravity, time step and payload, so the plant, the
+validator and the tests all compile the same file. ``ModelIds`` resolves names to IDs once, and
+``apply_payload`` changes a compiled model in place (grasp/release mid-run) the same way the
+spec builder does, so both paths give the same plant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from afsmc.arm.params import ArmParams, Payload
+
+__all__ = [
+    "MODEL_FILE",
+    "ModelIds",
+    "apply_payload",
+    "build_model",
+    "build_spec",
+    "model_path",
+    "models_dir",
+]
+
+MODEL_FILE = "two_link_elbow.xml"
+POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo still accepts as a body inertia
+
+
+def models_dir() -> Path:
+    """The shipped MJCF models (``models/`` in the source tree, the package ``afsmc._models``)."""
+    return Path(str(resources.files("afsmc._models")))
+
+
+def model_path(name: str = MODEL_FILE) -> Path:
+    """Path of a model shipped with the package (``models/`` in the source tree)."""
+    return models_dir() / name
+
+
+def build_spec(
+    true_params: ArmParams,
+    *,
+    payload: Payload | None = None,
+    timestep: float | None = None,
+    path: Path | str | None = None,
+) -> mujoco.MjSpec:
+    """An ``MjSpec`` of the arm with the given truths (and payload), from the MJCF file."""
+    spec = mujoco.MjSpec.from_file(str(path or model_path()))
+    L1, L2 = true_params.L1, true_params.L2
+    spec.option.gravity = [0.0, 0.0, -true_params.g]
+    if timestep is not None:
+        spec.option.timestep = timestep
+
+    link1, link2 = spec.body("link1"), spec.body("link2")
+    link1.mass, link1.ipos = true_params.m1, [L1, 0.0, 0.0]
+    link2.pos = [L1, 0.0, 0.0]
+    link2.mass, link2.ipos = true_params.m2, [L2, 0.0, 0.0]
+    spec.geom("link1_geom").fromto = [0.0, 0.0, 0.0, L1, 0.0, 0.0]
+    spec.geom("link2_geom").fromto = [0.0, 0.0, 0.0, L2, 0.0, 0.0]
+    spec.site("elbow").pos = [L1, 0.0, 0.0]
+    spec.site("tip").pos = [L2, 0.0, 0.0]
+
+    tool = _tool_point(true_params, payload)
+    spec.site("tool").pos = tool
+    carried = spec.body("payload")
+    carried.pos = tool
+    mass = payload.mass if payload is not None else 0.0
+    carried.mass = mass
+    carried.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
+    return spec
+
+
+def build_model(
+    true_params: ArmParams,
+    *,
+    payload: Payload | None = None,
+    timestep: float | None = None,
+    path: Path | str | None = None,
+) -> mujoco.MjModel:
+    """A compiled ``MjModel`` of the arm with the given truths (and payload)."""
+    return build_spec(true_params, payload=payload, timestep=timestep, path=path).compile()
+
+
+def _tool_point(true_params: ArmParams, payload: Payload | None) -> list[float]:
+    """The measured point in the link-2 frame: the tip, moved by the payload's offset.
+
+    The link-2 frame has x along the link and the hinge axis along -y, so an in-plane
+    offset "across" the link (toward positive q) is world +z in the body frame.
+    """
+    along, across = payload.offset if payload is not None else (0.0, 0.0)
+    return [true_params.L2 + along, 0.0, across]
+
+
+@dataclass(frozen=True)
+class ModelIds:
+    """Indices into MjModel/MjData resolved once by name."""
+
+    link1: int
+    link2: int
+    payload: int
+    tip_site: int
+    tool_site: int
+    elbow_site: int
+    tip_pos_adr: int
+    tip_vel_adr: int
+    act_tau1: int
+    act_tau2: int
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> ModelIds:
+        def sensor_adr(name: str) -> int:
+            return int(model.sensor_adr[model.sensor(name).id])
+
+        return cls(
+            link1=model.body("link1").id,
+            link2=model.body("link2").id,
+            payload=model.body("payload").id,
+            tip_site=model.site("tip").id,
+            tool_site=model.site("tool").id,
+            elbow_site=model.site("elbow").id,
+            tip_pos_adr=sensor_adr("tip_pos"),
+            tip_vel_adr=sensor_adr("tip_vel"),
+            act_tau1=model.actuator("tau1").id,
+            act_tau2=model.actuator("tau2").id,
+        )
+
+
+def apply_payload(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    true_params: ArmParams,
+    payload: Payload | None,
+) -> None:
+    """Grasp (``payload``) or release (``None``) in place, keeping the state in ``data``.
+
+    Moves the tool site and the payload body to the contact point, sets the payload mass,
+    then recomputes MuJoCo's derived constants (``mj_setConst``) and the forward pass.
+    """
+    ids = ModelIds.of(model)
+    tool = np.array(_tool_point(true_params, payload))
+    mass = payload.mass if payload is not None else 0.0
+    model.site_pos[ids.tool_site] = tool
+    model.body_pos[ids.payload] = tool
+    model.body_mass[ids.payload] = mass
+    model.body_inertia[ids.payload] = POINT_INERTIA if mass > 0 else 0.0
+    qpos, qvel = data.qpos.copy(), data.qvel.copy()
+    mujoco.mj_setConst(model, data)
+    data.qpos[:], data.qvel[:] = qpos, qvel
+    mujoco.mj_forward(model, data)

@@ -1,0 +1,52 @@
+"""Fuzzy sliding mode control, eq. (47)-(54)."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from afsmc.control.base import (
+    NominalModel,
+    Sliding,
+    TaskSpaceController,
+    as_gain_matrix,
+    as_pair,
+)
+from afsmc.control.fuzzy import smf, zmf
+
+__all__ = ["FSMC"]
+
+
+class FSMC(TaskSpaceController):
+    """Eq. (47)-(54), per axis: a two-rule first-order TSK system on (s, F_p, F_n).
+
+    F_p = F_hat + K - beta s (the law for s < 0), F_n = F_hat - K - beta s (s > 0), eq. (47).
+    Rule 1: if s is A_1^1 (Z-shaped, eq. 49) then y = F_p; rule 2: if s is A_1^2 (S-shaped,
+    eq. 50) then y = F_n (eq. 48 with a_2^1 = a_3^2 = 1, the rest 0). A_2 = A_3 = 1 inside the
+    force bounds (eq. 51-52), the product t-norm (54) and the weighted mean (53) give
+
+        F = (f1 F_p + f2 F_n) / (f1 + f2) = zmf(s) F_p + smf(s) F_n,
+
+    a smooth saturation of the switching term (NOTES.md). K (N) shape (2,); beta (N s/m)
+    (2, 2); ``half_width`` (m/s) of the Z/S functions, 0.5 in eq. (49)-(50).
+    """
+
+    name = "fsmc"
+    term_names: ClassVar[tuple[str, ...]] = ("F_p", "F_n", "w_p")
+    fuzzy_rules = 2
+
+    def __init__(self, *, K, beta, half_width: float = 0.5, **common) -> None:
+        self.K = as_pair(K, "K")
+        self.beta = as_gain_matrix(beta, "beta")
+        if not half_width > 0:
+            raise ValueError("half_width: must be > 0")
+        self.half_width = float(half_width)
+        super().__init__(**common)
+
+    def force(self, sl: Sliding, model: NominalModel):
+        damping = self.beta @ sl.s
+        F_p = sl.F_hat + self.K - damping  # eq. (47), s < 0
+        F_n = sl.F_hat - self.K - damping  # eq. (47), s > 0
+        f1 = zmf(sl.s, self.half_width)  # eq. (49), (54): A_2 = A_3 = 1
+        f2 = smf(sl.s, self.half_width)  # eq. (50)
+        F = (f1 * F_p + f2 * F_n) / (f1 + f2)  # eq. (53)
+        return F, {"F_p": F_p, "F_n": F_n, "w_p": f1 / (f1 + f2)}

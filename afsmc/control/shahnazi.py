@@ -1,0 +1,157 @@
+"""A RECONSTRUCTION of Shahnazi's AFSMC (the paper's reference [38]); not the original.
+
+The paper describes [38] only as "a direct AFSMC controller mixing a PI control, sliding mode
+control and fuzzy logic, which adapts online the parameters of the premise and sequel parts of
+the fuzzy rules" with "many adaptation laws". Its equations are not in the paper and no public
+copy was at hand, so this module builds the closest structure that description admits, with the
+same gradient rule as eq. (77) applied to every adapted parameter theta:
+d theta/dt = rate_theta * s * d rho_total / d theta.
+
+Per axis i (M Gaussian rules on s_i):
+
+    F = F_hat - beta s - rho(s; eta, c, zeta) - (kP s + kI z),   dz/dt = s
+    d eta_j/dt  = delta   s Psi_j                                  (consequents, as eq. 77)
+    d c_j/dt    = delta_c s (eta_j - rho) Psi_j 2 (s - c_j) / zeta_j^2       (premise centres)
+    d zeta_j/dt = delta_w s (eta_j - rho) Psi_j 2 (s - c_j)^2 / zeta_j^3     (premise widths)
+    d kP/dt     = gamma_p s^2,   d kI/dt = gamma_i s z                       (adaptive PI)
+
+with projection: zeta_j >= zeta_min, kP, kI >= 0. It adapts 3 M + 2 parameters per axis
+(plus the PI integrator z), against M for eq. (80): the cost the paper attributes to [38].
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+
+from afsmc.control.base import (
+    NominalModel,
+    Sliding,
+    TaskSpaceController,
+    as_gain_matrix,
+    as_pair,
+)
+from afsmc.control.fuzzy import RuleBase, gaussian
+
+__all__ = ["Shahnazi"]
+
+AXES = ("x", "y")
+
+
+class Shahnazi(TaskSpaceController):
+    """Reconstructed Shahnazi AFSMC [38] (see the module docstring: NOT the original equations).
+
+    beta (N s/m) (2, 2); rules: initial premise (centres, widths in m/s) (2, M); eta0 (N) (2, M);
+    delta (N/m), delta_c, delta_w (adaptation rates of consequents, centres, widths);
+    kP0 (N s/m), kI0 (N/m): initial PI gains; gamma_p, gamma_i: their adaptation rates;
+    zeta_min (m/s): smallest width. State: [eta, c, zeta, kP, kI, z], (6 M + 6,) in all.
+    """
+
+    name = "shahnazi"
+    term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
+
+    def __init__(
+        self,
+        *,
+        beta,
+        rules: RuleBase,
+        eta0,
+        delta,
+        delta_c,
+        delta_w,
+        kP0,
+        kI0,
+        gamma_p,
+        gamma_i,
+        zeta_min: float,
+        **common,
+    ) -> None:
+        self.beta = as_gain_matrix(beta, "beta")
+        self.M = rules.size
+        self.terms = rules.terms
+        self.delta = as_pair(delta, "delta", positive=False)
+        self.delta_c = as_pair(delta_c, "delta_c", positive=False)
+        self.delta_w = as_pair(delta_w, "delta_w", positive=False)
+        self.gamma_p = as_pair(gamma_p, "gamma_p", positive=False)
+        self.gamma_i = as_pair(gamma_i, "gamma_i", positive=False)
+        if not zeta_min > 0:
+            raise ValueError("zeta_min: must be > 0")
+        self.zeta_min = float(zeta_min)
+        eta0 = np.asarray(eta0, dtype=float)
+        if eta0.shape != rules.centres.shape:
+            raise ValueError(f"eta0: must have shape {rules.centres.shape}")
+        self._init = np.concatenate(
+            [
+                eta0.ravel(),
+                rules.centres.ravel(),
+                rules.widths.ravel(),
+                as_pair(kP0, "kP0", positive=False),
+                as_pair(kI0, "kI0", positive=False),
+                np.zeros(2),
+            ]
+        )
+        self._cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        super().__init__(**common)
+
+    fuzzy_rules = property(lambda self: self.M)  # type: ignore[assignment]
+
+    def initial_state(self) -> np.ndarray:
+        return self._init.copy()
+
+    @property
+    def state_labels(self) -> tuple[str, ...]:
+        labels = []
+        for part in ("eta", "c", "zeta"):
+            labels += [f"{part}_{a}_{t}" for a in AXES for t in self.terms]
+        labels += [f"kP_{a}" for a in AXES] + [f"kI_{a}" for a in AXES]
+        labels += [f"z_{a}" for a in AXES]
+        return tuple(labels)
+
+    @property
+    def adaptive_parameters(self) -> int:
+        return self.state.size - 2  # z is the PI integrator, not an adapted parameter
+
+    def _split(self):
+        n = 2 * self.M
+        st = self.state
+        shape = (2, self.M)
+        return (
+            st[:n].reshape(shape),
+            st[n : 2 * n].reshape(shape),
+            st[2 * n : 3 * n].reshape(shape),
+            st[3 * n : 3 * n + 2],
+            st[3 * n + 2 : 3 * n + 4],
+            st[3 * n + 4 : 3 * n + 6],
+        )
+
+    def force(self, sl: Sliding, model: NominalModel):
+        eta, c, zeta, kP, kI, z = self._split()
+        mu = gaussian(sl.s, c, zeta)
+        psi = mu / np.maximum(mu.sum(axis=1, keepdims=True), 1e-300)
+        rho = (eta * psi).sum(axis=1)
+        pi = kP * sl.s + kI * z
+        damping = self.beta @ sl.s
+        self._cache = (psi, rho, c)
+        return sl.F_hat - damping - rho - pi, {"rho": rho, "pi": pi, "damping": damping}
+
+    def rate(self, sl: Sliding) -> np.ndarray:
+        eta, c, zeta, _, _, z = self._split()
+        psi, rho, _ = self._cache  # type: ignore[misc]
+        s = sl.s[:, None]
+        d = s - c
+        common = (eta - rho[:, None]) * psi
+        d_eta = self.delta[:, None] * s * psi
+        d_c = self.delta_c[:, None] * s * common * 2.0 * d / zeta**2
+        d_zeta = self.delta_w[:, None] * s * common * 2.0 * d * d / zeta**3
+        d_kP = self.gamma_p * sl.s * sl.s
+        d_kI = self.gamma_i * sl.s * z
+        return np.concatenate([d_eta.ravel(), d_c.ravel(), d_zeta.ravel(), d_kP, d_kI, sl.s])
+
+    def step(self, **kwargs):
+        out = super().step(**kwargs)
+        # projection: widths stay >= zeta_min, PI gains stay >= 0
+        n = 2 * self.M
+        self.state[2 * n : 3 * n] = np.maximum(self.state[2 * n : 3 * n], self.zeta_min)
+        self.state[3 * n : 3 * n + 4] = np.maximum(self.state[3 * n : 3 * n + 4], 0.0)
+        return out

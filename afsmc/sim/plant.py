@@ -1,0 +1,166 @@
+"""The plant: the true arm, simulated by MuJoCo or by the analytic model, behind one interface.
+
+Both plants hold the torque tau (N m) and the external generalized force tau_ext (N m) constant
+over a step (zero-order hold), integrate with RK4 at the same time step, and measure the tool
+point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor. The plant is
+the only place that touches ``MjData``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from afsmc.arm import dynamics as dyn
+from afsmc.arm import kinematics as kin
+from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec
+from afsmc.arm.params import ArmParams, Payload
+
+__all__ = ["BACKENDS", "AnalyticPlant", "MujocoPlant", "Observation", "Plant", "make_plant"]
+
+XZ = slice(0, 3, 2)  # world x, z (of a 3-vector) are the task-space x, y
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """Joint state q (rad), qd (rad/s) and tip sensor x (m), xd (m/s), each shape (2,)."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+
+
+class Plant(Protocol):
+    """What the runner needs from a plant."""
+
+    true_params: ArmParams
+    payload: Payload | None
+    timestep: float
+
+    def reset(self, q: np.ndarray, qd: np.ndarray) -> None: ...
+    def observe(self) -> Observation: ...
+    def generalized_force(self, F_ext: np.ndarray) -> np.ndarray: ...
+    def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None: ...
+    def set_payload(self, payload: Payload | None) -> None: ...
+
+
+class MujocoPlant:
+    """The arm in MuJoCo, compiled from the MJCF file for ``true_params`` (and a payload).
+
+    ``model_xml`` is the model as compiled, for the log. The payload body is always present
+    (mass 0 when empty) so a grasp mid-run edits the compiled model in place.
+    """
+
+    def __init__(
+        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+    ) -> None:
+        self.true_params = true_params
+        self.timestep = float(timestep)
+        spec = build_spec(true_params, payload=payload, timestep=timestep)
+        self.model = spec.compile()
+        self.model_xml = spec.to_xml()
+        self.data = mujoco.MjData(self.model)
+        self.ids = ModelIds.of(self.model)
+        self.payload = payload
+        self._jacp = np.zeros((3, self.model.nv))
+        p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
+        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic slice:
+        # a third of the cost of a fancy index)
+        self._vel = slice(v, v + 3, 2)
+
+    def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q
+        self.data.qvel[:] = qd
+        mujoco.mj_forward(self.model, self.data)
+
+    def observe(self) -> Observation:
+        d = self.data
+        return Observation(
+            d.qpos.copy(), d.qvel.copy(), d.sensordata[self._pos].copy(),
+            d.sensordata[self._vel].copy()
+        )
+
+    def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:
+        """tau_ext = J_true(q)^T F_ext for a force F_ext (N) at the tool point (MuJoCo's J)."""
+        mujoco.mj_jacSite(self.model, self.data, self._jacp, None, self.ids.tool_site)
+        return self._jacp[XZ].T @ F_ext
+
+    def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
+        d = self.data
+        d.ctrl[:] = tau
+        d.qfrc_applied[:] = tau_ext
+        mujoco.mj_step(self.model, d)
+        mujoco.mj_forward(self.model, d)  # sensors at the new state
+
+    def set_payload(self, payload: Payload | None) -> None:
+        apply_payload(self.model, self.data, self.true_params, payload)
+        self.payload = payload
+
+
+class AnalyticPlant:
+    """The arm as eq. (1) with the true parameters, integrated by classical RK4 at ``timestep``."""
+
+    model_xml: str | None = None
+
+    def __init__(
+        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+    ) -> None:
+        self.true_params = true_params
+        self.timestep = float(timestep)
+        self.payload = payload
+        self.q = np.zeros(2)
+        self.qd = np.zeros(2)
+
+    def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self.q = np.array(q, dtype=float)
+        self.qd = np.array(qd, dtype=float)
+
+    def observe(self) -> Observation:
+        p, pl = self.true_params, self.payload
+        return Observation(
+            self.q.copy(),
+            self.qd.copy(),
+            kin.tip_position(self.q, p, pl),
+            kin.jacobian(self.q, p, pl) @ self.qd,
+        )
+
+    def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:
+        return kin.jacobian(self.q, self.true_params, self.payload).T @ F_ext
+
+    def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """qdd = M(q)^-1 (tau - V qd - G), eq. (1), true parameters."""
+        p, pl = self.true_params, self.payload
+        return np.linalg.solve(dyn.mass_matrix(q, p, pl), tau - dyn.bias(q, qd, p, pl))
+
+    def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
+        self.q, self.qd = rk4_step(self.acceleration, self.q, self.qd, tau + tau_ext, self.timestep)
+
+    def set_payload(self, payload: Payload | None) -> None:
+        self.payload = payload
+
+
+def rk4_step(accel, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float):
+    """One classical RK4 step of (q, qd)' = (qd, accel(q, qd, tau)) with tau held constant."""
+    k1q, k1v = qd, accel(q, qd, tau)
+    k2q, k2v = qd + 0.5 * h * k1v, accel(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, tau)
+    k3q, k3v = qd + 0.5 * h * k2v, accel(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, tau)
+    k4q, k4v = qd + h * k3v, accel(q + h * k3q, qd + h * k3v, tau)
+    q_next = q + h / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
+    qd_next = qd + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    return q_next, qd_next
+
+
+BACKENDS: dict[str, type[MujocoPlant] | type[AnalyticPlant]] = {
+    "mujoco": MujocoPlant, "analytic": AnalyticPlant}
+
+
+def make_plant(
+    backend: str, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+) -> MujocoPlant | AnalyticPlant:
+    """A plant of the named backend (``mujoco`` or ``analytic``)."""
+    return BACKENDS[backend](true_params, timestep=timestep, payload=payload)

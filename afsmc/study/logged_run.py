@@ -1,0 +1,45 @@
+"""One scenario, run and logged: the step shared by ``run``, ``reproduce`` and ``sweep``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from afsmc import __version__, log
+from afsmc.scenario.build import run
+from afsmc.scenario.files import to_yaml
+from afsmc.scenario.schema import Scenario
+from afsmc.sim.result import RunResult
+from afsmc.study import metrics
+
+__all__ = ["LoggedRun", "default_log_path", "run_and_log"]
+
+
+@dataclass
+class LoggedRun:
+    result: RunResult
+    metrics: dict[str, float]
+    path: Path | None
+    write_seconds: float = 0.0
+
+
+def default_log_path(scn: Scenario, root: Path | str = "logs") -> Path:
+    return Path(scn.log.path) if scn.log.path else Path(root) / f"{scn.name}.mcap"
+
+
+def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
+                backend: str | None = None) -> LoggedRun:
+    """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
+    a failed or interrupted run, so what happened can be inspected."""
+    import time
+
+    result = run(scn, progress=progress, backend=backend)
+    row = metrics.summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
+    if out is None:
+        return LoggedRun(result, row, None)
+    t0 = time.perf_counter()
+    path = log.write(out, result, scenario_yaml=to_yaml(scn),
+                         model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
+                         metrics=row, every=scn.log.every, viewer_rate=scn.log.viewer_rate,
+                         version=__version__)
+    return LoggedRun(result, row, path, time.perf_counter() - t0)

@@ -1,0 +1,139 @@
+"""``afsmc reproduce``: the paper's section 7 rerun, validated, measured and written up.
+
+Runs the five paper scenarios, the baselines and the payload experiments; logs each run to
+``DIR/logs``; validates every log against the analytic model; times every control law; draws the
+counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.report).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from afsmc.check.validate import validate_log
+from afsmc.scenario.build import make_controller
+from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
+from afsmc.scenario.schema import Scenario
+from afsmc.scenario.shipped import BASELINES, scenario_path
+from afsmc.study import plots
+from afsmc.study.cost import controller_call_us
+from afsmc.study.logged_run import run_and_log
+from afsmc.study.paper_results import STEP_SCENARIOS
+from afsmc.study.report import write_report
+from afsmc.study.reproduction import Reproduction
+
+__all__ = ["RUNS", "Reproduction", "reproduce"]
+
+#: every run of the reproduction: name -> shipped scenario
+RUNS = {
+    **{f"step{step}": rel for step, rel in STEP_SCENARIOS.items()},
+    **{name: f"baselines/{name}.yaml" for name in BASELINES},
+    "payload_grasp": "payload_grasp.yaml",
+    "tool_change": "tool_change.yaml",
+}
+
+
+def _scenario(relative: str, duration: float | None) -> Scenario:
+    raw = read_yaml(scenario_path(relative))
+    if duration is not None:
+        raw = apply_overrides(raw, [("duration", duration)])
+        events = raw.get("plant", {}).get("events", [])
+        raw["plant"] = dict(raw.get("plant", {}),
+                            events=[ev for ev in events if ev.get("t", 0) <= duration])
+    return scenario_from_dict(raw, source=relative)
+
+
+def reproduce(out: Path | str, *, duration: float | None = None, validate: bool = True,
+              say: Callable[[str], None] = print) -> Reproduction:
+    """Run, log, validate, time and plot everything; write ``out/report.md``."""
+    import time
+
+    t0 = time.perf_counter()
+    rep = Reproduction(Path(out))
+    (rep.out / "logs").mkdir(parents=True, exist_ok=True)
+    for name, relative in RUNS.items():
+        scn = _scenario(relative, duration)
+        rep.scenarios[name] = scn
+        logged = run_and_log(scn, rep.out / "logs" / f"{scn.name}.mcap")
+        rep.runs[name] = logged
+        m = logged.metrics
+        say(f"  {name:<16} {scn.controller.type:<16} {logged.result.status:<7} "
+            f"max|e| = ({m.get('max_abs_e_x', float('nan')):.2e}, "
+            f"{m.get('max_abs_e_y', float('nan')):.2e}) m")
+        if validate:
+            assert logged.path is not None  # reproduce always writes a log
+            rep.validations[name] = validate_log(logged.path)
+            verdict = "ok" if rep.validations[name].ok else "FAIL"
+            say(f"  {'':<16} validation against the analytic model: {verdict}")
+        controller = make_controller(scn)
+        rep.cost_us[name] = controller_call_us(controller, logged.result)
+    say("  figures ...")
+    rep.figures = draw_figures(rep)
+    write_report(rep)
+    rep.seconds = time.perf_counter() - t0
+    return rep
+
+
+def draw_figures(rep: Reproduction) -> dict[str, Path]:
+    d = rep.out / "figures"
+    r = {name: run.result for name, run in rep.runs.items()}
+    zoom = 0.5 * float(r["step1"].t[-1])
+    figs: dict[str, Path] = {}
+
+    def add(key: str, path: Path) -> None:
+        figs[key] = path
+
+    add("Fig. 3: desired and actual tip path (SMC, AFSMC 80)",
+        plots.tip_path([r["step1"], r["step3-2"]], d / "fig03_tip_path.png",
+                       labels=["SMC (36)", "AFSMC (80)"], title="Tip path, step 1 and step 3-2"))
+    pairs = [
+        ("4", "5", "step1", None, "SMC (36)"),
+        ("6", "7", "step2", None, "FSMC"),
+        ("8", "9", "step3-1", "step2", "AFSMC (61)"),
+        ("12", "13", "step3-2", "step3-1", "AFSMC (80)"),
+        ("15", "16", "step3-3", "step3-2", "Shahnazi [38] (reconstructed)"),
+    ]
+    label = {"step1": "SMC (36)", "step2": "FSMC", "step3-1": "AFSMC (61)",
+             "step3-2": "AFSMC (80)", "step3-3": "Shahnazi [38] (reconstructed)"}
+    for fe, ft, name, versus, title in pairs:
+        add(f"Fig. {fe}: tracking error, {title}",
+            plots.tracking_errors([r[name]], d / f"fig{int(fe):02d}_errors_{name}.png",
+                                  labels=[title], zoom_after=zoom,
+                                  title=f"Tracking error, {title}"))
+
+        runs = [r[name]] + ([r[versus]] if versus else [])
+        labels = [title] + ([label[versus]] if versus else [])
+        add(f"Fig. {ft}: joint torques, {' vs '.join(labels)}",
+            plots.joint_torques(runs, d / f"fig{int(ft):02d}_torques_{name}.png", labels=labels,
+                                title=f"Joint torques, {' vs '.join(labels)}", zoom_after=zoom))
+    add("Fig. 10: fuzzy gains rho, AFSMC (61)",
+        plots.adaptive_gains([r["step3-1"]], d / "fig10_rho_step3-1.png", labels=["AFSMC (61)"]))
+    add("Fig. 14: fuzzy gains rho, AFSMC (80)",
+        plots.adaptive_gains([r["step3-2"]], d / "fig14_rho_step3-2.png", labels=["AFSMC (80)"]))
+    rules = {}
+    for name in ("step3-1", "step3-2", "step3-3"):
+        ctrl = make_controller(rep.scenarios[name])
+        rules[label[name]] = ctrl.rules if hasattr(ctrl, "rules") else None
+    from afsmc.control.fuzzy import RuleBase
+
+    add("Figs. 1 and 11: membership functions",
+        plots.memberships({k: v for k, v in rules.items() if isinstance(v, RuleBase)},
+                          d / "fig11_memberships.png"))
+    base = [*(r[n] for n in BASELINES), r["step3-2"]]
+    names = [*BASELINES, "afsmc80"]
+    add("Baselines: tracking error",
+        plots.tracking_errors(base, d / "baselines_errors.png", labels=names, zoom_after=zoom,
+                              title="Baselines and AFSMC (80)"))
+    add("Baselines: joint torques",
+        plots.joint_torques(base, d / "baselines_torques.png", labels=names,
+                            title="Baselines and AFSMC (80)", zoom_after=zoom))
+
+    pay = [r["payload_grasp"], r["tool_change"]]
+    add("Payload experiments: tracking error",
+        plots.tracking_errors(pay, d / "payload_errors.png", labels=["payload_grasp",
+                                                                     "tool_change"],
+                              title="Grasp (2 kg, +0.1 m) and tool change (+0.15 m), AFSMC (80)"))
+    add("Payload experiments: joint torques",
+        plots.joint_torques(pay, d / "payload_torques.png", labels=["payload_grasp",
+                                                                    "tool_change"]))
+    return figs

@@ -1,0 +1,297 @@
+"""Robustness sweeps and Monte Carlo over scenarios, on Dask (``afsmc sweep``).
+
+A sweep file names a ``base`` scenario (or a list of them), fixed overrides (``set``), a
+Cartesian ``grid`` of values and/or ``random`` draws (``uniform``, ``normal``, ``choice``) with
+``samples`` and ``seed``. Fields are the dotted paths of ``--set``. Every grid point is crossed
+with the same random samples (common random numbers, so controllers meet the same arms). All
+draws are made here, in the driver, from the sweep seed: a sweep is deterministic whatever the
+engine. Varying ``controller.type`` replaces the base controller by that type with its defaults
+(Table 2 gains where the paper gives them), keeping ``lambda`` and ``feedback``.
+
+The engine is dask.distributed: by default a ``LocalCluster`` of N single-threaded worker
+processes; ``scheduler="tcp://host:8786"`` sends the same tasks to an existing cluster. Each task
+is a plain dict (the resolved scenario); workers build their own models and return one metrics
+row. A failed, diverged or invalid sample is a row with its status; it never stops the sweep.
+"""
+
+from __future__ import annotations
+
+import itertools
+import signal
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from afsmc.errors import UserError
+from afsmc.scenario.files import apply_overrides, format_validation_error, read_yaml
+
+__all__ = [
+    "METRIC_COLUMNS",
+    "Sample",
+    "SweepSpec",
+    "expand",
+    "load_sweep",
+    "run_sample",
+    "run_sweep",
+]
+
+METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering")
+
+
+Num = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class Distribution(BaseModel):
+    """Exactly one of uniform: [low, high], normal: [mu, sigma], choice: [v1, v2, ...]."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    uniform: Annotated[list[Num], Field(min_length=2, max_length=2)] | None = None
+    normal: Annotated[list[Num], Field(min_length=2, max_length=2)] | None = None
+    choice: Annotated[list[Any], Field(min_length=1)] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Distribution:
+        given = [k for k in ("uniform", "normal", "choice") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of uniform: [low, high], normal: [mu, sigma], "
+                             "choice: [...]")
+        if self.uniform is not None and self.uniform[0] > self.uniform[1]:
+            raise ValueError("uniform: [low, high] needs low <= high")
+        if self.normal is not None and self.normal[1] < 0:
+            raise ValueError("normal: [mu, sigma] needs sigma >= 0")
+        return self
+
+    def draw(self, rng: np.random.Generator, n: int) -> list[Any]:
+        if self.uniform is not None:
+            low, high = self.uniform
+            return rng.uniform(low, high, n).tolist()
+        if self.normal is not None:
+            mu, sigma = self.normal
+            return rng.normal(mu, sigma, n).tolist()
+        assert self.choice is not None
+        return [self.choice[i] for i in rng.integers(0, len(self.choice), n)]
+
+
+class SweepSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")] = "sweep"
+    base: str | Annotated[list[str], Field(min_length=1)]
+    set: dict[str, Any] = {}
+    grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+    random: dict[str, Distribution] = {}
+    samples: Annotated[int, Field(ge=1, le=1_000_000)] = 1
+    seed: Annotated[int, Field(ge=0)] = 0
+
+    @model_validator(mode="after")
+    def _something_to_do(self) -> SweepSpec:
+        overlap = set(self.grid) & set(self.random)
+        if overlap:
+            raise ValueError(f"{sorted(overlap)[0]}: in both grid and random")
+        return self
+
+    @property
+    def bases(self) -> list[str]:
+        return [self.base] if isinstance(self.base, str) else list(self.base)
+
+    @property
+    def varied(self) -> list[str]:
+        return [*self.grid, *self.random]
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One run of the sweep: its id, base file, varied values and the resolved raw scenario."""
+
+    run_id: int
+    base: str
+    values: dict[str, Any]
+    scenario: dict[str, Any]
+
+
+def _resolve_base(base: str, sweep_dir: Path) -> Path:
+    from afsmc.scenario.shipped import scenarios_dir
+
+    for candidate in (sweep_dir / base, scenarios_dir() / base, Path(base)):
+        if candidate.is_file():
+            return candidate
+    raise UserError(f"base: {base}: no such scenario (looked beside the sweep file and among "
+                    "the shipped scenarios)")
+
+
+def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
+    """Validate a sweep file and read its base scenarios (by base name)."""
+    p = Path(path)
+    raw = read_yaml(p)
+    if not isinstance(raw, dict):
+        what = "empty" if raw is None else "not a mapping"
+        raise UserError(f"{p.name}: the sweep file is {what}")
+    try:
+        spec = SweepSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise UserError(f"{p.name}: {format_validation_error(exc)}") from None
+    bases = {}
+    for base in spec.bases:
+        try:
+            scn = read_yaml(_resolve_base(base, p.parent))
+        except UserError as exc:
+            raise UserError(f"{p.name}: {exc}") from None
+        if not isinstance(scn, dict):
+            raise UserError(f"{p.name}: base: {base}: not a scenario mapping")
+        bases[base] = scn
+    # a field that does not exist is an error of the sweep file, not N failed rows: validate
+    # the first sample of every base and grid point and refuse unknown keys
+    from afsmc.scenario.files import scenario_from_dict
+
+    for base, scn in bases.items():  # the fixed part must be valid on its own
+        scenario_from_dict(_override(scn, spec.set), source=f"{p.name}: set on {base}")
+    n_grid = int(np.prod([len(v) for v in spec.grid.values()])) if spec.grid else 1
+    per_base = n_grid * (spec.samples if spec.random else 1)
+    stride = spec.samples if spec.random else 1
+    for i, sample in enumerate(expand(spec, bases)):
+        if (i % per_base) % stride:
+            continue
+        try:
+            scenario_from_dict(sample.scenario, source=p.name)
+        except UserError as exc:
+            if "unknown key" in str(exc) or "unknown type" in str(exc):
+                raise
+    return spec, bases
+
+
+def _override(raw: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
+    values = dict(values)
+    out = raw
+    if "controller.type" in values:
+        old = raw.get("controller") or {}
+        keep = {k: old[k] for k in ("lambda", "feedback") if k in old}
+        out = dict(raw, controller={**keep, "type": values.pop("controller.type")})
+    return apply_overrides(out, list(values.items()))
+
+
+def expand(spec: SweepSpec, bases: dict[str, dict[str, Any]]) -> Iterator[Sample]:
+    """All samples, in run-id order: base x grid point x random sample."""
+    rng = np.random.default_rng(spec.seed)
+    n = spec.samples if spec.random else 1
+    draws: list[dict[str, Any]] = [{} for _ in range(n)]
+    for key, dist in spec.random.items():
+        for i, v in enumerate(dist.draw(rng, n)):
+            draws[i][key] = v
+    grid = [dict(zip(spec.grid, combo, strict=True))
+            for combo in itertools.product(*spec.grid.values())] or [{}]
+    run_id = 0
+    for base in spec.bases:
+        for point in grid:
+            for draw in draws:
+                values = {**point, **draw}
+                scenario = _override(_override(bases[base], spec.set), values)
+                scenario["name"] = f"{spec.name}_{run_id:05d}"
+                yield Sample(run_id, base, values, scenario)
+                run_id += 1
+
+
+def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
+    """Run one sample (in a worker or in-process); always returns a row, never raises."""
+    from afsmc.scenario.files import scenario_from_dict
+    from afsmc.study.logged_run import run_and_log
+
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"run_id": sample.run_id, "base": sample.base, **sample.values}
+    try:
+        scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+        # run_and_log builds the run; its preflight refuses a bad path or gain (UserError)
+        out = None if log_dir is None else Path(log_dir) / f"{scn.name}.mcap"
+        logged = run_and_log(scn, out)
+        row["controller"] = logged.result.controller
+        row["status"] = logged.result.status
+        row["message"] = logged.result.message
+        for key in METRIC_COLUMNS:
+            row[key] = float(logged.metrics.get(key, float("nan")))
+    except UserError as exc:
+        row = _error_row(sample, "invalid", str(exc))
+    except Exception as exc:  # a bug in one sample must not stop the sweep
+        row = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
+    """The row of a sample that produced no metrics."""
+    return {"run_id": sample.run_id, "base": sample.base, **sample.values, "status": status,
+            "message": message,
+            "controller": (sample.scenario.get("controller") or {}).get("type", "")}
+
+
+def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = None,
+              log_dir: str | None = None,
+              on_row: Callable[[dict[str, Any], int, int], None] | None = None,
+              ) -> tuple[list[dict[str, Any]], bool]:
+    """Run every sample; returns (rows in run-id order, interrupted?). ``workers=0``: serial,
+    in this process. ``on_row(row, done, total)`` is called as each row arrives."""
+    rows: list[dict[str, Any]] = []
+    total = len(samples)
+    interrupted = False
+    if workers == 0 and scheduler is None:
+        try:
+            for s in samples:
+                row = run_sample(s, log_dir)
+                if row["status"] == "interrupted":  # Ctrl-C inside the run: not a finished row
+                    interrupted = True
+                    break
+                rows.append(row)
+                if on_row:
+                    on_row(row, len(rows), total)
+        except KeyboardInterrupt:
+            interrupted = True
+        return sorted(rows, key=lambda r: r["run_id"]), interrupted
+
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        # workers start with SIGINT ignored (inherited across exec), so a Ctrl-C at the
+        # terminal, which reaches the whole process group, stops only this driver: it cancels
+        # the tasks and closes the cluster, and no worker dies printing a traceback
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+        finally:
+            signal.signal(signal.SIGINT, handler)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout="5s")
+        except OSError as exc:
+            raise UserError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    futures = []
+    try:
+        futures = client.map(run_sample, samples, log_dir=log_dir, pure=False)
+        sample_of = {f.key: s for f, s in zip(futures, samples, strict=True)}
+        for future in as_completed(futures):
+            try:
+                row = future.result()
+            except Exception as exc:  # the worker died under it (KilledWorker, ...): a row
+                row = _error_row(sample_of[future.key], "error", f"{type(exc).__name__}: {exc}")
+            if row["status"] == "interrupted":  # a worker got a Ctrl-C of its own
+                raise KeyboardInterrupt
+            rows.append(row)
+            if on_row:
+                on_row(row, len(rows), total)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        try:
+            if interrupted:
+                client.cancel(futures)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        except KeyboardInterrupt:  # a second Ctrl-C: leave the workers to die with us
+            interrupted = True
+    return sorted(rows, key=lambda r: r["run_id"]), interrupted

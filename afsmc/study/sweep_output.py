@@ -1,0 +1,131 @@
+"""Outputs of a sweep: results.csv (and .parquet with pyarrow), summary.md, plots."""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from afsmc.study.sweep import METRIC_COLUMNS
+from afsmc.tables import markdown_table
+
+__all__ = ["CsvRows", "columns_for", "summarize", "write_outputs"]
+
+
+def columns_for(varied: Sequence[str]) -> list[str]:
+    return ["run_id", "base", *varied, "controller", "status", *METRIC_COLUMNS, "wall_s",
+            "message"]
+
+
+class CsvRows:
+    """results.csv written row by row as runs finish, so an interrupted sweep keeps them.
+    The file is created with the first row: a sweep that cannot start writes nothing."""
+
+    def __init__(self, path: Path, columns: list[str]) -> None:
+        self.path = path
+        self.columns = columns
+        self._f: Any = None
+        self._w: Any = None
+
+    def add(self, row: dict[str, Any]) -> None:
+        if self._f is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._f = self.path.open("w", newline="", encoding="utf-8")
+            self._w = csv.DictWriter(self._f, fieldnames=self.columns, extrasaction="ignore")
+            self._w.writeheader()
+        self._w.writerow(row)
+        self._f.flush()
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+
+
+def _finite(values) -> np.ndarray:
+    arr = np.asarray([v for v in values if isinstance(v, (int, float)) and math.isfinite(v)])
+    return arr
+
+
+def summarize(rows: list[dict[str, Any]], *, title: str, interrupted: bool, total: int,
+              throughput: float, workers: str) -> str:
+    """summary.md: success rate and error percentiles per controller (and base)."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault(str(r.get("controller", "")), []).append(r)
+    body = []
+    for name, rs in sorted(groups.items()):
+        ok = [r for r in rs if r["status"] == "ok"]
+        err = _finite(max(r.get("max_abs_e_x", math.nan), r.get("max_abs_e_y", math.nan))
+                      for r in ok)
+        pct = ([*np.percentile(err, [50, 90, 99]).tolist(), float(err.max())] if len(err)
+               else [math.nan] * 4)
+        body.append([name, len(rs), f"{100 * len(ok) / len(rs):.1f} %", *pct])
+    lines = [f"# Sweep {title}", "",
+             f"{len(rows)} of {total} runs finished" + (" (interrupted)" if interrupted else "")
+             + f"; {throughput:.1f} runs per minute on {workers}.", "",
+             "Percentiles over the runs that ended ok of max |e| = max(max |e_x|, max |e_y|), "
+             "the largest tracking error over the second half of each run (m).", "",
+             markdown_table(["controller", "runs", "success", "p50 (m)", "p90 (m)", "p99 (m)",
+                             "max (m)"],
+                            body), ""]
+    bad = [r for r in rows if r["status"] != "ok"]
+    if bad:
+        lines += ["## Runs that did not end ok", "",
+                  markdown_table(["run_id", "controller", "status", "message"],
+                                 [[r["run_id"], r.get("controller", ""), r["status"],
+                                   str(r.get("message", ""))[:120]] for r in bad[:50]]), ""]
+    return "\n".join(lines)
+
+
+def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], varied: list[str],
+                  summary: str) -> list[Path]:
+    """Final, sorted results.csv (+ parquet), summary.md and one plot per varied field."""
+    written = []
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "results.csv"
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    written.append(path)
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
+        pq.write_table(table, out / "results.parquet")
+        written.append(out / "results.parquet")
+    except ImportError:
+        pass
+    (out / "summary.md").write_text(summary, encoding="utf-8")
+    written.append(out / "summary.md")
+    written += _plots(out, rows, varied)
+    return written
+
+
+def _plots(out: Path, rows: list[dict[str, Any]], varied: list[str]) -> list[Path]:
+    from afsmc.study.plots import plt, save
+
+    paths = []
+    numeric = [k for k in varied if all(isinstance(r.get(k), (int, float)) and
+                                        not isinstance(r.get(k), bool) for r in rows)]
+    for key in numeric:
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        by: dict[str, list[dict[str, Any]]] = {}
+        for r in rows:
+            if r["status"] == "ok":
+                by.setdefault(str(r.get("controller")), []).append(r)
+        for name, rs in sorted(by.items()):
+            ax.scatter([r[key] for r in rs],
+                       [max(r["max_abs_e_x"], r["max_abs_e_y"]) for r in rs], s=10, label=name)
+        ax.set_yscale("log")
+        ax.set_xlabel(key)
+        ax.set_ylabel("max |e| after the transient (m)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        paths.append(save(fig, out / f"error_vs_{key.replace('.', '_')}.png"))
+    return paths
