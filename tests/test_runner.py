@@ -171,3 +171,41 @@ def test_a_start_at_the_elbow_singularity_fails_cleanly():
     )
     assert result.status == "failed"
     assert "singular" in result.message
+
+
+def test_nominal_kinematics_feedback_reads_the_controllers_nominal_model_not_the_truth():
+    from afsmc.arm import kinematics as kin
+    from afsmc.scenario.build import build
+    from afsmc.sim.runner import simulate
+
+    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=0.01,
+                  **{"controller.feedback": "nominal_fk"})
+    setup = build(scn)
+    seen = []
+    step = setup.controller.step
+
+    def spy(**kw):
+        seen.append((kw["q"].copy(), kw["x"].copy()))
+        return step(**kw)
+
+    setup.controller.step = spy  # type: ignore[method-assign]
+    simulate(**setup.simulate_kwargs())
+    for q, x in seen:
+        np.testing.assert_allclose(x, kin.tip_position(q, setup.controller.nominal), atol=1e-15)
+        assert np.abs(x - kin.tip_position(q, setup.plant.true_params)).max() > 1e-3
+
+
+def test_a_programming_error_in_a_law_is_raised_not_recorded_as_a_failed_run():
+    import pytest
+
+    from afsmc.scenario.build import build
+    from afsmc.sim.runner import simulate
+
+    setup = build(shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=0.01))
+
+    def broken(**kw):
+        raise ValueError("shapes (2,) and (3,) not aligned")
+
+    setup.controller.step = broken  # type: ignore[method-assign]
+    with pytest.raises(ValueError, match="not aligned"):
+        simulate(**setup.simulate_kwargs())

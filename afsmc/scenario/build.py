@@ -68,7 +68,6 @@ class Setup:
     substeps: int
     torque_limit: np.ndarray | None
     feedback: str
-    nominal: ArmParams
     events: tuple[PayloadEvent, ...]
     max_error: float
     name: str
@@ -90,7 +89,6 @@ class Setup:
                 "substeps",
                 "torque_limit",
                 "feedback",
-                "nominal",
                 "events",
                 "max_error",
                 "name",
@@ -249,7 +247,7 @@ def load_checked(path, overrides=None) -> Scenario:
 def build(scn: Scenario) -> Setup:
     """Plain objects for ``simulate``; refuses an unreachable or near-singular path."""
     trajectory, controller, q0, qd0 = preflight(scn)
-    arm, nominal = true_params(scn), nominal_params(scn)
+    arm = true_params(scn)
     payload0 = payload_of(scn.plant.payload)
     events = payload_events(scn)
     plant = make_plant(scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps,
@@ -274,7 +272,6 @@ def build(scn: Scenario) -> Setup:
         substeps=scn.plant.substeps,
         torque_limit=limit,
         feedback=scn.controller.feedback,
-        nominal=nominal,
         events=events,
         max_error=scn.max_error,
         name=scn.name,

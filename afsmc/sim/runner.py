@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from afsmc.arm import kinematics as kin
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import Payload
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.plant import Plant
 from afsmc.sim.result import SERIES, EventRecord, RunResult
@@ -79,7 +79,6 @@ def simulate(
     substeps: int = 1,
     torque_limit: np.ndarray | None = None,
     feedback: str = "sensor",
-    nominal: ArmParams | None = None,
     events: tuple[PayloadEvent, ...] = (),
     max_error: float = 0.5,
     max_torque: float = 1e5,
@@ -91,13 +90,11 @@ def simulate(
     T_dX: task-space disturbance per control step (N), shape (N, 2), N = round(duration/dt) + 1.
     sensor_noise: (N, 4, 2) additive noise on [x, xd, q, qd] of the measurement.
     torque_limit: (2,) N m, |tau_i| <= limit_i. feedback: "sensor" (tip sensor) or "nominal_fk"
-    (X from the joint angles through the nominal kinematics, ``nominal`` required).
+    (X from the joint angles through the controller's nominal kinematics).
     """
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
-    if feedback == "nominal_fk" and nominal is None:
-        raise ValueError("feedback 'nominal_fk' needs the nominal parameters")
-    fk_params = nominal if nominal is not None else plant.true_params  # used only by nominal_fk
+    fk_params = controller.nominal  # nominal_fk: the controller's own model, never the truth
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
     x_des, xd_des, xdd_des = trajectory.sample(t)
@@ -182,7 +179,7 @@ def simulate(
         status, message = "failed", f"singular configuration at t = {t[k]:.4f} s: {exc}"
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted at t = {t[k]:.4f} s"
-    except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
+    except (FloatingPointError, np.linalg.LinAlgError) as exc:  # numerical, not programming
         status, message = "failed", f"numerical failure at t = {t[k]:.4f} s: {exc}"
     kept = min(k, n) if status != "ok" else n
     rec["e"][:kept] = rec_x[:kept] - x_des[:kept]  # e = X - X_d (14), true tip, in bulk
