@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -14,8 +14,17 @@ from afsmc.control.base import (
     as_pair,
 )
 from afsmc.control.fuzzy import RuleBase
+from afsmc.control.spec import (
+    Finite,
+    LawSpec,
+    Matrix2,
+    NonNegPair,
+    Pos,
+    RulesSpec,
+    param,
+)
 
-__all__ = ["AFSMC61", "AFSMC80", "linear_prior"]
+__all__ = ["AFSMC61", "AFSMC80", "AFSMC61Spec", "AFSMC80Spec", "fuzzy_gains", "linear_prior"]
 
 AXES = ("x", "y")
 
@@ -31,6 +40,35 @@ def linear_prior(rules: RuleBase, gain) -> np.ndarray:
     return gain[:, None] * c / np.abs(c).max(axis=1, keepdims=True)
 
 
+class AFSMC61Spec(LawSpec):
+    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain (Table 2)",
+                          tune=(1.0, 1000.0), log=True)
+    rules: RulesSpec = RulesSpec(count=7, half_range=0.3)
+    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "adaptation rate of eq. (77)",
+                              tune=(10.0, 1e5), log=True)
+    eta0_gain: NonNegPair = param([170.0, 150.0], "N", "initial consequents eta_j = gain c_j / "
+                                  "max|c|", tune=(1.0, 2000.0), log=True)
+    eta0: list[list[Finite]] | None = param(None, "N", "explicit initial consequents (2 x M)")
+
+
+class AFSMC80Spec(AFSMC61Spec):
+    rules: RulesSpec = RulesSpec(count=5, half_range=0.2)
+    Gamma: NonNegPair = param([2.0, 2.0], "N", "robust gain of eq. (80)", tune=(0.1, 100.0),
+                              log=True)
+    gamma_mode: Literal["sign", "tanh"] = "sign"
+    gamma_width: Pos = param(0.01, "m/s", "width of tanh for gamma_mode tanh",
+                             tune=(1e-3, 0.5), log=True)
+
+
+def fuzzy_gains(spec: AFSMC61Spec) -> dict:
+    """``rules`` and ``eta0`` of a spec as the law takes them: a RuleBase, and the explicit
+    consequents or the linear prior ``eta0_gain`` c / max|c|."""
+    rules = RuleBase.from_spec(spec.rules)
+    eta0 = (np.asarray(spec.eta0, dtype=float) if spec.eta0 is not None
+            else linear_prior(rules, spec.eta0_gain))
+    return {"rules": rules, "eta0": eta0}
+
+
 class AFSMC61(TaskSpaceController):
     """Eq. (61): F = F_hat - rho - beta s, rho_i = eta_i^T Psi(s_i) (eq. 59-60).
 
@@ -42,6 +80,7 @@ class AFSMC61(TaskSpaceController):
     """
 
     name = "afsmc61"
+    Spec = AFSMC61Spec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "damping")
 
     def __init__(self, *, beta, rules: RuleBase, delta, eta0, **common) -> None:
@@ -54,6 +93,13 @@ class AFSMC61(TaskSpaceController):
         self._eta0 = eta0.copy()
         self._psi = np.zeros_like(eta0)
         super().__init__(**common)
+
+    @classmethod
+    def from_spec(cls, spec, *, nominal, dt, nominal_payload=None):  # type: ignore[override]
+        gains = spec.model_dump(exclude={"type", "lam", "feedback", "rules", "eta0",
+                                         "eta0_gain"})
+        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
+                   **gains, **fuzzy_gains(spec))
 
     @property
     def fuzzy_rules(self) -> int:  # type: ignore[override]
@@ -95,6 +141,7 @@ class AFSMC80(AFSMC61):
     """
 
     name = "afsmc80"
+    Spec = AFSMC80Spec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "robust", "damping")
 
     def __init__(

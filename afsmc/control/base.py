@@ -24,6 +24,7 @@ import numpy as np
 
 from afsmc.arm import dynamics as dyn
 from afsmc.arm.params import ArmParams, Payload
+from afsmc.control.spec import LawSpec
 
 __all__ = [
     "ControlOutput",
@@ -91,9 +92,15 @@ class ControlOutput:
 
 
 class TaskSpaceController(ABC):
-    """Base class. Subclasses set ``name``, ``term_names`` and implement ``force``."""
+    """Base class. Subclasses set ``name``, ``Spec``, ``term_names`` and implement ``force``.
+
+    ``Spec`` (a ``afsmc.control.spec.LawSpec``) declares the law's parameters with units,
+    defaults and ranges; ``from_spec`` builds the law from a validated one. A law of one's own
+    is a subclass like any built-in one, named in a scenario as ``type: package.module:Class``.
+    """
 
     name: ClassVar[str]
+    Spec: ClassVar[type[LawSpec]] = LawSpec
     #: names of the per-axis terms returned by ``force`` (logged on /control)
     term_names: ClassVar[tuple[str, ...]] = ()
     #: number of fuzzy rules per axis (0 for a crisp law)
@@ -115,6 +122,22 @@ class TaskSpaceController(ABC):
         self.dt = float(dt)
         self._initial_state = self.initial_state()
         self.state = self._initial_state.copy()
+
+    @classmethod
+    def from_spec(
+        cls,
+        spec: LawSpec,
+        *,
+        nominal: ArmParams,
+        dt: float,
+        nominal_payload: Payload | None = None,
+    ) -> TaskSpaceController:
+        """The law with the gains of a validated ``Spec``: each field but ``type``, ``lambda``
+        and ``feedback`` is passed to ``__init__`` by name. Raises ``ValueError`` naming the
+        field when a value is refused."""
+        gains = spec.model_dump(exclude={"type", "lam", "feedback"})
+        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
+                   **gains)
 
     # ---------------------------------------------------------- adaptive state
     def initial_state(self) -> np.ndarray:

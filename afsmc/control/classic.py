@@ -13,8 +13,29 @@ from afsmc.control.base import (
     as_gain_matrix,
     as_pair,
 )
+from afsmc.control.spec import (
+    LawSpec,
+    Matrix2,
+    PosPair,
+    param,
+)
 
 __all__ = ["ComputedTorque", "SuperTwisting"]
+
+
+class ComputedTorqueSpec(LawSpec):
+    Kp: PosPair = param([4900.0, 4900.0], "1/s^2", "position gain (w^2, w = 70 rad/s)",
+                        tune=(100.0, 1e5), log=True)
+    Kd: PosPair = param([140.0, 140.0], "1/s", "velocity gain (2 w)", tune=(10.0, 1000.0),
+                        log=True)
+
+
+class SuperTwistingSpec(LawSpec):
+    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain",
+                          tune=(1.0, 1000.0), log=True)
+    k1: PosPair = param([40.0, 40.0], "N (m/s)^-1/2", "twisting gain", tune=(1.0, 500.0),
+                        log=True)
+    k2: PosPair = param([200.0, 200.0], "N/s", "integral gain", tune=(1.0, 5000.0), log=True)
 
 
 class ComputedTorque(TaskSpaceController):
@@ -26,6 +47,7 @@ class ComputedTorque(TaskSpaceController):
     """
 
     name = "computed_torque"
+    Spec = ComputedTorqueSpec
     term_names: ClassVar[tuple[str, ...]] = ("pd",)
 
     def __init__(self, *, Kp, Kd, **common) -> None:
@@ -48,6 +70,7 @@ class SuperTwisting(TaskSpaceController):
     """
 
     name = "super_twisting"
+    Spec = SuperTwistingSpec
     term_names: ClassVar[tuple[str, ...]] = ("twisting", "v", "damping")
 
     def __init__(self, *, k1, k2, beta, **common) -> None:

@@ -12,8 +12,15 @@ from afsmc.control.base import (
     as_pair,
 )
 from afsmc.control.fuzzy import smf, zmf
+from afsmc.control.smc import SMC36Spec
+from afsmc.control.spec import Pos, param
 
 __all__ = ["FSMC"]
+
+
+class FSMCSpec(SMC36Spec):
+    half_width: Pos = param(0.5, "m/s", "half width of the Z/S membership functions, "
+                            "eq. (49)-(50)", tune=(0.01, 2.0), log=True)
 
 
 class FSMC(TaskSpaceController):
@@ -31,6 +38,7 @@ class FSMC(TaskSpaceController):
     """
 
     name = "fsmc"
+    Spec = FSMCSpec
     term_names: ClassVar[tuple[str, ...]] = ("F_p", "F_n", "w_p")
     fuzzy_rules = 2
 

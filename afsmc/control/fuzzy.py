@@ -16,10 +16,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TERMS_5", "TERMS_7", "RuleBase", "gaussian", "normalized_basis", "smf", "zmf"]
+from afsmc.control.spec import RulesSpec
+
+__all__ = [
+    "TERMS_5",
+    "TERMS_7",
+    "RuleBase",
+    "gaussian",
+    "normalized_basis",
+    "smf",
+    "term_names",
+    "zmf",
+]
 
 TERMS_7 = ("NB", "NM", "NS", "ZE", "PS", "PM", "PB")
 TERMS_5 = ("NB", "NS", "ZE", "PS", "PB")
+
+
+def term_names(count: int) -> tuple[str, ...]:
+    """The linguistic terms of a rule base of ``count`` rules: NB ... PB for 5 and 7, else R0 ..."""
+    return {5: TERMS_5, 7: TERMS_7}.get(count, tuple(f"R{i}" for i in range(count)))
 
 
 def zmf(s: np.ndarray, half_width: float = 0.5) -> np.ndarray:
@@ -92,11 +108,20 @@ class RuleBase:
             raise ValueError("centres and widths must have the same number of rules")
         if np.any(w <= 0):
             raise ValueError("widths must be > 0")
-        m = c.shape[1]
-        names = terms or (
-            TERMS_7 if m == 7 else TERMS_5 if m == 5 else tuple(f"R{i}" for i in range(m))
-        )
-        return cls(c, w, names)
+        return cls(c, w, terms or term_names(c.shape[1]))
+
+    @classmethod
+    def from_spec(cls, spec: RulesSpec) -> RuleBase:
+        """From a scenario's ``rules`` section: explicit centres (widths default to the smallest
+        spacing), or ``count`` terms evenly spaced on [-half_range, half_range]."""
+        if spec.centres is None:
+            return cls.uniform(2, term_names(spec.count), spec.half_range)
+        widths = spec.widths if spec.widths is not None else [
+            float(np.min(np.diff(sorted(spec.centres))))]
+        try:
+            return cls.of(spec.centres, widths)
+        except ValueError as exc:
+            raise ValueError(f"rules: {exc}") from None
 
     @property
     def size(self) -> int:

@@ -1,9 +1,18 @@
-"""The registry of control laws: the name a scenario file gives (``controller.type``) -> class.
+"""The registry of control laws: the one list of laws, and the extension point for your own.
 
-It is the one list of laws; the scenario schema, the docs and the studies read it from here.
+``controller.type`` in a scenario names a law in one of three ways, tried in this order:
+1. a built-in name (``REGISTRY``; ``ALIASES`` keeps old names working);
+2. a name registered by an installed package under the entry-point group ``afsmc.controllers``
+   (``[project.entry-points."afsmc.controllers"] my_law = "my_package.laws:MyLaw"``);
+3. an import path ``package.module:Class`` of a ``TaskSpaceController`` subclass.
+``resolve_law`` returns the class; its ``Spec`` declares the law's parameters (units, defaults,
+tuning ranges), which the scenario schema validates, and ``from_spec`` builds it.
 """
 
 from __future__ import annotations
+
+import importlib
+from importlib.metadata import entry_points
 
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80, linear_prior
 from afsmc.control.base import TaskSpaceController
@@ -12,10 +21,50 @@ from afsmc.control.fsmc import FSMC
 from afsmc.control.shahnazi import Shahnazi
 from afsmc.control.smc import SMC19, SMC36, SMCBoundary
 
-__all__ = ["REGISTRY", "linear_prior"]
+__all__ = ["ALIASES", "ENTRY_POINT_GROUP", "REGISTRY", "UnknownLaw", "linear_prior",
+           "resolve_law"]
 
+ENTRY_POINT_GROUP = "afsmc.controllers"
+
+#: the built-in laws, by the name a scenario file gives
 REGISTRY: dict[str, type[TaskSpaceController]] = {
     cls.name: cls
     for cls in (SMC19, SMC36, FSMC, AFSMC61, AFSMC80, Shahnazi, SMCBoundary, ComputedTorque,
                 SuperTwisting)
 }
+
+#: names accepted in scenario files for laws that were renamed
+ALIASES: dict[str, str] = {}
+
+
+class UnknownLaw(LookupError):
+    """``controller.type`` names no built-in law, no registered one and no importable class."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def resolve_law(name: str) -> type[TaskSpaceController]:
+    """The law class that ``controller.type`` names (see the module docstring)."""
+    name = ALIASES.get(name, name)
+    if name in REGISTRY:
+        return REGISTRY[name]
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name == name:
+            return _checked(ep.load(), name)
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            cls = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as exc:
+            raise UnknownLaw(f"cannot import {name!r} ({type(exc).__name__}: {exc})") from None
+        return _checked(cls, name)
+    known = sorted(REGISTRY) + sorted(ep.name for ep in entry_points(group=ENTRY_POINT_GROUP))
+    raise UnknownLaw(f"unknown type {name!r} (expected one of {known}, or "
+                     "'package.module:Class')")
+
+
+def _checked(cls: object, name: str) -> type[TaskSpaceController]:
+    if not (isinstance(cls, type) and issubclass(cls, TaskSpaceController)):
+        raise UnknownLaw(f"{name!r} is not a TaskSpaceController subclass")
+    return cls

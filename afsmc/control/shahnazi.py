@@ -25,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from afsmc.control.adaptive_fuzzy import linear_prior
 from afsmc.control.base import (
     NominalModel,
     Sliding,
@@ -33,10 +34,32 @@ from afsmc.control.base import (
     as_pair,
 )
 from afsmc.control.fuzzy import RuleBase, gaussian
+from afsmc.control.spec import LawSpec, Matrix2, NonNegPair, Pos, RulesSpec, param
 
-__all__ = ["Shahnazi"]
+__all__ = ["Shahnazi", "ShahnaziSpec"]
 
 AXES = ("x", "y")
+
+
+class ShahnaziSpec(LawSpec):
+    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain",
+                          tune=(1.0, 1000.0), log=True)
+    rules: RulesSpec = RulesSpec(count=5, half_range=0.2)
+    eta0_gain: NonNegPair = param([170.0, 150.0], "N", "initial consequents gain c_j / max|c|",
+                                  tune=(1.0, 2000.0), log=True)
+    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "consequent adaptation rate",
+                              tune=(10.0, 1e5), log=True)
+    delta_c: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise centre rate",
+                                tune=(1e-4, 1.0), log=True)
+    delta_w: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise width rate",
+                                tune=(1e-4, 1.0), log=True)
+    kP0: NonNegPair = param([0.0, 0.0], "N s/m", "initial proportional gain")
+    kI0: NonNegPair = param([0.0, 0.0], "N/m", "initial integral gain")
+    gamma_p: NonNegPair = param([100.0, 100.0], "N/m^2", "proportional gain rate",
+                                tune=(1.0, 1e4), log=True)
+    gamma_i: NonNegPair = param([100.0, 100.0], "N/m^2", "integral gain rate",
+                                tune=(1.0, 1e4), log=True)
+    zeta_min: Pos = param(0.02, "m/s", "smallest premise width", tune=(0.005, 0.2), log=True)
 
 
 class Shahnazi(TaskSpaceController):
@@ -49,6 +72,7 @@ class Shahnazi(TaskSpaceController):
     """
 
     name = "shahnazi"
+    Spec = ShahnaziSpec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
 
     def __init__(
@@ -93,6 +117,13 @@ class Shahnazi(TaskSpaceController):
         )
         self._cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         super().__init__(**common)
+
+    @classmethod
+    def from_spec(cls, spec, *, nominal, dt, nominal_payload=None):  # type: ignore[override]
+        rules = RuleBase.from_spec(spec.rules)
+        gains = spec.model_dump(exclude={"type", "lam", "feedback", "rules", "eta0_gain"})
+        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
+                   rules=rules, eta0=linear_prior(rules, spec.eta0_gain), **gains)
 
     fuzzy_rules = property(lambda self: self.M)  # type: ignore[assignment]
 

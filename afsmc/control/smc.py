@@ -13,8 +13,29 @@ from afsmc.control.base import (
     as_gain_matrix,
     as_pair,
 )
+from afsmc.control.spec import (
+    LawSpec,
+    Matrix2,
+    PosPair,
+    param,
+)
 
 __all__ = ["SMC19", "SMC36", "SMCBoundary"]
+
+
+class SMC19Spec(LawSpec):
+    K: PosPair = param([170.0, 150.0], "N", "switching gain (Table 2)", tune=(1.0, 2000.0),
+                       log=True)
+
+
+class SMC36Spec(SMC19Spec):
+    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain, positive "
+                          "definite (Table 2)", tune=(1.0, 1000.0), log=True)
+
+
+class SMCBoundarySpec(SMC36Spec):
+    phi: PosPair = param([0.05, 0.05], "m/s", "boundary-layer half width", tune=(1e-3, 1.0),
+                         log=True)
 
 
 class SMC19(TaskSpaceController):
@@ -24,6 +45,7 @@ class SMC19(TaskSpaceController):
     """
 
     name = "smc19"
+    Spec = SMC19Spec
     term_names: ClassVar[tuple[str, ...]] = ("switching",)
 
     def __init__(self, *, K, **common) -> None:
@@ -42,6 +64,7 @@ class SMC36(TaskSpaceController):
     """
 
     name = "smc"
+    Spec = SMC36Spec
     term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
     def __init__(self, *, K, beta, **common) -> None:
@@ -62,6 +85,7 @@ class SMCBoundary(TaskSpaceController):
     """
 
     name = "smc_boundary"
+    Spec = SMCBoundarySpec
     term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
     def __init__(self, *, K, beta, phi, **common) -> None:

@@ -14,8 +14,8 @@ import numpy as np
 
 from afsmc.arm import kinematics as kin
 from afsmc.arm.params import ArmParams, InvalidParameter, Payload
-from afsmc.control import REGISTRY, TaskSpaceController, linear_prior
-from afsmc.control.fuzzy import RuleBase
+from afsmc.control import TaskSpaceController
+from afsmc.control.registry import resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario
 from afsmc.sim.disturbances import (
@@ -117,46 +117,13 @@ def payload_events(scn: Scenario) -> tuple[PayloadEvent, ...]:
     )
 
 
-def make_rules(spec) -> RuleBase:
-    if spec.centres is not None:
-        widths = (
-            spec.widths
-            if spec.widths is not None
-            else [float(np.min(np.diff(sorted(spec.centres))))]
-        )
-        try:
-            return RuleBase.of(spec.centres, widths)
-        except ValueError as exc:
-            raise UserError(f"controller.rules: {exc}") from None
-    return RuleBase.uniform(2, _terms(spec.count), spec.half_range)
-
-
-def _terms(count: int) -> tuple[str, ...]:
-    from afsmc.control.fuzzy import TERMS_5, TERMS_7
-
-    return {5: TERMS_5, 7: TERMS_7}.get(count, tuple(f"R{i}" for i in range(count)))
-
-
 def make_controller(scn: Scenario) -> TaskSpaceController:
-    """The controller named by ``controller.type`` with the scenario's gains (nominal model)."""
-    spec = scn.controller
-    kw = spec.model_dump(exclude={"type", "lam", "feedback"})
-    kw.pop("eta0_gain", None)
-    if "rules" in kw:
-        rules = make_rules(spec.rules)  # type: ignore[union-attr]
-        kw["rules"] = rules
-        if getattr(spec, "eta0", None) is not None:
-            kw["eta0"] = np.asarray(spec.eta0, dtype=float)  # type: ignore[union-attr]
-        else:
-            kw["eta0"] = linear_prior(rules, spec.eta0_gain)  # type: ignore[union-attr]
-    common = {
-        "nominal": nominal_params(scn),
-        "lam": spec.lam,
-        "dt": scn.dt,
-        "nominal_payload": payload_of(scn.nominal.payload),
-    }
+    """The law that ``controller.type`` names, built from its validated ``Spec`` with the
+    nominal model of the scenario."""
+    law = resolve_law(scn.controller.type)
     try:
-        return REGISTRY[spec.type](**common, **kw)  # type: ignore[arg-type]
+        return law.from_spec(scn.controller, nominal=nominal_params(scn), dt=scn.dt,
+                             nominal_payload=payload_of(scn.nominal.payload))
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
 

@@ -13,8 +13,9 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from afsmc.control.registry import REGISTRY, UnknownLaw
 from afsmc.errors import UserError
-from afsmc.scenario.schema import CONTROLLER_TYPES, Scenario
+from afsmc.scenario.schema import Scenario, validate_scenario
 
 __all__ = [
     "apply_overrides",
@@ -26,7 +27,7 @@ __all__ = [
     "to_yaml",
 ]
 
-_TAGS = set(CONTROLLER_TYPES) | {
+_TAGS = set(REGISTRY) | {
     "circle",
     "figure_eight",
     "minimum_jerk",
@@ -124,7 +125,9 @@ def scenario_from_dict(raw: Any, *, source: str = "scenario") -> Scenario:
         kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
         raise UserError(f"{source}: the scenario is {kind}")
     try:
-        return Scenario.model_validate(raw)
+        return validate_scenario(raw)
+    except UnknownLaw as exc:
+        raise UserError(f"{source}: controller: {exc}") from None
     except ValidationError as exc:
         raise UserError(f"{source}: {format_validation_error(exc)}") from None
 

@@ -8,24 +8,25 @@ A scenario is YAML with the top-level keys ``name``, ``description``, ``duration
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+import functools
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, SerializeAsAny, create_model, model_validator
 
-__all__ = ["CONTROLLER_TYPES", "Scenario"]
+from afsmc.control.base import TaskSpaceController
+from afsmc.control.registry import resolve_law
+from afsmc.control.spec import (
+    Finite,
+    LawSpec,
+    NonNeg,
+    NonNegPair,
+    Pair,
+    Pos,
+    PosPair,
+    Strict,
+)
 
-Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Pair = Annotated[list[Finite], Field(min_length=2, max_length=2)]
-PosPair = Annotated[list[Pos], Field(min_length=2, max_length=2)]
-NonNegPair = Annotated[list[NonNeg], Field(min_length=2, max_length=2)]
-Matrix2 = Annotated[list[Pair], Field(min_length=2, max_length=2)]
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True)
-
+__all__ = ["Scenario", "scenario_model", "validate_scenario"]
 
 # ------------------------------------------------------------------ arm and plant
 class Arm(Strict):
@@ -84,115 +85,6 @@ class Nominal(Arm):
     m1: Pos = 4.5
     m2: Pos = 3.5
     payload: PayloadSpec | None = None  # a payload the controller believes it holds
-
-
-# ------------------------------------------------------------------ controllers
-class Rules(Strict):
-    """Gaussian rule base on s (eq. 57): evenly spaced centres on [-half_range, half_range]
-    (m/s), width = spacing; or explicit ``centres``/``widths`` (m/s)."""
-
-    count: Annotated[int, Field(ge=2, le=25)] = 5
-    half_range: Pos = 0.2
-    centres: list[Finite] | None = None
-    widths: list[Pos] | None = None
-
-
-class ControllerBase(Strict):
-    """Shared by all laws: lambda (1/s) of s = edot + lambda e, and the feedback source."""
-
-    lam: Annotated[PosPair, Field(alias="lambda")] = [35.0, 70.0]
-    feedback: Literal["sensor", "nominal_fk"] = "sensor"
-
-
-class SMC19Spec(ControllerBase):
-    type: Literal["smc19"]
-    K: PosPair = [170.0, 150.0]  # N, Table 2
-
-
-class SMCSpec(ControllerBase):
-    type: Literal["smc"]
-    K: PosPair = [170.0, 150.0]  # N, Table 2
-    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]  # N s/m, Table 2
-
-
-class SMCBoundarySpec(SMCSpec):
-    type: Literal["smc_boundary"]  # type: ignore[assignment]
-    phi: PosPair = [0.05, 0.05]  # m/s, boundary-layer half width
-
-
-class FSMCSpec(SMCSpec):
-    type: Literal["fsmc"]  # type: ignore[assignment]
-    half_width: Pos = 0.5  # m/s, eq. (49)-(50)
-
-
-class AFSMC61Spec(ControllerBase):
-    type: Literal["afsmc61"]
-    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
-    rules: Rules = Rules(count=7, half_range=0.3)
-    delta: NonNegPair = [2000.0, 2000.0]  # N/m, adaptation rate of eq. (77)
-    eta0_gain: NonNegPair = [170.0, 150.0]  # N: initial eta_j = gain * c_j / max|c|
-    eta0: list[list[Finite]] | None = None  # N, explicit initial consequents (2 x M)
-
-
-class AFSMC80Spec(AFSMC61Spec):
-    type: Literal["afsmc80"]  # type: ignore[assignment]
-    rules: Rules = Rules(count=5, half_range=0.2)
-    Gamma: NonNegPair = [2.0, 2.0]  # N
-    gamma_mode: Literal["sign", "tanh"] = "sign"
-    gamma_width: Pos = 0.01  # m/s, for gamma_mode tanh
-
-
-class ShahnaziSpec(ControllerBase):
-    type: Literal["shahnazi"]
-    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
-    rules: Rules = Rules(count=5, half_range=0.2)
-    eta0_gain: NonNegPair = [170.0, 150.0]
-    delta: NonNegPair = [2000.0, 2000.0]  # N/m, consequents
-    delta_c: NonNegPair = [0.01, 0.01]  # premise centres
-    delta_w: NonNegPair = [0.01, 0.01]  # premise widths
-    kP0: NonNegPair = [0.0, 0.0]  # N s/m
-    kI0: NonNegPair = [0.0, 0.0]  # N/m
-    gamma_p: NonNegPair = [100.0, 100.0]
-    gamma_i: NonNegPair = [100.0, 100.0]
-    zeta_min: Pos = 0.02  # m/s
-
-
-class ComputedTorqueSpec(ControllerBase):
-    type: Literal["computed_torque"]
-    Kp: PosPair = [4900.0, 4900.0]  # 1/s^2: w^2, w = 70 rad/s
-    Kd: PosPair = [140.0, 140.0]  # 1/s: 2 w
-
-
-class SuperTwistingSpec(ControllerBase):
-    type: Literal["super_twisting"]
-    beta: Matrix2 = [[80.0, 0.0], [0.0, 80.0]]
-    k1: PosPair = [40.0, 40.0]  # N (m/s)^-1/2
-    k2: PosPair = [200.0, 200.0]  # N/s
-
-
-ControllerSpec = Annotated[
-    SMC19Spec
-    | SMCSpec
-    | FSMCSpec
-    | AFSMC61Spec
-    | AFSMC80Spec
-    | ShahnaziSpec
-    | SMCBoundarySpec
-    | ComputedTorqueSpec
-    | SuperTwistingSpec,
-    Field(discriminator="type"),
-]
-CONTROLLER_TYPES = (
-    "smc19",
-    "smc",
-    "fsmc",
-    "afsmc61",
-    "afsmc80",
-    "shahnazi",
-    "smc_boundary",
-    "computed_torque",
-    "super_twisting",
-)
 
 
 # ------------------------------------------------------------ trajectory, initial, disturbance
@@ -296,7 +188,7 @@ class Scenario(Strict):
     dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005  # s
     plant: Plant = Plant()
     nominal: Nominal = Nominal()
-    controller: ControllerSpec
+    controller: SerializeAsAny[LawSpec]  # the law's own Spec: see validate_scenario
     trajectory: TrajectorySpec = CircleSpec(type="circle")
     initial: Initial = Initial()
     disturbance: list[DisturbanceSpec] = [SineSpec(type="sine")]
@@ -317,3 +209,22 @@ class Scenario(Strict):
                     f"({self.duration:g} s)"
                 )
         return self
+
+
+@functools.cache
+def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
+    """The scenario schema with ``controller`` validated by ``law.Spec``."""
+    return create_model(f"Scenario_{law.__name__}", __base__=Scenario,
+                        controller=(law.Spec, ...))
+
+
+def validate_scenario(raw: dict[str, Any]) -> Scenario:
+    """Validate a parsed scenario: the law that ``controller.type`` names (built-in, registered
+    or ``package.module:Class``) gives the schema of the ``controller`` section.
+
+    Raises pydantic's ``ValidationError``, or ``afsmc.control.registry.UnknownLaw``.
+    """
+    ctrl = raw.get("controller")
+    if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
+        return scenario_model(resolve_law(ctrl["type"])).model_validate(raw)
+    return Scenario.model_validate(raw)  # no law named: the schema says what is missing
