@@ -40,22 +40,33 @@ def linear_prior(rules: RuleBase, gain) -> np.ndarray:
     return gain[:, None] * c / np.abs(c).max(axis=1, keepdims=True)
 
 
-class AFSMC61Spec(LawSpec):
+class FuzzyLawSpec(LawSpec):
+    """What the adaptive fuzzy laws share: damping, the rule base, the consequents' rate and
+    initial value."""
+
     beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain (Table 2)",
                           tune=(1.0, 1000.0), log=True)
-    rules: RulesSpec = RulesSpec(count=7, half_range=0.3)
-    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "adaptation rate of eq. (77)",
+    rules: RulesSpec = param(RulesSpec(count=5, half_range=0.2), "m/s",
+                             "Gaussian rule base on s: count, half_range (or centres, widths)")
+    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "consequent adaptation rate, eq. (77)",
                               tune=(10.0, 1e5), log=True)
     eta0_gain: NonNegPair = param([170.0, 150.0], "N", "initial consequents eta_j = gain c_j / "
                                   "max|c|", tune=(1.0, 2000.0), log=True)
+
+
+class AFSMC61Spec(FuzzyLawSpec):
+    rules: RulesSpec = param(RulesSpec(count=7, half_range=0.3), "m/s",
+                             "Gaussian rule base on s: count, half_range (or centres, widths)")
     eta0: list[list[Finite]] | None = param(None, "N", "explicit initial consequents (2 x M)")
 
 
 class AFSMC80Spec(AFSMC61Spec):
-    rules: RulesSpec = RulesSpec(count=5, half_range=0.2)
+    rules: RulesSpec = param(RulesSpec(count=5, half_range=0.2), "m/s",
+                             "Gaussian rule base on s: count, half_range (or centres, widths)")
     Gamma: NonNegPair = param([2.0, 2.0], "N", "robust gain of eq. (80)", tune=(0.1, 100.0),
                               log=True)
-    gamma_mode: Literal["sign", "tanh"] = "sign"
+    gamma_mode: Literal["sign", "tanh"] = param("sign", "", "robust term: Gamma sgn(s) (eq. 79) "
+                                                "or Gamma tanh(s / gamma_width)")
     gamma_width: Pos = param(0.01, "m/s", "width of tanh for gamma_mode tanh",
                              tune=(1e-3, 0.5), log=True)
 

@@ -25,7 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from afsmc.control.adaptive_fuzzy import linear_prior
+from afsmc.control.adaptive_fuzzy import FuzzyLawSpec, linear_prior
 from afsmc.control.base import (
     NominalModel,
     Sliding,
@@ -33,22 +33,15 @@ from afsmc.control.base import (
     as_gain_matrix,
     as_pair,
 )
-from afsmc.control.fuzzy import RuleBase, gaussian
-from afsmc.control.spec import LawSpec, Matrix2, NonNegPair, Pos, RulesSpec, param
+from afsmc.control.fuzzy import RuleBase, normalized_basis
+from afsmc.control.spec import NonNegPair, Pos, param
 
 __all__ = ["Shahnazi", "ShahnaziSpec"]
 
 AXES = ("x", "y")
 
 
-class ShahnaziSpec(LawSpec):
-    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain",
-                          tune=(1.0, 1000.0), log=True)
-    rules: RulesSpec = RulesSpec(count=5, half_range=0.2)
-    eta0_gain: NonNegPair = param([170.0, 150.0], "N", "initial consequents gain c_j / max|c|",
-                                  tune=(1.0, 2000.0), log=True)
-    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "consequent adaptation rate",
-                              tune=(10.0, 1e5), log=True)
+class ShahnaziSpec(FuzzyLawSpec):
     delta_c: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise centre rate",
                                 tune=(1e-4, 1.0), log=True)
     delta_w: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise width rate",
@@ -158,8 +151,7 @@ class Shahnazi(TaskSpaceController):
 
     def force(self, sl: Sliding, model: NominalModel):
         eta, c, zeta, kP, kI, z = self._split()
-        mu = gaussian(sl.s, c, zeta)
-        psi = mu / np.maximum(mu.sum(axis=1, keepdims=True), 1e-300)
+        psi = normalized_basis(sl.s, c, zeta)  # eq. (60) with the adapted premise (c, zeta)
         rho = (eta * psi).sum(axis=1)
         pi = kP * sl.s + kI * z
         damping = self.beta @ sl.s

@@ -6,19 +6,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from afsmc.control.base import (
-    NominalModel,
-    Sliding,
-    TaskSpaceController,
-    as_gain_matrix,
-    as_pair,
-)
-from afsmc.control.spec import (
-    LawSpec,
-    Matrix2,
-    PosPair,
-    param,
-)
+from afsmc.control.base import NominalModel, Sliding, TaskSpaceController, as_gain_matrix, as_pair
+from afsmc.control.spec import LawSpec, Matrix2, PosPair, param
 
 __all__ = ["SMC19", "SMC36", "SMCBoundary"]
 

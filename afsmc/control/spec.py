@@ -26,6 +26,7 @@ __all__ = [
     "PosPair",
     "RulesSpec",
     "Strict",
+    "describe",
     "param",
 ]
 
@@ -70,4 +71,22 @@ class LawSpec(Strict):
     type: str
     lam: PosPair = param([35.0, 70.0], "1/s", "sliding surface slope, s = edot + lambda e "
                          "(Table 2)", tune=(5.0, 200.0), log=True, alias="lambda")
-    feedback: Literal["sensor", "nominal_fk"] = "sensor"
+    feedback: Literal["sensor", "nominal_fk"] = param(
+        "sensor", "", "task-space feedback: the tip sensor, or the nominal kinematics of q")
+
+
+def describe(spec: type[LawSpec]) -> list[dict[str, Any]]:
+    """One row per parameter of a law's ``Spec``: name (as written in a scenario), unit,
+    default, tuning range (or None) and meaning; for the docs and ``afsmc laws``."""
+    rows = []
+    for key, field in spec.model_fields.items():
+        if key == "type":
+            continue
+        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+        default = field.default
+        if isinstance(default, BaseModel):
+            default = default.model_dump(exclude_none=True)
+        rows.append({"name": field.alias or key, "unit": extra.get("unit", ""),
+                     "default": default, "tune": extra.get("tune"),
+                     "doc": field.description or ""})
+    return rows
