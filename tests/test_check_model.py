@@ -7,6 +7,7 @@ compensation; MuJoCo's qacc under applied torques, against the analytic M^-1 (u 
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 import pytest
 
 from afsmc.arm.mjcf import build_spec
@@ -82,7 +83,7 @@ def test_the_eq1_terms_alone_are_blind_to_passive_forces(edit):
 
 def test_the_logged_torques_are_tried_as_well_as_random_ones():
     states = sample_states(10, seed=8)
-    torques = [(q * 0 + 50.0, q * 0 - 3.0) for q, _ in states]
+    torques = [(np.array([50.0, -40.0]), np.array([-3.0, 2.0])) for _ in states]
     dev = compare_model(_edited_model(), TABLE1_TRUE, states, torques=torques)
     assert dev.torques == 20 and dev.ok()
 
