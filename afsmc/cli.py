@@ -1,4 +1,5 @@
-"""The ``afsmc`` command line: parse, call, print. No logic lives here."""
+"""The ``afsmc`` command line: one ``_cmd_<name>`` per command; each parses, calls the layers
+below and prints. The user's help is ``USAGE`` (``afsmc --help``)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,25 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from afsmc import __version__
 from afsmc.errors import UserError
+
+USAGE = """\
+Run the paper's robust task-space controllers (SMC, fuzzy SMC, adaptive fuzzy SMC) on a simulated
+two-link arm in MuJoCo, log every run to MCAP for Foxglove, and check each log against the
+analytic model. Scenarios are YAML files; the shipped ones can be named from any folder
+(afsmc scenarios lists them)."""
+
+EXAMPLES = """\
+examples:
+  afsmc scenarios                              the shipped scenarios and sweeps
+  afsmc run step3_2_afsmc80                    run a shipped scenario -> logs/step3_2_afsmc80.mcap
+  afsmc run my.yaml --set duration=4           run your own file, overriding a field
+  afsmc validate logs/step3_2_afsmc80.mcap     exit 0 = MuJoCo agrees with the analytic model
+  afsmc reproduce                              the paper's section 7 -> reports/paper/report.md
+
+exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted.
+afsmc COMMAND --help shows a command's options."""
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -85,9 +104,11 @@ def _install_sigterm() -> None:
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.scenario.build import load_checked
     from afsmc.scenario.files import parse_overrides
+    from afsmc.scenario.shipped import resolve
     from afsmc.study.logged_run import default_log_path, run_and_log
 
-    scn = load_checked(args.scenario, parse_overrides(args.set or []))
+    overrides = parse_overrides(args.set or [])
+    scn = load_checked(resolve(args.scenario, kind="scenario"), overrides)
     out = Path(args.out) if args.out else default_log_path(scn)
     _install_sigterm()
     logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
@@ -104,7 +125,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
                  m["max_abs_e_y"]],
                 ["rms e after the transient (m)", m["rms_e_x"], m["rms_e_y"]],
                 ["max |tau| (N m)", m["max_abs_tau_1"], m["max_abs_tau_2"]],
-                ["chattering, mean |dtau|/step (N m)", m["chattering_1"], m["chattering_2"]],
+                ["chattering C_j, mean |dtau_j| per step (N m)", m["chattering_1"],
+                 m["chattering_2"]],
             ]))
         size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
         print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")
@@ -172,10 +194,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import os
     import time
 
+    from afsmc.scenario.shipped import resolve
     from afsmc.study.sweep import expand, load_sweep, run_sweep
     from afsmc.study.sweep_output import CsvRows, columns_for, summarize, write_outputs
 
-    spec, bases = load_sweep(args.sweep)
+    spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
     samples = list(expand(spec, bases))
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if workers < 0:
@@ -227,12 +250,35 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from afsmc.scenario.shipped import scenarios_dir, shipped_files
+
+    for kind, title, what in (("scenario", "scenarios (afsmc run NAME)", "controller"),
+                              ("sweep", "sweeps (afsmc sweep NAME)", "controllers")):
+        rows = [["name", "path", what, "description"]]
+        rows += [[f.name, f.relative, f.controller, f.description]
+                 for f in shipped_files(kind)]  # type: ignore[arg-type]
+        widths = [max(len(r[i]) for r in rows) for i in range(3)]
+        print(f"shipped {title}:")
+        for row in rows:
+            print("  " + "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False))
+                  + "  " + row[3])
+        print()
+    print(f"in {scenarios_dir()}; a file of the same path in the current folder wins")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="afsmc", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = _Parser(prog="afsmc", description=USAGE, epilog=EXAMPLES,
+                     formatter_class=lambda prog: argparse.RawDescriptionHelpFormatter(
+                         prog, max_help_position=26))
+    parser.add_argument("--version", action="version", version=f"afsmc {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                                title="commands", metavar="COMMAND")
 
     p = sub.add_parser("run", help="run a scenario and log it to MCAP")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file, or a shipped scenario's name "
+                   "(step1_smc, paper/step1_smc.yaml; see afsmc scenarios)")
     p.add_argument("--out", help="log file (default logs/<name>.mcap)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a scenario field (dotted path, YAML value); repeatable")
@@ -259,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("sweep", help="robustness sweep / Monte Carlo on Dask")
-    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("sweep", help="sweep YAML file, or a shipped sweep's name (robustness)")
     p.add_argument("--workers", type=int, help="local worker processes (default: cores; "
                    "0 = serial in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS",
@@ -276,6 +322,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop the solve_ivp comparison after S seconds (default 60)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps")
+    p.set_defaults(func=_cmd_scenarios)
 
     p = sub.add_parser("check-model",
                        help="compare a MuJoCo model with the analytic model")
