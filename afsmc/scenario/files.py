@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+import difflib
+import json
 from pathlib import Path
 from typing import Any
 
@@ -18,10 +20,12 @@ from afsmc.scenario.schema import CONTROLLER_TYPES, Scenario
 
 __all__ = [
     "apply_overrides",
+    "file_kind",
     "format_validation_error",
     "load_scenario",
     "parse_overrides",
     "read_yaml",
+    "refuse_other_kind",
     "scenario_from_dict",
     "to_yaml",
 ]
@@ -51,10 +55,15 @@ _PHRASES = {
 }
 
 
+def _location(err: Any) -> str:
+    """The dotted field path of one pydantic error, without the union tags."""
+    return ".".join(str(p) for i, p in enumerate(err["loc"]) if not (i > 0 and p in _TAGS))
+
+
 def format_validation_error(exc: ValidationError) -> str:
     """The first error as ``field.path: reason``."""
     err = exc.errors()[0]
-    loc = [str(p) for i, p in enumerate(err["loc"]) if not (i > 0 and p in _TAGS)]
+    loc = _location(err)
     ctx = err.get("ctx") or {}
     kind = err["type"]
     if kind == "union_tag_invalid":
@@ -69,7 +78,7 @@ def format_validation_error(exc: ValidationError) -> str:
         reason = err["msg"].replace("Input should be", "must be")
     if reason.startswith(("plant.", "nominal.")):
         return reason
-    return f"{'.'.join(loc)}: {reason}" if loc else reason
+    return f"{loc}: {reason}" if loc else reason
 
 
 def _num(v: Any) -> Any:
@@ -148,14 +157,86 @@ def read_yaml(path: Path | str) -> Any:
         raise UserError(f"{p.name}: YAML syntax error{where}") from None
 
 
+def file_kind(raw: Any) -> str | None:
+    """``"sweep"`` or ``"scenario"`` when a parsed file plainly is one (a sweep names a
+    ``base`` and no ``controller``; a scenario the reverse), else None."""
+    if not isinstance(raw, dict):
+        return None
+    if "base" in raw and "controller" not in raw:
+        return "sweep"
+    if "controller" in raw and "base" not in raw:
+        return "scenario"
+    return None
+
+
+def refuse_other_kind(raw: Any, *, source: str, expected: str) -> None:
+    """One line saying that a sweep file was given where a scenario was expected, or back."""
+    found = file_kind(raw)
+    if found is None or found == expected:
+        return
+    if found == "sweep":
+        raise UserError(f"{source}: looks like a sweep file (it has 'base' and no "
+                        "'controller'); run it with afsmc sweep")
+    raise UserError(f"{source}: looks like a scenario file (it has 'controller' and no "
+                    "'base'); run it with afsmc run")
+
+
+def _show(value: Any) -> str:
+    """A --set value as the user would have typed it."""
+    if isinstance(value, str):
+        return value
+    return "null" if value is None else json.dumps(value)
+
+
+def _unknown_key(key: str, raw: dict[str, Any]) -> str:
+    """``unknown key 'durration'`` and, when one is near, ``(did you mean 'duration'?)``."""
+    *parents, leaf = key.split(".")
+    node: Any = raw
+    for part in parents:
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        else:
+            node = node.get(part) if isinstance(node, dict) else None
+    known = set(node) if isinstance(node, dict) else set()
+    if not parents:
+        known |= {f.alias or name for name, f in Scenario.model_fields.items()}
+    near = difflib.get_close_matches(leaf, sorted(known), n=1)
+    return f"unknown key {leaf!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
+
+
+def _blame_override(exc: ValidationError, raw: dict[str, Any],
+                    overrides: list[tuple[str, Any]]) -> str | None:
+    """The ``--set key=value: ...`` line when the first error lies under an override's key."""
+    err = exc.errors()[0]
+    loc = _location(err)
+    for key, value in reversed(overrides):  # the last --set of a key is the one that counts
+        if not (loc == key or loc.startswith(f"{key}.") or key.startswith(f"{loc}.")):
+            continue
+        flag = f"--set {key}={_show(value)}"
+        if err["type"] == "extra_forbidden" and loc == key:
+            return f"{flag}: {_unknown_key(key, raw)}"
+        return f"{flag}: {format_validation_error(exc)}"
+    return None
+
+
 def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None) -> Scenario:
-    """Read, override and validate a scenario file."""
+    """Read, override and validate a scenario file. An error that an override causes names
+    the ``--set``, one of the file names the file."""
     raw = read_yaml(path)
-    if overrides:
-        if not isinstance(raw, dict):
-            scenario_from_dict(raw, source=Path(path).name)
-        raw = apply_overrides(raw, overrides)
-    return scenario_from_dict(raw, source=Path(path).name)
+    source = Path(path).name
+    refuse_other_kind(raw, source=source, expected="scenario")
+    if not isinstance(raw, dict) or not overrides:
+        return scenario_from_dict(raw, source=source)
+    data = apply_overrides(raw, overrides)
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        blamed = _blame_override(exc, raw, overrides)
+        if blamed is not None:
+            raise UserError(blamed) from None
+        scenario_from_dict(raw, source=source)  # the file's own error, if it has one
+        flags = " ".join(f"--set {k}={_show(v)}" for k, v in overrides)
+        raise UserError(f"{flags}: {format_validation_error(exc)}") from None
 
 
 def to_yaml(scenario: Scenario) -> str:

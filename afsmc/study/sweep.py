@@ -28,7 +28,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from afsmc.errors import UserError
-from afsmc.scenario.files import apply_overrides, format_validation_error, read_yaml
+from afsmc.scenario.files import (
+    apply_overrides,
+    format_validation_error,
+    read_yaml,
+    refuse_other_kind,
+)
 
 __all__ = [
     "METRIC_COLUMNS",
@@ -40,7 +45,8 @@ __all__ = [
     "run_sweep",
 ]
 
-METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering")
+METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering_1",
+                  "chattering_2")
 
 
 Num = Annotated[float, Field(allow_inf_nan=False)]
