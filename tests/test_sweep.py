@@ -83,7 +83,7 @@ def test_the_sweep_command_writes_results_summary_and_plots(tmp_path, capsys):
         rows = list(csv.DictReader(f))
     assert len(rows) == 6
     assert {"run_id", "controller.type", "nominal.m1", "status", "max_abs_e_x", "max_abs_e_y",
-            "rms_e", "max_abs_tau", "chattering", "wall_s"} <= set(rows[0])
+            "rms_e", "max_abs_tau", "chattering_1", "chattering_2", "wall_s"} <= set(rows[0])
     summary = (out / "summary.md").read_text()
     assert "| afsmc80 | 3 | 100.0 % |" in summary
     assert (out / "error_vs_nominal_m1.png").is_file()

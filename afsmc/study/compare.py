@@ -15,15 +15,17 @@ COLUMNS = [
     ("max|e_x| (m)", "max_abs_e_x"), ("max|e_y| (m)", "max_abs_e_y"),
     ("rms e_x (m)", "rms_e_x"), ("rms e_y (m)", "rms_e_y"),
     ("max|tau1| (Nm)", "max_abs_tau_1"), ("max|tau2| (Nm)", "max_abs_tau_2"),
-    ("chatter (Nm/step)", "chattering"), ("effort (N2m2s)", "effort_total"),
+    ("C_1 (Nm/step)", "chattering_1"), ("C_2 (Nm/step)", "chattering_2"),
+    ("effort (N2m2s)", "effort_total"),
 ]
 
 
 def row_of(name: str, data: LogData) -> dict[str, object]:
     r = data.result
-    m = metrics.summary(r.t, r.e, r.tau, r.dt) if r.steps else {}
+    every = int(r.info.get("every", 1))  # type: ignore[call-overload]
+    m = metrics.summary(r.t, r.e, r.tau, r.dt, every=every) if r.steps else {}
     m["effort_total"] = m.get("effort_1", float("nan")) + m.get("effort_2", float("nan"))
-    return {"log": name, "controller": r.controller, "status": r.status, **m}
+    return {"log": name, "controller": r.controller, "status": r.status, "every": every, **m}
 
 
 def compare_logs(paths: list[Path]) -> list[tuple[dict[str, object], LogData]]:
@@ -38,6 +40,11 @@ def compare_logs(paths: list[Path]) -> list[tuple[dict[str, object], LogData]]:
 def format_comparison(rows: list[dict[str, object]]) -> str:
     header = [c for c, _ in COLUMNS]
     body = [[row.get(key or c, float("nan")) for c, key in COLUMNS] for row in rows]
-    return text_table(header, body) + (
-        "\nerrors and chattering over the second half of each run (after the transient); "
-        "peak torque and effort over the whole run")
+    notes = ["errors and the chattering index C_j = mean |tau_j[k+1] - tau_j[k]| per control "
+             "step over the second half of each run (after the transient); peak torque and "
+             "effort over the whole run"]
+    thinned = [f"{row['log']} (log.every = {row['every']})" for row in rows
+               if int(row.get("every", 1)) > 1]  # type: ignore[call-overload]
+    if thinned:
+        notes.append("no C_j for a log that kept only every k-th step: " + ", ".join(thinned))
+    return text_table(header, body) + "\n" + "\n".join(notes)

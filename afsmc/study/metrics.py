@@ -6,7 +6,11 @@ per-axis values of shape (2,), unless said otherwise.
 - ``max_abs``: max |e| (m) or max |tau| (N m);
 - ``rms``: sqrt(mean(e^2));
 - ``total_variation``: sum_k |tau_{k+1} - tau_k| (N m);
-- ``chattering_index``: mean |Delta tau| per control step (N m / step) = TV / (N - 1);
+- ``chattering_index``: per joint, C_j = 1/(N-1) sum_k |tau_j[k+1] - tau_j[k]| over N samples
+  one control period apart (N m per control step) = TV / (N - 1). It is the one chattering
+  number of afsmc: ``run``, ``compare``, sweep rows and the report all show C_1 and C_2 (keys
+  ``chattering_1``, ``chattering_2``), never a sum or a mean over the joints. It needs every
+  control step: ``chattering_index_of`` refuses a thinned series (NaN);
 - ``high_frequency_power_fraction``: the share of the (mean-removed) torque's power above
   ``cutoff`` Hz (default 10 Hz, 10x the reference's frequency);
 - ``control_effort``: integral of tau^2 dt (N^2 m^2 s);
@@ -21,6 +25,7 @@ __all__ = [
     "CHATTER_CUTOFF_HZ",
     "after",
     "chattering_index",
+    "chattering_index_of",
     "control_effort",
     "high_frequency_power_fraction",
     "max_abs",
@@ -45,10 +50,17 @@ def total_variation(x: np.ndarray) -> np.ndarray:
 
 
 def chattering_index(tau: np.ndarray) -> np.ndarray:
-    """Mean |tau_{k+1} - tau_k| per control step (N m per step)."""
+    """C_j = mean |tau_j[k+1] - tau_j[k]| per control step (N m per step), shape (2,), for
+    ``tau`` of shape (N, 2) sampled at every control step."""
     if len(tau) < 2:
         return np.zeros(tau.shape[1:])
     return total_variation(tau) / (len(tau) - 1)
+
+
+def chattering_index_of(tau: np.ndarray, *, every: int = 1) -> np.ndarray:
+    """``chattering_index`` of a series kept every ``every`` control steps: NaN unless
+    ``every == 1``, since |Delta tau| over several steps is another quantity."""
+    return chattering_index(tau) if every == 1 else np.full(tau.shape[1:], np.nan)
 
 
 def high_frequency_power_fraction(
@@ -76,12 +88,14 @@ def after(t: np.ndarray, t_transient: float | None = None) -> np.ndarray:
 
 
 def summary(
-    t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float, t_transient: float | None = None
+    t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float, t_transient: float | None = None,
+    *, every: int = 1,
 ) -> dict[str, float]:
-    """The standard metrics row (SI units) of one run, as plain floats."""
+    """The standard metrics row (SI units) of one run, as plain floats; ``every`` > 1 for
+    samples kept every ``every`` control steps (``dt`` is then their spacing)."""
     late = after(t, t_transient)
     me, re = max_abs(e[late]), rms(e[late])
-    mt, ci = max_abs(tau), chattering_index(tau[late])
+    mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
     hf = high_frequency_power_fraction(tau[late], dt)
     eff = control_effort(tau, dt)
     return {
@@ -99,7 +113,6 @@ def summary(
         "max_abs_tau": float(mt.max()),
         "chattering_1": float(ci[0]),
         "chattering_2": float(ci[1]),
-        "chattering": float(ci.sum()),
         "hf_power_1": float(hf[0]),
         "hf_power_2": float(hf[1]),
         "effort_1": float(eff[0]),

@@ -69,7 +69,8 @@ def write_report(rep: Reproduction) -> None:
         "consequents eta_0 = K c / max|c| (rho starts as a smooth saturation); delta = 2000 N/m; "
         "Gamma = 2 N with sgn(s).")
     add(f"- \"After convergence\" = the second half of each run (t >= {duration / 2:g} s). "
-        "Chattering index = mean |tau_{k+1} - tau_k| per control step over the same window; "
+        "Chattering index, per joint, C_j = mean |tau_j[k+1] - tau_j[k]| per control step over "
+        "the same window; "
         "HF power = share of the torque's power above 10 Hz (afsmc/study/metrics.py).")
     add("")
     add("## The paper's numbers beside ours")
@@ -87,7 +88,7 @@ def write_report(rep: Reproduction) -> None:
         ])
     add(markdown_table(["step", "controller", "paper max e_x (m)", "ours", "paper max e_y (m)",
                         "ours", "paper: torques", "ours: max tau after conv. (N m)",
-                        "ours: max tau whole run", "ours: chattering (N m/step)",
+                        "ours: max tau whole run", "ours: chattering C_1 / C_2 (N m/step)",
                         "ours: HF power"], rows))
     add("")
     add(_ordering(m))
@@ -96,11 +97,12 @@ def write_report(rep: Reproduction) -> None:
     add("")
     names = ["smc19", "smc_boundary", "computed_torque", "super_twisting", "step3-2"]
     add(markdown_table(["run", "controller", "max e_x (m)", "max e_y (m)", "rms e (m)",
-                        "max tau after conv. (N m)", "chattering (N m/step)"],
+                        "max tau after conv. (N m)", "chattering C_1 / C_2 (N m/step)"],
                        [[n, res[n].controller, fmt(_e(m[n], "x")), fmt(_e(m[n], "y")),
                          fmt(m[n]["rms_e"]),
                          f"{m[n]['max_abs_tau_1_late']:.1f} / {m[n]['max_abs_tau_2_late']:.1f}",
-                         fmt(m[n]["chattering"])] for n in names]))
+                         f"{m[n]['chattering_1']:.3g} / {m[n]['chattering_2']:.3g}"]
+                        for n in names]))
     add("")
     add("## Payload experiments (AFSMC (80), nominal model unchanged)")
     add("")
@@ -185,11 +187,11 @@ def _ordering(m: dict) -> str:
          err("step3-2") < err("step3-1")),
         ("AFSMC (80) more precisely than Shahnazi [38] (Fig. 15 vs 12)",
          err("step3-2") < err("step3-3")),
-        ("SMC chatters, FSMC does not (Figs. 5, 7)",
-         m["step1"]["chattering"] > 20 * m["step2"]["chattering"]),
-        ("AFSMC (61), (80) do not chatter (Figs. 9, 13)",
-         max(m["step3-1"]["chattering"], m["step3-2"]["chattering"])
-         < m["step1"]["chattering"] / 20),
+        ("SMC chatters, FSMC does not (Figs. 5, 7; C_j 20 times larger on each joint)",
+         all(m["step1"][c] > 20 * m["step2"][c] for c in ("chattering_1", "chattering_2"))),
+        ("AFSMC (61), (80) do not chatter (Figs. 9, 13; C_j 20 times smaller on each joint)",
+         all(max(m["step3-1"][c], m["step3-2"][c]) < m["step1"][c] / 20
+             for c in ("chattering_1", "chattering_2"))),
     ]
     out = ["The paper's qualitative claims, checked on our runs (error = the larger of max |e_x|, "
            "max |e_y| after convergence):", ""]
@@ -237,8 +239,9 @@ def _differences(m: dict, res: dict, nominal) -> list[str]:
         f"{swing[0]:.0f} / {swing[1]:.0f} N m peak to peak on this path (2 sum_i |J_hat,ij| K_i), "
         "so the paper's band implies a larger K (or a different unit) than Table 2 prints. The "
         "qualitative result, switching between the two signs every few steps, is the same "
-        f"(chattering index, summed over the joints, {s1['chattering']:.3g} N m per step against "
-        f"{m['step2']['chattering']:.3g} for FSMC).")
+        f"(chattering index C_1 / C_2 {s1['chattering_1']:.3g} / {s1['chattering_2']:.3g} N m "
+        f"per step against {m['step2']['chattering_1']:.3g} / {m['step2']['chattering_2']:.3g} "
+        "for FSMC).")
     s2 = m["step2"]
     out.append(
         f"**FSMC torques.** Ours peak at {s2['max_abs_tau_1_late']:.1f} and "

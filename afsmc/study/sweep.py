@@ -137,6 +137,7 @@ def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
     if not isinstance(raw, dict):
         what = "empty" if raw is None else "not a mapping"
         raise UserError(f"{p.name}: the sweep file is {what}")
+    refuse_other_kind(raw, source=p.name, expected="sweep")
     try:
         spec = SweepSpec.model_validate(raw)
     except ValidationError as exc:
