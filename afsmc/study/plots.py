@@ -16,12 +16,38 @@ from afsmc.sim.result import RunResult
 
 __all__ = [
     "adaptive_gains",
+    "field_label",
     "joint_torques",
     "memberships",
     "save",
     "tip_path",
     "tracking_errors",
 ]
+
+
+DESIRED_ZORDER = 5  # the desired path above every trace
+DETAIL_S = 0.05  # s: the torque detail window, 100 control steps at 0.5 ms
+
+
+#: SI unit of a scenario field by its last name (the scenario reference of the README)
+FIELD_UNITS = {
+    "L1": "m", "L2": "m", "m1": "kg", "m2": "kg", "mass": "kg", "g": "m/s²", "offset": "m",
+    "duration": "s", "dt": "s", "t": "s", "period": "s", "move_time": "s", "radius": "m",
+    "centre": "m", "tip_offset": "m", "max_error": "m", "lambda": "1/s", "K": "N",
+    "Gamma": "N", "beta": "N s/m", "delta": "N/m", "phi": "m/s", "half_width": "m/s",
+    "half_range": "m/s", "gamma_width": "m/s", "zeta_min": "m/s", "Kp": "1/s²", "Kd": "1/s",
+    "amplitude": "N", "omega": "rad/s", "phase": "rad", "torque_limit": "N m",
+    "tip_position": "m", "tip_velocity": "m/s", "joint_position": "rad",
+    "joint_velocity": "rad/s",
+}
+
+
+def field_label(key: str) -> str:
+    """An axis label for a dotted scenario field: ``nominal.m1 (kg)``; list items by index
+    (``disturbance.0.omega``) take the unit of their field."""
+    leaf = next((p for p in reversed(key.split(".")) if not p.isdigit()), key)
+    unit = FIELD_UNITS.get(leaf)
+    return f"{key} ({unit})" if unit else key
 
 
 def save(fig, path: Path | str) -> Path:
@@ -38,11 +64,13 @@ def _label(r: RunResult, labels: Sequence[str] | None, i: int) -> str:
 
 def tip_path(results: Sequence[RunResult], path: Path | str, *, title: str = "",
              labels: Sequence[str] | None = None) -> Path:
-    """Desired vs actual tip path in the task plane (paper Fig. 3)."""
+    """Desired vs actual tip path in the task plane (paper Fig. 3); the desired path is drawn
+    last, above the traces, so that it stays visible where they lie on it."""
     fig, ax = plt.subplots(figsize=(5.5, 5))
-    ax.plot(results[0].x_des[:, 0], results[0].x_des[:, 1], "k--", lw=1.5, label="desired")
     for i, r in enumerate(results):
-        ax.plot(r.x[:, 0], r.x[:, 1], lw=1, label=_label(r, labels, i))
+        ax.plot(r.x[:, 0], r.x[:, 1], lw=2.2, alpha=0.8, label=_label(r, labels, i), zorder=2)
+    ax.plot(results[0].x_des[:, 0], results[0].x_des[:, 1], color="k", ls=(0, (4, 3)), lw=1.0,
+            label="desired", zorder=DESIRED_ZORDER)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
@@ -53,25 +81,35 @@ def tip_path(results: Sequence[RunResult], path: Path | str, *, title: str = "",
 
 
 def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
-                 names: tuple[str, str], title: str, labels: Sequence[str] | None,
-                 zoom_after: float | None) -> Path:
-    """Two panels (one per axis or joint) of ``series`` against time, and a zoomed row after
-    ``zoom_after`` s; the first run drawn a little stronger."""
-    rows = 2 if zoom_after is not None else 1
-    fig, axes = plt.subplots(rows, 2, figsize=(10, 3.2 * rows), squeeze=False)
+                 names: tuple[str, str], unit: str, title: str, labels: Sequence[str] | None,
+                 zoom_after: float | None, detail: float | None = None) -> Path:
+    """Two columns (one per axis or joint) of ``series`` against time: the whole run, a row
+    after ``zoom_after`` s, and a row of ``detail`` s from the middle of that window (or of the
+    run) drawn step by step, where a band of switching resolves into single steps. The first
+    run is drawn a little stronger; every y axis is labelled with its unit."""
+    windows: list[tuple[str, float, float]] = [("", -np.inf, np.inf)]
+    if zoom_after is not None:
+        windows.append((f", t >= {zoom_after:g} s", zoom_after, np.inf))
+    if detail is not None:
+        end = float(results[0].t[-1])
+        t0 = 0.5 * ((zoom_after if zoom_after is not None else 0.0) + end)
+        t0 = max(0.0, min(t0, end - detail))
+        windows.append((f", detail t = {t0:.3g}..{t0 + detail:.3g} s", t0, t0 + detail))
+    fig, axes = plt.subplots(len(windows), 2, figsize=(10, 3.0 * len(windows)), squeeze=False)
     for i, r in enumerate(results):
         values = r.series[series]
         style = {"lw": 0.8, "alpha": 0.9 if i == 0 else 0.75}
-        for j in range(2):
-            axes[0, j].plot(r.t, values[:, j], label=_label(r, labels, i), **style)
-            if zoom_after is not None:
-                late = r.t >= zoom_after
-                axes[1, j].plot(r.t[late], values[late, j], **style)
+        for row, (_, lo, hi) in enumerate(windows):
+            inside = (r.t >= lo) & (r.t <= hi)
+            step = {"drawstyle": "steps-post"} if np.isfinite(hi) else {}
+            for j in range(2):
+                axes[row, j].plot(r.t[inside], values[inside, j], label=_label(r, labels, i),
+                                  **style, **step)
     for j, name in enumerate(names):
-        axes[0, j].set_title(name)
-        if zoom_after is not None:
-            axes[1, j].set_title(f"{name}, t >= {zoom_after:g} s")
-        for a in axes[:, j]:
+        for row, (suffix, _, _) in enumerate(windows):
+            a = axes[row, j]
+            a.set_title(f"{name}{suffix}", fontsize=10)
+            a.set_ylabel(f"{name} ({unit})")
             a.set_xlabel("t (s)")
             a.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
@@ -83,15 +121,18 @@ def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
 def tracking_errors(results: Sequence[RunResult], path: Path | str, *, title: str = "",
                     labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
     """e_x, e_y against time (paper Figs. 4, 6, 8, 12, 15); a zoomed row after the transient."""
-    return _series_pair(results, path, series="e", names=("e_x (m)", "e_y (m)"),
+    return _series_pair(results, path, series="e", names=("e_x", "e_y"), unit="m",
                         title=title or "Tracking error", labels=labels, zoom_after=zoom_after)
 
 
 def joint_torques(results: Sequence[RunResult], path: Path | str, *, title: str = "",
-                  labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
-    """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16); a row after the transient."""
-    return _series_pair(results, path, series="tau", names=("tau_1 (N m)", "tau_2 (N m)"),
-                        title=title or "Joint torques", labels=labels, zoom_after=zoom_after)
+                  labels: Sequence[str] | None = None, zoom_after: float | None = None,
+                  detail: float | None = DETAIL_S) -> Path:
+    """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16); a row after the transient and
+    a ``detail`` s window step by step (SMC's torque is a solid band at full scale)."""
+    return _series_pair(results, path, series="tau", names=("tau_1", "tau_2"), unit="N m",
+                        title=title or "Joint torques", labels=labels, zoom_after=zoom_after,
+                        detail=detail)
 
 
 def adaptive_gains(results: Sequence[RunResult], path: Path | str, *, term: str = "rho",
@@ -104,10 +145,12 @@ def adaptive_gains(results: Sequence[RunResult], path: Path | str, *, term: str 
         for j in range(2):
             axes[j].plot(r.t, r.terms[term][:, j], lw=0.8, label=_label(r, labels, i))
     for j, axis in enumerate("xy"):
-        axes[j].set_title(f"{term}_{axis} (N)")
+        axes[j].set_title(f"{term}_{axis}")
+        axes[j].set_ylabel(f"{term}_{axis} (N)")
         axes[j].set_xlabel("t (s)")
         axes[j].grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    if axes[0].get_lines():
+        axes[0].legend(fontsize=8)
     fig.suptitle(title or "Fuzzy gains")
     fig.tight_layout()
     return save(fig, path)
@@ -137,6 +180,7 @@ def memberships(rule_bases: dict[str, RuleBase], path: Path | str, *,
         k += 1
     for a in axes[0]:
         a.set_xlabel("s (m/s)")
+        a.set_ylabel("membership degree (1)")
         a.grid(alpha=0.3)
     fig.tight_layout()
     return save(fig, path)

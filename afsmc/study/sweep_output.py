@@ -108,7 +108,7 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], var
 
 
 def _plots(out: Path, rows: list[dict[str, Any]], varied: list[str]) -> list[Path]:
-    from afsmc.study.plots import plt, save
+    from afsmc.study.plots import field_label, plt, save
 
     paths = []
     numeric = [k for k in varied if all(isinstance(r.get(k), (int, float)) and
@@ -123,7 +123,7 @@ def _plots(out: Path, rows: list[dict[str, Any]], varied: list[str]) -> list[Pat
             ax.scatter([r[key] for r in rs],
                        [max(r["max_abs_e_x"], r["max_abs_e_y"]) for r in rs], s=10, label=name)
         ax.set_yscale("log")
-        ax.set_xlabel(key)
+        ax.set_xlabel(field_label(key))
         ax.set_ylabel("max |e| after the transient (m)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
