@@ -28,7 +28,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from afsmc.errors import UserError
-from afsmc.scenario.files import apply_overrides, format_validation_error, read_yaml
+from afsmc.scenario.files import (
+    apply_overrides,
+    format_validation_error,
+    read_yaml,
+    refuse_other_kind,
+)
 
 __all__ = [
     "METRIC_COLUMNS",
@@ -40,7 +45,8 @@ __all__ = [
     "run_sweep",
 ]
 
-METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering")
+METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering_1",
+                  "chattering_2")
 
 
 Num = Annotated[float, Field(allow_inf_nan=False)]
@@ -131,6 +137,7 @@ def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
     if not isinstance(raw, dict):
         what = "empty" if raw is None else "not a mapping"
         raise UserError(f"{p.name}: the sweep file is {what}")
+    refuse_other_kind(raw, source=p.name, expected="sweep")
     try:
         spec = SweepSpec.model_validate(raw)
     except ValidationError as exc:
