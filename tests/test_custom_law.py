@@ -73,8 +73,9 @@ def test_a_laws_parameters_are_checked_by_its_own_spec_and_named_in_the_error(la
     assert run.returncode == 2
     assert "controller.gamma.0: must be > 0" in run.stderr and len(run.stderr.splitlines()) == 1
     assert not (law_dir / "x.mcap").exists()
-    run = _afsmc(["run", "mine.yaml", "--set", "controller.kappa=1", "--out", "x.mcap"], law_dir)
-    assert run.returncode == 2 and "controller.kappa: unknown key" in run.stderr
+    run = _afsmc(["run", "mine.yaml", "--set", "controller.gama=1", "--out", "x.mcap"], law_dir)
+    assert run.returncode == 2
+    assert "--set controller.gama=1: unknown key 'gama' (did you mean 'gamma'?)" in run.stderr
 
 
 def test_an_import_path_that_does_not_import_is_one_line_naming_the_type(law_dir):

@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from afsmc.control.registry import REGISTRY, UnknownLaw
+from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario, validate_scenario
 
@@ -203,6 +203,12 @@ def _unknown_key(key: str, raw: dict[str, Any]) -> str:
     known = set(node) if isinstance(node, dict) else set()
     if not parents:
         known |= {f.alias or name for name, f in Scenario.model_fields.items()}
+    if parents == ["controller"] and isinstance(node, dict):
+        try:
+            spec = resolve_law(str(node.get("type"))).Spec
+            known |= {f.alias or name for name, f in spec.model_fields.items()}
+        except UnknownLaw:
+            pass
     near = difflib.get_close_matches(leaf, sorted(known), n=1)
     return f"unknown key {leaf!r}" + (f" (did you mean {near[0]!r}?)" if near else "")
 
@@ -232,7 +238,11 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         return scenario_from_dict(raw, source=source)
     data = apply_overrides(raw, overrides)
     try:
-        return Scenario.model_validate(data)
+        return validate_scenario(data)
+    except UnknownLaw as exc:
+        flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
+                     if k in ("controller", "controller.type")), source)
+        raise UserError(f"{flag}: controller: {exc}") from None
     except ValidationError as exc:
         blamed = _blame_override(exc, raw, overrides)
         if blamed is not None:
