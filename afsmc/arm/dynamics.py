@@ -11,7 +11,11 @@ Contents
   so Mdot - 2V is skew), ``velocity_terms`` V qd, ``gravity`` G(q), ``bias`` = V qd + G;
 - the task-space transform of eq. (11)-(13) for any J: ``task_space``, and the controllers' hot
   path ``task_space_model`` (written out on floats, held equal to its composition by a test);
-- energy.
+- energy;
+- the plant's effects beyond eq. (1) (``PlantEffects``: links as rods, armature, viscous
+  damping) as an optional ``effects`` keyword, and ``forward_dynamics`` qdd with them. The
+  default (None) is the paper's point-mass arm; the controllers' ``task_space_model`` never
+  sees the effects: they are what the laws' model does not contain.
 
 A grasped payload (``afsmc.arm.params.Payload``) adds a third point mass rigidly attached to
 link 2 and moves the measured point; every function takes it as an optional argument.
@@ -30,15 +34,17 @@ from afsmc.arm.kinematics import (
     jacobian_dot_qd,
     measured_point,
 )
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 __all__ = [
     "bias",
     "coriolis_matrix",
     "distal_masses",
+    "forward_dynamics",
     "gravity",
     "kinetic_energy",
     "mass_matrix",
+    "passive_force",
     "potential_energy",
     "task_space",
     "task_space_model",
@@ -47,24 +53,50 @@ __all__ = [
 ]
 
 
-def distal_masses(params: ArmParams, payload: Payload | None) -> list[tuple[float, float, float]]:
-    """Point masses rigidly attached to link 2, as (mass, r, phi) about the elbow."""
-    masses = [(params.m2, params.L2, 0.0)]
+def distal_masses(
+    params: ArmParams, payload: Payload | None, effects: PlantEffects | None = None
+) -> list[tuple[float, float, float]]:
+    """Masses rigidly attached to link 2, as (mass, r, phi) of their centres about the elbow:
+    link 2's (at L2, or at L2 / 2 for a rod) and a payload's."""
+    r2 = 0.5 * params.L2 if _rods(effects) else params.L2
+    masses = [(params.m2, r2, 0.0)]
     if payload is not None and payload.mass > 0:
         r, phi = payload.polar(params.L2)
         masses.append((payload.mass, r, phi))
     return masses
 
 
+def _rods(effects: PlantEffects | None) -> bool:
+    return effects is not None and effects.rods
+
+
+def _link1(params: ArmParams, effects: PlantEffects | None) -> tuple[float, float]:
+    """(r1, I1c): link 1's centre of mass from the shoulder (m) and its inertia about it
+    (kg m^2): (L1, 0) for a point mass, (L1 / 2, m1 L1^2 / 12) for a rod."""
+    if _rods(effects):
+        return 0.5 * params.L1, params.m1 * params.L1 * params.L1 / 12.0
+    return params.L1, 0.0
+
+
+def _link2_inertia(params: ArmParams, effects: PlantEffects | None) -> float:
+    """Link 2's inertia about its centre of mass (kg m^2): 0, or m2 L2^2 / 12 for a rod."""
+    return params.m2 * params.L2 * params.L2 / 12.0 if _rods(effects) else 0.0
+
+
 # ---------------------------------------------------------------- joint space, eq. (1)-(3)
-def mass_matrix(q: np.ndarray, params: ArmParams, payload: Payload | None = None) -> np.ndarray:
-    """Joint-space inertia M(q) (kg m^2), shape (2, 2): sum of m_i J_i^T J_i over point masses."""
+def mass_matrix(q: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+                effects: PlantEffects | None = None) -> np.ndarray:
+    """Joint-space inertia M(q) (kg m^2), shape (2, 2): sum of m_i J_i^T J_i over the masses'
+    centres, plus the rods' own inertias and the armature (``effects``; default: none)."""
     L1 = params.L1
     q2 = float(q[1])
-    m11 = params.m1 * L1 * L1
-    m12 = 0.0
-    m22 = 0.0
-    for m, r, phi in distal_masses(params, payload):
+    r1, I1 = _link1(params, effects)
+    I2 = _link2_inertia(params, effects)
+    a1, a2 = effects.armature if effects is not None else (0.0, 0.0)
+    m11 = params.m1 * r1 * r1 + I1 + I2 + a1
+    m12 = I2
+    m22 = I2 + a2
+    for m, r, phi in distal_masses(params, payload, effects):
         c = math.cos(q2 + phi)
         m11 += m * (L1 * L1 + r * r + 2.0 * L1 * r * c)
         m12 += m * (r * r + L1 * r * c)
@@ -72,40 +104,45 @@ def mass_matrix(q: np.ndarray, params: ArmParams, payload: Payload | None = None
     return np.array([[m11, m12], [m12, m22]])
 
 
-def _coriolis_coefficient(q: np.ndarray, params: ArmParams, payload: Payload | None) -> float:
+def _coriolis_coefficient(q: np.ndarray, params: ArmParams, payload: Payload | None,
+                          effects: PlantEffects | None = None) -> float:
     """h(q2) = -sum m L1 r sin(q2 + phi) over link 2's masses (kg m^2): V = h [[qd2, qd1 + qd2],
     [-qd1, 0]]."""
     q2 = float(q[1])
     return -sum(m * params.L1 * r * math.sin(q2 + phi) for m, r, phi in
-                distal_masses(params, payload))
+                distal_masses(params, payload, effects))
 
 
 def coriolis_matrix(
-    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
+    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+    effects: PlantEffects | None = None,
 ) -> np.ndarray:
     """Coriolis/centrifugal matrix V(q, qd) (kg m^2/s), shape (2, 2), Christoffel form."""
-    h = _coriolis_coefficient(q, params, payload)
+    h = _coriolis_coefficient(q, params, payload, effects)
     qd1, qd2 = float(qd[0]), float(qd[1])
     return np.array([[h * qd2, h * (qd1 + qd2)], [-h * qd1, 0.0]])
 
 
 def velocity_terms(
-    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
+    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+    effects: PlantEffects | None = None,
 ) -> np.ndarray:
     """V(q, qd) qd (N m), shape (2,)."""
-    h = _coriolis_coefficient(q, params, payload)
+    h = _coriolis_coefficient(q, params, payload, effects)
     qd1, qd2 = float(qd[0]), float(qd[1])
     return np.array([h * (2.0 * qd1 * qd2 + qd2 * qd2), -h * qd1 * qd1])
 
 
-def gravity(q: np.ndarray, params: ArmParams, payload: Payload | None = None) -> np.ndarray:
+def gravity(q: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+            effects: PlantEffects | None = None) -> np.ndarray:
     """Gravity torque G(q) (N m), shape (2,)."""
     q1, q2 = float(q[0]), float(q[1])
     g, L1 = params.g, params.L1
+    r1, _ = _link1(params, effects)
     c1 = math.cos(q1)
-    g1 = params.m1 * g * L1 * c1
+    g1 = params.m1 * g * r1 * c1
     g2 = 0.0
-    for m, r, phi in distal_masses(params, payload):
+    for m, r, phi in distal_masses(params, payload, effects):
         ct = math.cos(q1 + q2 + phi)
         g1 += m * g * (L1 * c1 + r * ct)
         g2 += m * g * r * ct
@@ -113,11 +150,33 @@ def gravity(q: np.ndarray, params: ArmParams, payload: Payload | None = None) ->
 
 
 def bias(
-    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
+    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+    effects: PlantEffects | None = None,
 ) -> np.ndarray:
     """h(q, qd) = V(q, qd) qd + G(q) (N m), shape (2,); MuJoCo's ``qfrc_bias``."""
-    return velocity_terms(q, qd, params, payload) + gravity(q, params, payload)
+    return (velocity_terms(q, qd, params, payload, effects=effects)
+            + gravity(q, params, payload, effects=effects))
 
+
+def passive_force(qd: np.ndarray, effects: PlantEffects | None = None) -> np.ndarray:
+    """Viscous joint damping -d qd (N m), shape (2,); MuJoCo's ``qfrc_passive`` (no springs)."""
+    if effects is None:
+        return np.zeros(2)
+    d1, d2 = effects.joint_damping
+    return np.array([-d1 * float(qd[0]), -d2 * float(qd[1])])
+
+
+def forward_dynamics(
+    q: np.ndarray, qd: np.ndarray, tau: np.ndarray, params: ArmParams,
+    payload: Payload | None = None, *, effects: PlantEffects | None = None,
+) -> np.ndarray:
+    """qdd = M(q)^-1 (tau - V qd - G - D qd) (rad/s^2), eq. (1) with the plant's rods, armature
+    and viscous damping. Friction loss has no closed form (a constraint in MuJoCo): refused."""
+    if effects is not None and effects.has_friction:
+        raise ValueError("joint_friction: friction loss is a constraint force; the analytic "
+                         "model cannot include it")
+    rhs = tau - bias(q, qd, params, payload, effects=effects) + passive_force(qd, effects)
+    return np.linalg.solve(mass_matrix(q, params, payload, effects=effects), rhs)
 
 
 # ---------------------------------------------------------------- task space, eq. (11)-(13)
@@ -208,18 +267,21 @@ def task_space_model_reference(
 
 # ---------------------------------------------------------------- energy
 def kinetic_energy(
-    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None
+    q: np.ndarray, qd: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+    effects: PlantEffects | None = None,
 ) -> float:
     """T = 1/2 qd^T M(q) qd (J)."""
     qd = np.asarray(qd, dtype=float)
-    return 0.5 * float(qd @ mass_matrix(q, params, payload) @ qd)
+    return 0.5 * float(qd @ mass_matrix(q, params, payload, effects=effects) @ qd)
 
 
-def potential_energy(q: np.ndarray, params: ArmParams, payload: Payload | None = None) -> float:
-    """U = sum m_i g y_i (J), zero at the height of the base."""
+def potential_energy(q: np.ndarray, params: ArmParams, payload: Payload | None = None, *,
+                     effects: PlantEffects | None = None) -> float:
+    """U = sum m_i g y_i (J) over the masses' centres, zero at the height of the base."""
     q1, q2 = float(q[0]), float(q[1])
+    r1, _ = _link1(params, effects)
     y1 = params.L1 * math.sin(q1)
-    u = params.m1 * params.g * y1
-    for m, r, phi in distal_masses(params, payload):
+    u = params.m1 * params.g * r1 * math.sin(q1)
+    for m, r, phi in distal_masses(params, payload, effects):
         u += m * params.g * (y1 + r * math.sin(q1 + q2 + phi))
     return u

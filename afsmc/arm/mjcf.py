@@ -16,7 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 __all__ = [
     "MODEL_FILE",
@@ -48,8 +48,13 @@ def build_spec(
     payload: Payload | None = None,
     timestep: float | None = None,
     path: Path | str | None = None,
+    effects: PlantEffects | None = None,
 ) -> mujoco.MjSpec:
-    """An ``MjSpec`` of the arm with the given truths (and payload), from the MJCF file."""
+    """An ``MjSpec`` of the arm with the given truths (and payload), from the MJCF file.
+
+    ``effects``: joint ``damping``, ``frictionloss`` and ``armature`` per hinge, and rod links
+    (centre of mass at L/2, inertia m L^2 / 12 about the axes across the rod) instead of the
+    file's point masses. None: the file's arm (paper Table 1 structure)."""
     spec = mujoco.MjSpec.from_file(str(path or model_path()))
     L1, L2 = true_params.L1, true_params.L2
     spec.option.gravity = [0.0, 0.0, -true_params.g]
@@ -60,6 +65,8 @@ def build_spec(
     link1.mass, link1.ipos = true_params.m1, [L1, 0.0, 0.0]
     link2.pos = [L1, 0.0, 0.0]
     link2.mass, link2.ipos = true_params.m2, [L2, 0.0, 0.0]
+    if effects is not None:
+        _apply_effects(spec, true_params, effects)
     spec.geom("link1_geom").fromto = [0.0, 0.0, 0.0, L1, 0.0, 0.0]
     spec.geom("link2_geom").fromto = [0.0, 0.0, 0.0, L2, 0.0, 0.0]
     spec.site("elbow").pos = [L1, 0.0, 0.0]
@@ -75,15 +82,32 @@ def build_spec(
     return spec
 
 
+def _apply_effects(spec: mujoco.MjSpec, true_params: ArmParams, effects: PlantEffects) -> None:
+    """Joint damping, friction loss, armature and rod links, in place on ``spec``."""
+    for i, name in enumerate(("q1", "q2")):
+        joint = spec.joint(name)
+        joint.damping = [effects.joint_damping[i], 0.0, 0.0]  # MuJoCo 4: [linear, 0, 0]
+        joint.frictionloss = effects.joint_friction[i]
+        joint.armature = effects.armature[i]
+    if effects.rods:
+        for body, m, L in ((spec.body("link1"), true_params.m1, true_params.L1),
+                           (spec.body("link2"), true_params.m2, true_params.L2)):
+            across = m * L * L / 12.0  # about the rod's centre, any axis across it
+            body.ipos = [0.5 * L, 0.0, 0.0]
+            body.inertia = [POINT_INERTIA, across, across]
+
+
 def build_model(
     true_params: ArmParams,
     *,
     payload: Payload | None = None,
     timestep: float | None = None,
     path: Path | str | None = None,
+    effects: PlantEffects | None = None,
 ) -> mujoco.MjModel:
-    """A compiled ``MjModel`` of the arm with the given truths (and payload)."""
-    return build_spec(true_params, payload=payload, timestep=timestep, path=path).compile()
+    """A compiled ``MjModel`` of the arm with the given truths (and payload, and effects)."""
+    return build_spec(true_params, payload=payload, timestep=timestep, path=path,
+                      effects=effects).compile()
 
 
 def _tool_point(true_params: ArmParams, payload: Payload | None) -> list[float]:

@@ -9,7 +9,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-__all__ = ["TABLE1_NOMINAL", "TABLE1_TRUE", "ArmParams", "InvalidParameter", "Payload"]
+__all__ = [
+    "TABLE1_NOMINAL",
+    "TABLE1_TRUE",
+    "ArmParams",
+    "InvalidParameter",
+    "Payload",
+    "PlantEffects",
+]
 
 
 class InvalidParameter(ValueError):
@@ -83,6 +90,44 @@ class Payload:
         """The contact point as (r, phi): distance from the elbow (m), angle from link 2 (rad)."""
         along = L2 + self.offset[0]
         return math.hypot(along, self.offset[1]), math.atan2(self.offset[1], along)
+
+
+LINK_MODELS = ("point", "rod")
+
+
+@dataclass(frozen=True, slots=True)
+class PlantEffects:
+    """What the true arm has beyond eq. (1)'s massless links with point masses at their ends.
+
+    Per joint: ``joint_damping`` (N m s/rad, viscous: tau = -d qd), ``joint_friction``
+    (N m, MuJoCo's ``frictionloss``: a dry-friction constraint, no closed form), ``armature``
+    (kg m^2, rotor inertia added to M's diagonal). ``links``: ``"point"`` (the paper's point
+    masses at the link ends) or ``"rod"`` (each link a uniform rod: mass m at L/2, inertia
+    m L^2 / 12 about it). The default is the paper's arm, with nothing added.
+    """
+
+    joint_damping: tuple[float, float] = (0.0, 0.0)
+    joint_friction: tuple[float, float] = (0.0, 0.0)
+    armature: tuple[float, float] = (0.0, 0.0)
+    links: str = "point"
+
+    def __post_init__(self) -> None:
+        for name in ("joint_damping", "joint_friction", "armature"):
+            values = getattr(self, name)
+            if len(values) != 2 or not all(math.isfinite(v) and v >= 0 for v in values):
+                raise InvalidParameter(name, "must be two finite numbers >= 0, one per joint")
+            object.__setattr__(self, name, (float(values[0]), float(values[1])))
+        if self.links not in LINK_MODELS:
+            raise InvalidParameter("links", f"must be one of {', '.join(LINK_MODELS)}")
+
+    @property
+    def rods(self) -> bool:
+        return self.links == "rod"
+
+    @property
+    def has_friction(self) -> bool:
+        """Friction loss is a constraint force in MuJoCo: the analytic model cannot include it."""
+        return any(v > 0 for v in self.joint_friction)
 
 
 #: Paper Table 1, left column: the arm as it really is (the plant).

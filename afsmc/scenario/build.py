@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from afsmc.arm import kinematics as kin
-from afsmc.arm.params import ArmParams, InvalidParameter, Payload
+from afsmc.arm.params import ArmParams, InvalidParameter, Payload, PlantEffects
 from afsmc.control import REGISTRY, TaskSpaceController, linear_prior
 from afsmc.control.fuzzy import RuleBase
 from afsmc.errors import UserError
@@ -47,6 +47,7 @@ __all__ = [
     "make_trajectory",
     "nominal_params",
     "payload_of",
+    "plant_effects",
     "run",
     "true_params",
 ]
@@ -72,6 +73,8 @@ class Setup:
     max_error: float
     name: str
     info: dict[str, Any] = field(default_factory=dict)
+    control_delay: int = 0
+    quantization: tuple[float, float] = (0.0, 0.0)
 
     def simulate_kwargs(self) -> dict[str, Any]:
         return {
@@ -92,6 +95,8 @@ class Setup:
                 "events",
                 "max_error",
                 "name",
+                "control_delay",
+                "quantization",
             )
         }
 
@@ -99,6 +104,15 @@ class Setup:
 def true_params(scn: Scenario) -> ArmParams:
     p = scn.plant
     return ArmParams(L1=p.L1, L2=p.L2, m1=p.m1, m2=p.m2, g=p.g)
+
+
+def plant_effects(scn: Scenario) -> PlantEffects | None:
+    """The true arm's effects beyond eq. (1), or None when it has none (the paper's arm)."""
+    p = scn.plant
+    effects = PlantEffects(joint_damping=_pair(p.joint_damping),
+                           joint_friction=_pair(p.joint_friction),
+                           armature=_pair(p.armature), links=p.links)
+    return None if effects == PlantEffects() else effects
 
 
 def nominal_params(scn: Scenario) -> ArmParams:
@@ -250,13 +264,17 @@ def build(scn: Scenario) -> Setup:
     arm = true_params(scn)
     payload0 = payload_of(scn.plant.payload)
     events = payload_events(scn)
+    effects = plant_effects(scn)
+    if effects is not None and effects.has_friction and scn.plant.backend == "analytic":
+        raise UserError("plant.joint_friction: the analytic backend cannot model friction loss "
+                        "(a constraint force in MuJoCo); use backend mujoco")
     plant = make_plant(scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps,
-                       payload=payload0)
+                       payload=payload0, effects=effects)
     n = round(scn.duration / scn.dt) + 1
     ts = np.arange(n) * scn.dt
     rng = np.random.default_rng(scn.seed)
     T_dX = total_disturbance(make_disturbances(scn), ts, rng)
-    noise = SensorNoise(**scn.noise.model_dump())
+    noise = SensorNoise(**scn.noise.model_dump(exclude={"quantization"}))
     sensor_noise = noise.draw(n, rng) if noise.active else None
     limit = None if scn.plant.torque_limit is None else np.asarray(scn.plant.torque_limit)
     return Setup(
@@ -275,6 +293,9 @@ def build(scn: Scenario) -> Setup:
         events=events,
         max_error=scn.max_error,
         name=scn.name,
+        control_delay=scn.plant.control_delay,
+        quantization=(scn.noise.quantization.joint_position,
+                      scn.noise.quantization.tip_position),
         info={
             "seed": scn.seed,
             "backend": scn.plant.backend,

@@ -74,6 +74,12 @@ class Plant(Arm):
     torque_limit: PosPair | None = None  # N m per joint
     payload: PayloadSpec | None = None  # held from t = 0
     events: list[Event] = []
+    # effects beyond eq. (1) (the controllers' model never contains them)
+    joint_damping: NonNegPair = [0.0, 0.0]  # N m s/rad per joint, viscous
+    joint_friction: NonNegPair = [0.0, 0.0]  # N m per joint, MuJoCo frictionloss
+    armature: NonNegPair = [0.0, 0.0]  # kg m^2 per joint, rotor inertia
+    links: Literal["point", "rod"] = "point"  # rod: mass at L/2, inertia m L^2/12 about it
+    control_delay: Annotated[int, Field(ge=0, le=1000)] = 0  # whole control periods
 
 
 class Nominal(Arm):
@@ -271,13 +277,23 @@ DisturbanceSpec = Annotated[
 ]
 
 
+class Quantization(Strict):
+    """Resolution of the position measurements (0 = none): encoder steps of the joint angles
+    (rad) and of the tip sensor (m). Applied after the noise."""
+
+    joint_position: NonNeg = 0.0  # rad
+    tip_position: NonNeg = 0.0  # m
+
+
 class Noise(Strict):
-    """Standard deviations of Gaussian measurement noise, drawn from the scenario seed."""
+    """Standard deviations of Gaussian measurement noise, drawn from the scenario seed, and
+    the measurement's ``quantization``."""
 
     tip_position: NonNeg = 0.0  # m
     tip_velocity: NonNeg = 0.0  # m/s
     joint_position: NonNeg = 0.0  # rad
     joint_velocity: NonNeg = 0.0  # rad/s
+    quantization: Quantization = Quantization()
 
 
 class Log(Strict):

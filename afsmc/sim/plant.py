@@ -3,7 +3,9 @@
 Both plants hold the torque tau (N m) and the external generalized force tau_ext (N m) constant
 over a step (zero-order hold), integrate with RK4 at the same time step, and measure the tool
 point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor. The plant is
-the only place that touches ``MjData``.
+the only place that touches ``MjData``. ``effects`` (``PlantEffects``: rod links, armature,
+viscous damping, friction loss) are what the true arm has beyond eq. (1); the analytic plant
+includes all but friction loss, which it refuses (a constraint force with no closed form).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
 from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 __all__ = ["BACKENDS", "AnalyticPlant", "MujocoPlant", "Observation", "Plant", "make_plant"]
 
@@ -56,11 +58,13 @@ class MujocoPlant:
     """
 
     def __init__(
-        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
+        effects: PlantEffects | None = None,
     ) -> None:
         self.true_params = true_params
         self.timestep = float(timestep)
-        spec = build_spec(true_params, payload=payload, timestep=timestep)
+        self.effects = effects
+        spec = build_spec(true_params, payload=payload, timestep=timestep, effects=effects)
         self.model = spec.compile()
         self.model_xml = spec.to_xml()
         self.data = mujoco.MjData(self.model)
@@ -103,16 +107,22 @@ class MujocoPlant:
 
 
 class AnalyticPlant:
-    """The arm as eq. (1) with the true parameters, integrated by classical RK4 at ``timestep``."""
+    """The arm as eq. (1) with the true parameters (and ``effects``: rods, armature, viscous
+    damping), integrated by classical RK4 at ``timestep``. Friction loss is refused."""
 
     model_xml: str | None = None
 
     def __init__(
-        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+        self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
+        effects: PlantEffects | None = None,
     ) -> None:
+        if effects is not None and effects.has_friction:
+            raise ValueError("joint_friction: the analytic plant cannot model friction loss "
+                             "(a constraint force in MuJoCo)")
         self.true_params = true_params
         self.timestep = float(timestep)
         self.payload = payload
+        self.effects = effects
         self.q = np.zeros(2)
         self.qd = np.zeros(2)
 
@@ -133,9 +143,12 @@ class AnalyticPlant:
         return kin.jacobian(self.q, self.true_params, self.payload).T @ F_ext
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """qdd = M(q)^-1 (tau - V qd - G), eq. (1), true parameters."""
+        """qdd = M(q)^-1 (tau - V qd - G), eq. (1), true parameters (with the effects: rods and
+        armature in M, V, G; damping -D qd)."""
         p, pl = self.true_params, self.payload
-        return np.linalg.solve(dyn.mass_matrix(q, p, pl), tau - dyn.bias(q, qd, p, pl))
+        if self.effects is None:
+            return np.linalg.solve(dyn.mass_matrix(q, p, pl), tau - dyn.bias(q, qd, p, pl))
+        return dyn.forward_dynamics(q, qd, tau, p, pl, effects=self.effects)
 
     def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
         self.q, self.qd = rk4_step(self.acceleration, self.q, self.qd, tau + tau_ext, self.timestep)
@@ -160,7 +173,8 @@ BACKENDS: dict[str, type[MujocoPlant] | type[AnalyticPlant]] = {
 
 
 def make_plant(
-    backend: str, true_params: ArmParams, *, timestep: float, payload: Payload | None = None
+    backend: str, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
+    effects: PlantEffects | None = None,
 ) -> MujocoPlant | AnalyticPlant:
-    """A plant of the named backend (``mujoco`` or ``analytic``)."""
-    return BACKENDS[backend](true_params, timestep=timestep, payload=payload)
+    """A plant of the named backend (``mujoco`` or ``analytic``), with the true arm's effects."""
+    return BACKENDS[backend](true_params, timestep=timestep, payload=payload, effects=effects)

@@ -3,9 +3,13 @@
 ``simulate`` takes plain values (a plant, a controller, a trajectory, arrays), never a scenario.
 At each control step k (t_k = k dt):
   1. apply the payload events due at t_k;
-  2. observe the plant: joint state and tip sensor (plus seeded sensor noise);
+  2. observe the plant: joint state and tip sensor (plus seeded sensor noise, then the
+     quantization of joint_position and tip_position to multiples of their resolution);
   3. the controller computes F_k and tau_k = J_hat^T F_k from the measurement and X_d(t_k);
-  4. tau_k is clipped to the torque limits; tau_ext_k = J_true^T F_ext(t_k), F_ext = -T_dX;
+  4. tau_k is clipped to the torque limits; with a ``control_delay`` of d periods the torque
+     applied over [t_k, t_k+1] is the one computed at step k - d, and zero for k < d (no
+     command has reached the actuators yet: they output nothing, as a driver does before its
+     first command); tau_ext_k = J_true^T F_ext(t_k), F_ext = -T_dX;
   5. the plant advances ``substeps`` physics steps of dt / substeps with both held constant.
 A non-finite value, a singular configuration, a commanded torque above ``max_torque`` (before
 limits: a law that asks for it has lost the arm), or a tracking error beyond ``max_error``
@@ -82,6 +86,8 @@ def simulate(
     events: tuple[PayloadEvent, ...] = (),
     max_error: float = 0.5,
     max_torque: float = 1e5,
+    control_delay: int = 0,
+    quantization: tuple[float, float] = (0.0, 0.0),
     name: str = "run",
     progress: Callable[[int, int], None] | None = None,
 ) -> RunResult:
@@ -91,6 +97,9 @@ def simulate(
     sensor_noise: (N, 4, 2) additive noise on [x, xd, q, qd] of the measurement.
     torque_limit: (2,) N m, |tau_i| <= limit_i. feedback: "sensor" (tip sensor) or "nominal_fk"
     (X from the joint angles through the controller's nominal kinematics).
+    control_delay: whole control periods between computing a torque and applying it (the
+    recorded ``tau`` is the applied one). quantization: (joint_position rad, tip_position m)
+    resolutions of the measurement, 0 = none.
     """
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
@@ -118,6 +127,11 @@ def simulate(
     rec_s, rec_F, rec_tau, rec_tau_ext = rec["s"], rec["F"], rec["tau"], rec["tau_ext"]
     term_rows = [(terms[key], key) for key in controller.term_names]
     x_des_f = x_des.tolist()
+    # --- measurement quantization and control delay (plant effects; kept in one place)
+    q_step, x_step = float(quantization[0]), float(quantization[1])
+    delay = int(control_delay)
+    in_flight = np.zeros((max(delay, 1), 2))  # ring: the command computed at k - d sits at k % d
+    # ---
     k = 0
     try:
         for k in range(n):
@@ -139,6 +153,10 @@ def simulate(
             if sensor_noise is not None:
                 x, xd = x + sensor_noise[k, 0], xd + sensor_noise[k, 1]
                 q, qd = q + sensor_noise[k, 2], qd + sensor_noise[k, 3]
+            if q_step > 0.0:
+                q = np.round(q / q_step) * q_step
+            if x_step > 0.0:
+                x = np.round(x / x_step) * x_step
             if feedback == "nominal_fk":
                 x = kin.tip_position(q, fk_params, controller.nominal_payload)
                 xd = kin.jacobian(q, fk_params, controller.nominal_payload) @ qd
@@ -147,6 +165,10 @@ def simulate(
                 q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k], xdd_des=xdd_des[k]
             )
             tau = out.tau if lim is None else np.clip(out.tau, -lim, lim)
+            if delay:  # apply the command of step k - d, keep this one for step k + d
+                applied = in_flight[k % delay].copy()
+                in_flight[k % delay] = tau
+                tau = applied
             tau_ext = plant.generalized_force(F_ext[k])
             rec_s[k], rec_F[k], rec_tau[k], rec_tau_ext[k] = out.s, out.F, tau, tau_ext
             for arr, key in term_rows:
@@ -205,7 +227,7 @@ def simulate(
         status=status,
         message=message,
         events=log,
-        info={"substeps": substeps, "feedback": feedback},
+        info={"substeps": substeps, "feedback": feedback, "control_delay": delay},
     )
     if progress is not None:
         progress(n, n)
