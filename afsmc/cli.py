@@ -227,6 +227,32 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_study(args: argparse.Namespace) -> int:
+    import os
+
+    from afsmc.study.study_all import run_studies
+    from afsmc.study.study_report import count_table
+    from afsmc.study.study_runner import StudyInterrupted
+
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if workers < 0:
+        raise UserError("--workers: must be >= 0")
+    if args.trials is not None and args.trials < 1:
+        raise UserError("--trials: must be >= 1")
+    out = Path(args.out)
+    _install_sigterm()
+    try:
+        res, report = run_studies(args.which, out, quick=args.quick, workers=workers,
+                                  scheduler=args.scheduler, trials=args.trials,
+                                  logs=args.logs, quiet=args.quiet)
+    except StudyInterrupted:
+        print(f"interrupted: finished results and {out / 'report.md'} kept", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(count_table(res.conditions))
+    print(f"report: {report} ({res.seconds:.0f} s)")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -276,6 +302,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop the solve_ivp comparison after S seconds (default 60)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies")
+    p.add_argument("which", choices=["dt", "tune", "battery", "all"])
+    p.add_argument("--quick", action="store_true", help="a small version (a few minutes)")
+    p.add_argument("--out", default="reports/study", help="output folder (default "
+                   "reports/study)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: cores; "
+                   "0 = serial in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
+    p.add_argument("--trials", type=int, help="tuning trials per law (default 200; quick 4)")
+    p.add_argument("--logs", action="store_true", help="keep the battery's MCAP logs")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("check-model",
                        help="compare a MuJoCo model with the analytic model")

@@ -40,7 +40,8 @@ __all__ = [
     "run_sweep",
 ]
 
-METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering")
+METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering",
+                  "max_abs_tau_1_late", "max_abs_tau_2_late")
 
 
 Num = Annotated[float, Field(allow_inf_nan=False)]

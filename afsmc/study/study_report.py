@@ -1,0 +1,178 @@
+"""reports/study/report.md: each paper claim's verdict in every condition the studies measured.
+
+Every number in the report is computed from the studies' rows; nothing is typed in.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from afsmc.study.battery import EFFECTS, TRACKS_WITHIN, BatteryStudy, level_label
+from afsmc.study.claims import CHATTER_RATIO, CLAIMS, Condition, judge, tally
+from afsmc.study.study_dt import DtStudy
+from afsmc.study.study_runner import paper_error
+from afsmc.study.study_tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneStudy
+from afsmc.tables import fmt, markdown_table
+
+__all__ = ["StudyResults", "count_table", "verdict_table", "write_report"]
+
+SHORT = {"holds": "holds", "does not hold": "**no**", "n/a": "n/a"}
+
+
+@dataclass
+class StudyResults:
+    """What ``afsmc study all`` measured (a study not run is None)."""
+
+    command: str
+    seconds: float = 0.0
+    dt: DtStudy | None = None
+    tune: TuneStudy | None = None
+    battery: BatteryStudy | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def conditions(self) -> list[Condition]:
+        out: list[Condition] = []
+        if self.tune is not None:
+            out += self.tune.conditions
+        for study in (self.dt, self.battery):
+            if study is not None:
+                out += study.conditions
+        return out
+
+
+def verdict_table(conditions: Sequence[Condition]) -> str:
+    """Markdown: one row per condition, one column per claim."""
+    rows = [[c.group, c.name, *(SHORT[judge(cl, c).status] for cl in CLAIMS)]
+            for c in conditions]
+    return markdown_table(["condition", "setting", *(cl.text for cl in CLAIMS)], rows)
+
+
+def count_table(conditions: Sequence[Condition]) -> str:
+    """Markdown: for each claim, "holds in n of m" per condition group and overall."""
+    groups = list(dict.fromkeys(c.group for c in conditions))
+    rows = []
+    for cl in CLAIMS:
+        cells = []
+        for g in [*groups, None]:
+            verdicts = [judge(cl, c) for c in conditions if g is None or c.group == g]
+            holds, judged, skipped = tally(verdicts)
+            cells.append(f"{holds} of {judged}" + (f" ({skipped} n/a)" if skipped else ""))
+        rows.append([cl.text, *cells])
+    return markdown_table(["claim", *groups, "all conditions"], rows)
+
+
+def _rel(path: Path, root: Path) -> str:
+    return os.path.relpath(path, root)
+
+
+def write_report(res: StudyResults, out: Path) -> Path:
+    lines: list[str] = []
+    add = lines.append
+    conditions = res.conditions
+    add("# Do the paper's claims hold? Studies of sampling, tuning and unmodelled effects")
+    add("")
+    add(f"Written by `{res.command}` in {res.seconds:.0f} s. Every number below is computed "
+        "from the runs of this invocation.")
+    add("")
+    for note in res.notes:
+        add(f"- {note}")
+    add("")
+    add("## Verdicts")
+    add("")
+    add("Each claim is judged on the laws' numbers in each condition: error = the larger of "
+        "max |e_x|, max |e_y| after convergence (the second half of each run); chattering = "
+        "mean |Delta tau| per control step after convergence, summed over the joints; peak "
+        "torque = max |tau_i| after convergence. \"SMC chatters\" means SMC's chattering index "
+        f"is at least {CHATTER_RATIO:g} times that of each of FSMC, AFSMC (61), AFSMC (80). "
+        "\"Smaller torques\": the peak torques of both AFSMC laws below those of SMC and FSMC. "
+        "A claim is n/a in a condition where a law it compares failed its run (a failed law "
+        "is not ranked). Over a set of arms a law's number is its worst.")
+    add("")
+    add(count_table(conditions))
+    add("")
+    add(verdict_table(conditions))
+    add("")
+    if res.dt is not None:
+        _dt_section(res.dt, out, add)
+    if res.tune is not None:
+        _tune_section(res.tune, out, add)
+    if res.battery is not None:
+        _battery_section(res.battery, out, add)
+    path = out / "report.md"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _dt_section(dt: DtStudy, out: Path, add) -> None:
+    laws = list(dict.fromkeys(r["law"] for r in dt.rows))
+    periods = sorted({r["control_period"] for r in dt.rows}, reverse=True)
+    add("## Sampling: error against the control period (`afsmc study dt`)")
+    add("")
+    add("The paper scenario of each law with the control period (= the physics step) varied. "
+        "Largest error after convergence (m) per period, and the largest period at which both "
+        "axes are within the paper's errors:")
+    add("")
+    rows = []
+    for law in laws:
+        by_dt = {r["control_period"]: r for r in dt.rows if r["law"] == law}
+        cells = [fmt(float(max(by_dt[p]["max_abs_e_x"], by_dt[p]["max_abs_e_y"])))
+                 if by_dt[p].get("status") == "ok" else by_dt[p].get("status", "?")
+                 for p in periods]
+        px, py = paper_error(law)
+        reach = dt.reached[law]
+        rows.append([law, *cells, f"{fmt(px)} / {fmt(py)}",
+                     "not reached" if reach is None else f"{reach * 1e3:g} ms"])
+    add(markdown_table(["law", *(f"{p * 1e3:g} ms" for p in periods),
+                        "paper e_x / e_y", "reaches the paper at"], rows))
+    add("")
+    add(f"![error against control period]({_rel(dt.files[1], out)})")
+    add("")
+
+
+def _tune_section(tune: TuneStudy, out: Path, add) -> None:
+    add("## Tuning: every law on the same budget (`afsmc study tune`)")
+    add("")
+    add("Cost = the worst max error after convergence over a set of arms (nominal parameters "
+        "within +-20 % of the truth, an unknown payload of 0-2 kg, drawn as in "
+        f"scenarios/sweeps/robustness.yaml), if the chattering index stays <= {CHATTER_LIMIT:g} "
+        f"N m/step and the peak torque <= {TORQUE_LIMIT:g} N m; 1 + the relative violation "
+        "otherwise; 100 + failures if a run failed. Held-out arms, paper and tuned gains:")
+    add("")
+    add(markdown_table(["law", "gains", "cost", "worst error (m)", "chattering (N m/step)",
+                        "peak |tau| (N m)", "failed runs"],
+                       [[r["law"], r["gains"], r["cost"], r["worst_error"], r["chattering"],
+                         r["max_abs_tau"], r["failed"]] for r in tune.rows]))
+    add("")
+    add("The tuned gains are scenario files: " + ", ".join(
+        f"`{_rel(p, out)}`" for p in tune.files if p.suffix == ".yaml") + ".")
+    add("")
+    add(f"![held-out cost, paper and tuned gains]({_rel(tune.files[-1], out)})")
+    add("")
+
+
+def _battery_section(bat: BatteryStudy, out: Path, add) -> None:
+    laws = list(dict.fromkeys(r["law"] for r in bat.rows))
+    add("## Unmodelled effects (`afsmc study battery`)")
+    add("")
+    add(f"The most severe level up to which every level still tracks within "
+        f"{TRACKS_WITHIN * 1e3:g} mm after convergence (\"none\": not even the mildest):")
+    add("")
+    add(markdown_table(["law", *(e.name for e in EFFECTS)],
+                       [[law, *(level_label(bat.rows, e.name, bat.up_to[(law, e.name)])
+                                for e in EFFECTS)] for law in laws]))
+    add("")
+    add(markdown_table(["effect", "unit", "levels", "what"],
+                       [[e.name, e.unit or "-", ", ".join(
+                           sorted({str(r["level"]) for r in bat.rows if r["effect"] == e.name},
+                                  key=lambda v: next(r["severity"] for r in bat.rows
+                                                     if str(r["level"]) == v
+                                                     and r["effect"] == e.name))),
+                         e.what] for e in EFFECTS]))
+    add("")
+    add(f"![battery heat map]({_rel(bat.files[1], out)})")
+    add("")

@@ -1,0 +1,157 @@
+"""What the studies share: the paper's laws and scenarios, and one way to run many scenarios.
+
+Every study builds resolved raw scenario dicts and runs them through ``run_sweep`` (the sweep
+entry point, so the studies take whatever engine it uses: serial, a Dask LocalCluster, batched
+runs). ``StudyRunner`` keeps one LocalCluster for a whole study instead of one per call.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import signal
+import sys
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from afsmc.scenario.files import apply_overrides, read_yaml
+from afsmc.scenario.shipped import scenario_path
+from afsmc.study.claims import LawMetrics
+from afsmc.study.paper_results import PAPER_RESULTS, STEP_SCENARIOS
+from afsmc.study.sweep import Sample, run_sweep
+
+__all__ = [
+    "PAPER_LAWS",
+    "PAPER_STEP",
+    "StudyInterrupted",
+    "StudyRunner",
+    "error_of",
+    "late_torque_of",
+    "law_metrics",
+    "paper_error",
+    "paper_raw",
+    "write_csv",
+]
+
+#: The paper's five laws (controller.type), in the order of its section 7.
+PAPER_LAWS = ("smc", "fsmc", "afsmc61", "afsmc80", "shahnazi")
+PAPER_STEP = dict(zip(PAPER_LAWS, ("1", "2", "3-1", "3-2", "3-3"), strict=True))
+
+
+class StudyInterrupted(Exception):
+    """Ctrl-C during a study: what finished has been written."""
+
+
+def paper_raw(law: str, **overrides: Any) -> dict[str, Any]:
+    """The shipped paper scenario of ``law`` as a raw dict, with dotted-key overrides."""
+    raw = read_yaml(scenario_path(STEP_SCENARIOS[PAPER_STEP[law]]))
+    return apply_overrides(raw, list(overrides.items()))
+
+
+def paper_error(law: str) -> tuple[float, float]:
+    """The paper's max |e_x|, |e_y| after convergence (m) for ``law``."""
+    pr = next(p for p in PAPER_RESULTS if p.step == PAPER_STEP[law])
+    return pr.max_e_x, pr.max_e_y
+
+
+def _num(row: dict[str, Any], key: str) -> float:
+    v = row.get(key)
+    return float(v) if isinstance(v, (int, float)) else math.nan
+
+
+def error_of(row: dict[str, Any]) -> float:
+    """The larger of max |e_x|, max |e_y| after convergence (m); NaN unless the run was ok."""
+    if row.get("status") != "ok":
+        return math.nan
+    return max(_num(row, "max_abs_e_x"), _num(row, "max_abs_e_y"))
+
+
+def late_torque_of(row: dict[str, Any]) -> float:
+    """The peak |tau| over both joints after convergence (N m); NaN unless the run was ok."""
+    if row.get("status") != "ok":
+        return math.nan
+    return max(_num(row, "max_abs_tau_1_late"), _num(row, "max_abs_tau_2_late"))
+
+
+def law_metrics(rows: Sequence[dict[str, Any]]) -> LawMetrics | None:
+    """One law's metrics over a set of runs (the worst of each), None if any run failed."""
+    if not rows or any(r.get("status") != "ok" for r in rows):
+        return None
+    return LawMetrics(error=max(error_of(r) for r in rows),
+                      chattering=max(_num(r, "chattering") for r in rows),
+                      peak_torque=max(late_torque_of(r) for r in rows))
+
+
+class StudyRunner:
+    """Runs lists of (values, raw scenario) through ``run_sweep``; a context manager.
+
+    ``workers=0``: serial in this process. ``workers > 0``: one LocalCluster for the whole
+    study (started on entry, closed on exit), or ``scheduler``: an existing one.
+    """
+
+    def __init__(self, *, workers: int = 0, scheduler: str | None = None,
+                 quiet: bool = False) -> None:
+        self.workers = workers
+        self.scheduler = scheduler
+        self.quiet = quiet
+        self._cluster: Any = None
+        self._next_id = 0
+
+    def __enter__(self) -> StudyRunner:
+        if self.workers > 0 and self.scheduler is None:
+            from distributed import LocalCluster
+
+            handler = signal.signal(signal.SIGINT, signal.SIG_IGN)  # workers ignore Ctrl-C
+            try:
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                             processes=True, dashboard_address=None,
+                                             silence_logs=40)
+            finally:
+                signal.signal(signal.SIGINT, handler)
+            self.scheduler = self._cluster.scheduler_address
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+    def say(self, message: str) -> None:
+        if not self.quiet:
+            print(message, file=sys.stderr, flush=True)
+
+    def run(self, items: Sequence[tuple[dict[str, Any], dict[str, Any]]], *, label: str,
+            log_dir: str | None = None,
+            on_row: Callable[[dict[str, Any], int, int], None] | None = None,
+            ) -> list[dict[str, Any]]:
+        """Run each (values, raw scenario); rows in the order given, each with its values.
+        Raises ``StudyInterrupted`` on Ctrl-C (after ``on_row`` saw the finished rows)."""
+        samples = []
+        for values, raw in items:
+            scenario = dict(raw, name=f"{label}_{self._next_id:05d}")
+            samples.append(Sample(self._next_id, label, dict(values), scenario))
+            self._next_id += 1
+        rows, interrupted = run_sweep(samples, workers=0 if self.scheduler is None else 1,
+                                      scheduler=self.scheduler, log_dir=log_dir, on_row=on_row)
+        if interrupted:
+            raise StudyInterrupted(label)
+        by_id = {r["run_id"]: r for r in rows}
+        return [by_id[s.run_id] for s in samples]
+
+
+def write_csv(path: Path, rows: Iterable[dict[str, Any]], columns: Sequence[str]) -> Path:
+    """Rows as CSV (floats with 6 significant digits, NaN as empty)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for row in rows:
+            w.writerow([_cell(row.get(c, "")) for c in columns])
+    return path
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.6g}"
+    return v

@@ -1,0 +1,263 @@
+"""``afsmc study tune``: every paper law tuned by Optuna on the same budget and the same cost.
+
+Each law's free parameters (``SPACES``; log-uniform within the ranges given there) are searched
+by a seeded TPE sampler, the same number of trials per law, in batches of trials run together.
+The cost of a set of gains, one for all laws:
+
+    cost = the worst max tracking error after convergence (max of |e_x|, |e_y|, m) over the
+           training arms, if every run is ok, its chattering index <= CHATTER_LIMIT and its
+           peak torque <= TORQUE_LIMIT;
+         = 1 + the summed relative violations of the two limits if a limit is broken (every
+           feasible cost is below max_error = 0.5 m, so any feasible set ranks first);
+         = 100 + the number of failed runs if a run failed.
+
+Arms are drawn as in scenarios/sweeps/robustness.yaml (nominal parameters within +-20 % of the
+true ones, an unknown payload of 0-2 kg), a training set and a separate held-out set. Writes
+trials.csv (each finished trial, as it finishes: a Ctrl-C keeps them), tune.csv (held-out cost
+of the paper's and the tuned gains per law), tune.png and tuned/<law>.yaml (``afsmc run``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from afsmc.scenario.files import apply_overrides, scenario_from_dict, to_yaml
+from afsmc.scenario.shipped import scenario_path
+from afsmc.study.claims import Condition
+from afsmc.study.study_runner import (
+    PAPER_LAWS,
+    StudyInterrupted,
+    StudyRunner,
+    error_of,
+    law_metrics,
+    paper_raw,
+    write_csv,
+)
+from afsmc.study.sweep import load_sweep
+
+__all__ = ["CHATTER_LIMIT", "SPACES", "TORQUE_LIMIT", "TuneConfig", "TuneStudy", "cost_of",
+           "draw_arms", "gains_overrides", "run_tune"]
+
+CHATTER_LIMIT = 50.0  # N m per control step, summed over the joints, after convergence
+TORQUE_LIMIT = 2000.0  # N m, peak |tau_i| over the whole run (the transient included)
+
+_LAM, _BETA = {"lam_x": (5.0, 200.0), "lam_y": (5.0, 200.0)}, {"beta_x": (1.0, 500.0),
+                                                               "beta_y": (1.0, 500.0)}
+_ADAPT = {"delta_x": (10.0, 1e5), "delta_y": (10.0, 1e5), "eta0_x": (10.0, 1000.0),
+          "eta0_y": (10.0, 1000.0), "half_range": (0.01, 1.0)}
+#: Each law's free parameters and their (low, high) ranges, searched log-uniformly. Units:
+#: lam 1/s, K, eta0 (the prior's gain) N, beta N s/m, half_width and half_range (the rule
+#: centres span [-half_range, half_range], so the spacing is 2 half_range / (count - 1)) m/s,
+#: delta N/m, Gamma N, delta_c, delta_w, gamma_p, gamma_i Shahnazi's adaptation rates.
+SPACES: dict[str, dict[str, tuple[float, float]]] = {
+    "smc": {**_LAM, **_BETA, "K_x": (10.0, 1000.0), "K_y": (10.0, 1000.0)},
+    "fsmc": {**_LAM, **_BETA, "K_x": (10.0, 1000.0), "K_y": (10.0, 1000.0),
+             "half_width": (0.01, 2.0)},
+    "afsmc61": {**_LAM, **_BETA, **_ADAPT},
+    "afsmc80": {**_LAM, **_BETA, **_ADAPT, "Gamma": (0.01, 100.0)},
+    "shahnazi": {**_LAM, **_BETA, **_ADAPT, "delta_c": (1e-4, 1.0), "delta_w": (1e-4, 1.0),
+                 "gamma_p": (1.0, 1e4), "gamma_i": (1.0, 1e4)},
+}
+
+
+@dataclass(frozen=True)
+class TuneConfig:
+    trials: int = 200  # per law
+    batch: int = 10  # trials asked and run together
+    train_arms: int = 6
+    heldout_arms: int = 20
+    duration: float = 3.0  # s per run
+    seed: int = 0
+    laws: tuple[str, ...] = PAPER_LAWS
+
+
+QUICK_TUNE = TuneConfig(trials=4, batch=4, train_arms=2, heldout_arms=3, duration=1.5)
+
+
+@dataclass
+class TuneStudy:
+    rows: list[dict[str, Any]]  # tune.csv: per law, paper and tuned gains on the held-out arms
+    best: dict[str, dict[str, float]]  # law -> tuned parameters
+    conditions: list[Condition]
+    files: list[Path]
+
+
+def gains_overrides(law: str, p: dict[str, float]) -> dict[str, Any]:
+    """Dotted scenario overrides for a law's parameters (``SPACES`` names)."""
+    out: dict[str, Any] = {"controller.lambda": [p["lam_x"], p["lam_y"]],
+                           "controller.beta": [[p["beta_x"], 0.0], [0.0, p["beta_y"]]]}
+    if "K_x" in p:
+        out["controller.K"] = [p["K_x"], p["K_y"]]
+    if "half_width" in p:
+        out["controller.half_width"] = p["half_width"]
+    if "delta_x" in p:
+        out["controller.delta"] = [p["delta_x"], p["delta_y"]]
+        out["controller.eta0_gain"] = [p["eta0_x"], p["eta0_y"]]
+        out["controller.rules.half_range"] = p["half_range"]
+    if "Gamma" in p:
+        out["controller.Gamma"] = [p["Gamma"], p["Gamma"]]
+    for key in ("delta_c", "delta_w", "gamma_p", "gamma_i"):
+        if key in p:
+            out[f"controller.{key}"] = [p[key], p[key]]
+    return out
+
+
+def draw_arms(n: int, seed: int) -> list[dict[str, Any]]:
+    """n arms as dotted overrides, drawn with the distributions of the robustness sweep."""
+    import numpy as np
+
+    spec, _ = load_sweep(scenario_path("sweeps/robustness.yaml"))
+    rng = np.random.default_rng(seed)
+    arms: list[dict[str, Any]] = [{} for _ in range(n)]
+    for key, dist in spec.random.items():
+        for arm, v in zip(arms, dist.draw(rng, n), strict=True):
+            arm[key] = v
+    return arms
+
+
+def cost_of(rows: list[dict[str, Any]]) -> float:
+    """The tuning cost of one set of gains from its runs on the arms (module docstring)."""
+    failed = sum(r.get("status") != "ok" for r in rows)
+    if failed:
+        return 100.0 + failed
+    chatter = max(float(r["chattering"]) for r in rows)
+    torque = max(float(r["max_abs_tau"]) for r in rows)
+    violation = max(0.0, chatter / CHATTER_LIMIT - 1.0) + max(0.0, torque / TORQUE_LIMIT - 1.0)
+    return 1.0 + violation if violation > 0 else max(error_of(r) for r in rows)
+
+
+def _items(law: str, gains: dict[str, Any], arms: list[dict[str, Any]], duration: float,
+           tag: dict[str, Any]) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    base = paper_raw(law, duration=duration)
+    return [({**tag, "arm": i}, apply_overrides(base, list({**gains, **arm}.items())))
+            for i, arm in enumerate(arms)]
+
+
+def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[str, Any]],
+              trials_csv: list[dict[str, Any]], out: Path) -> dict[str, float] | None:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # constant_liar is "experimental"
+        sampler = optuna.samplers.TPESampler(seed=cfg.seed, constant_liar=True)
+    study = optuna.create_study(direction="minimize", sampler=sampler)
+    space = SPACES[law]
+    done = 0
+    while done < cfg.trials:
+        trials = [study.ask() for _ in range(min(cfg.batch, cfg.trials - done))]
+        params = [{k: t.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in space.items()}
+                  for t in trials]
+        items = [it for j, p in enumerate(params)
+                 for it in _items(law, gains_overrides(law, p), arms, cfg.duration, {"trial": j})]
+        try:
+            rows = runner.run(items, label=f"tune_{law}")
+        except StudyInterrupted:
+            for t in trials:
+                study.tell(t, state=optuna.trial.TrialState.FAIL)
+            raise
+        for j, (t, p) in enumerate(zip(trials, params, strict=True)):
+            cost = cost_of([r for r in rows if r["trial"] == j])
+            study.tell(t, cost)
+            trials_csv.append({"law": law, "trial": t.number, "cost": cost, **p})
+        done += len(trials)
+        write_csv(out / "trials.csv", trials_csv, _trial_columns())
+        runner.say(f"study tune {law}: {done}/{cfg.trials} trials, best cost "
+                   f"{study.best_value:.3g}")
+    return dict(study.best_params) if done else None
+
+
+def _trial_columns() -> list[str]:
+    names: list[str] = []
+    for space in SPACES.values():
+        names += [k for k in space if k not in names]
+    return ["law", "trial", "cost", *names]
+
+
+def run_tune(runner: StudyRunner, out: Path, cfg: TuneConfig = TuneConfig()) -> TuneStudy:
+    train, heldout = draw_arms(cfg.train_arms, cfg.seed), draw_arms(cfg.heldout_arms,
+                                                                    cfg.seed + 1)
+    runner.say(f"study tune: {len(cfg.laws)} laws x {cfg.trials} trials x {len(train)} arms, "
+               f"then {len(heldout)} held-out arms")
+    trials_csv: list[dict[str, Any]] = []
+    best: dict[str, dict[str, float]] = {}
+    try:
+        for law in cfg.laws:
+            found = _tune_law(runner, law, cfg, train, trials_csv, out)
+            if found is not None:
+                best[law] = found
+    finally:  # a Ctrl-C keeps what was found: the tuned scenario files of the finished laws
+        for law, p in best.items():
+            _write_tuned(out / "tuned" / f"{law}.yaml", law, p)
+    items = [it for law in cfg.laws for gains, which in (({}, "paper"),
+                                                         (gains_overrides(law, best[law]),
+                                                          "tuned"))
+             for it in _items(law, gains, heldout, cfg.duration, {"law": law, "gains": which})]
+    rows = runner.run(items, label="tune_heldout")
+    table, conditions = _summarize(rows, cfg)
+    files = [write_csv(out / "tune.csv", table, ("law", "gains", "cost", "worst_error",
+                                                 "chattering", "max_abs_tau", "failed")),
+             out / "trials.csv", *(out / "tuned" / f"{law}.yaml" for law in best),
+             _figure(table, out / "tune.png")]
+    return TuneStudy(table, best, conditions, files)
+
+
+def _summarize(rows: list[dict[str, Any]], cfg: TuneConfig
+               ) -> tuple[list[dict[str, Any]], list[Condition]]:
+    table = []
+    conditions = []
+    for which in ("paper", "tuned"):
+        laws = {}
+        for law in cfg.laws:
+            rs = [r for r in rows if r["law"] == law and r["gains"] == which]
+            ok = [r for r in rs if r.get("status") == "ok"]
+            table.append({"law": law, "gains": which, "cost": cost_of(rs),
+                          "worst_error": max((error_of(r) for r in ok), default=math.nan),
+                          "chattering": max((float(r["chattering"]) for r in ok),
+                                            default=math.nan),
+                          "max_abs_tau": max((float(r["max_abs_tau"]) for r in ok),
+                                             default=math.nan),
+                          "failed": len(rs) - len(ok)})
+            laws[law] = law_metrics(rs)
+        conditions.append(Condition(f"{which} gains", f"held-out arms (worst of "
+                                    f"{cfg.heldout_arms})", laws))
+    return table, conditions
+
+
+def _write_tuned(path: Path, law: str, p: dict[str, float]) -> Path:
+    raw = apply_overrides(paper_raw(law), list(gains_overrides(law, p).items()))
+    raw["name"] = f"tuned_{law}"
+    raw["description"] = f"{law} with the gains found by afsmc study tune"
+    scn = scenario_from_dict(raw, source=str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    header = (f"# {law}: the paper scenario with the gains tuned by `afsmc study tune` (cost: "
+              "worst error over the training arms;\n# see afsmc/study/study_tune.py). Run: "
+              f"afsmc run {path.name}\n")
+    path.write_text(header + to_yaml(scn), encoding="utf-8")
+    return path
+
+
+def _figure(table: list[dict[str, Any]], path: Path) -> Path:
+    import numpy as np
+
+    from afsmc.study.plots import plt, save
+
+    laws = list(dict.fromkeys(r["law"] for r in table))
+    fig, ax = plt.subplots(figsize=(7.5, 4))
+    x = np.arange(len(laws))
+    for off, which in ((-0.2, "paper"), (0.2, "tuned")):
+        vals = [next(r["cost"] for r in table if r["law"] == law and r["gains"] == which)
+                for law in laws]
+        ax.bar(x + off, vals, 0.4, label=f"{which} gains")
+    ax.set_yscale("log")
+    ax.axhline(1.0, color="k", lw=0.8, ls=":")
+    ax.set_xticks(x, laws)
+    ax.set_ylabel("held-out cost (m; >= 1: a limit broken)")
+    ax.set_title("worst max error after convergence over the held-out arms")
+    ax.legend()
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    return save(fig, path)
