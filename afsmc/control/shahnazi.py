@@ -25,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from afsmc.control.adaptive_fuzzy import FuzzyLawSpec, linear_prior
 from afsmc.control.base import (
     NominalModel,
     Sliding,
@@ -32,11 +33,26 @@ from afsmc.control.base import (
     as_gain_matrix,
     as_pair,
 )
-from afsmc.control.fuzzy import RuleBase, gaussian
+from afsmc.control.fuzzy import RuleBase, normalized_basis
+from afsmc.control.spec import NonNegPair, Pos, param
 
-__all__ = ["Shahnazi"]
+__all__ = ["Shahnazi", "ShahnaziSpec"]
 
 AXES = ("x", "y")
+
+
+class ShahnaziSpec(FuzzyLawSpec):
+    delta_c: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise centre rate",
+                                tune=(1e-4, 1.0), log=True)
+    delta_w: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise width rate",
+                                tune=(1e-4, 1.0), log=True)
+    kP0: NonNegPair = param([0.0, 0.0], "N s/m", "initial proportional gain")
+    kI0: NonNegPair = param([0.0, 0.0], "N/m", "initial integral gain")
+    gamma_p: NonNegPair = param([100.0, 100.0], "N/m^2", "proportional gain rate",
+                                tune=(1.0, 1e4), log=True)
+    gamma_i: NonNegPair = param([100.0, 100.0], "N/m^2", "integral gain rate",
+                                tune=(1.0, 1e4), log=True)
+    zeta_min: Pos = param(0.02, "m/s", "smallest premise width", tune=(0.005, 0.2), log=True)
 
 
 class Shahnazi(TaskSpaceController):
@@ -49,6 +65,7 @@ class Shahnazi(TaskSpaceController):
     """
 
     name = "shahnazi"
+    Spec = ShahnaziSpec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
 
     def __init__(
@@ -94,6 +111,13 @@ class Shahnazi(TaskSpaceController):
         self._cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         super().__init__(**common)
 
+    @classmethod
+    def from_spec(cls, spec, *, nominal, dt, nominal_payload=None):  # type: ignore[override]
+        rules = RuleBase.from_spec(spec.rules)
+        gains = spec.model_dump(exclude={"type", "lam", "feedback", "rules", "eta0_gain"})
+        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
+                   rules=rules, eta0=linear_prior(rules, spec.eta0_gain), **gains)
+
     fuzzy_rules = property(lambda self: self.M)  # type: ignore[assignment]
 
     def initial_state(self) -> np.ndarray:
@@ -127,8 +151,7 @@ class Shahnazi(TaskSpaceController):
 
     def force(self, sl: Sliding, model: NominalModel):
         eta, c, zeta, kP, kI, z = self._split()
-        mu = gaussian(sl.s, c, zeta)
-        psi = mu / np.maximum(mu.sum(axis=1, keepdims=True), 1e-300)
+        psi = normalized_basis(sl.s, c, zeta)  # eq. (60) with the adapted premise (c, zeta)
         rho = (eta * psi).sum(axis=1)
         pi = kP * sl.s + kI * z
         damping = self.beta @ sl.s
