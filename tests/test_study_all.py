@@ -65,7 +65,8 @@ def test_the_tune_study_writes_every_trial_and_runnable_tuned_scenarios(study_di
         scn = load_checked(study_dir / "tune" / "tuned" / f"{law}.yaml")
         assert scn.controller.type == law
         best = min((r for r in trials if r["law"] == law), key=lambda r: float(r["cost"]))
-        assert scn.controller.lam == pytest.approx([float(best["lam_x"]), float(best["lam_y"])])
+        lam = [float(best["lambda_x"]), float(best["lambda_y"])]
+        assert scn.controller.lam == pytest.approx(lam)
 
 
 def test_the_battery_scorecard_covers_every_effect_at_its_levels_and_the_baseline(study_dir):

@@ -1,6 +1,6 @@
 """``afsmc study tune``: every paper law tuned by Optuna on the same budget and the same cost.
 
-Each law's free parameters (``SPACES``; log-uniform within the ranges given there) are searched
+Each law's free parameters (those its Spec gives a ``tune=`` range, within that range) are searched
 by a seeded TPE sampler, the same number of trials per law, in batches of trials run together.
 The cost of a set of gains, one for all laws:
 
@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel
+
 from afsmc.scenario.files import apply_overrides, scenario_from_dict, to_yaml
 from afsmc.scenario.shipped import scenario_path
 from afsmc.study.claims import Condition
@@ -39,29 +41,61 @@ from afsmc.study.study_runner import (
 )
 from afsmc.study.sweep import load_sweep
 
-__all__ = ["CHATTER_LIMIT", "SPACES", "TORQUE_LIMIT", "TuneConfig", "TuneStudy", "cost_of",
-           "draw_arms", "gains_overrides", "run_tune"]
+__all__ = [
+    "CHATTER_LIMIT",
+    "TORQUE_LIMIT",
+    "Knob",
+    "TuneConfig",
+    "TuneStudy",
+    "cost_of",
+    "draw_arms",
+    "gains_overrides",
+    "run_tune",
+    "search_space",
+]
 
 CHATTER_LIMIT = 50.0  # N m per control step, summed over the joints, after convergence
 TORQUE_LIMIT = 2000.0  # N m, peak |tau_i| over the whole run (the transient included)
 
-_LAM, _BETA = {"lam_x": (5.0, 200.0), "lam_y": (5.0, 200.0)}, {"beta_x": (1.0, 500.0),
-                                                               "beta_y": (1.0, 500.0)}
-_ADAPT = {"delta_x": (10.0, 1e5), "delta_y": (10.0, 1e5), "eta0_x": (10.0, 1000.0),
-          "eta0_y": (10.0, 1000.0), "half_range": (0.01, 1.0)}
-#: Each law's free parameters and their (low, high) ranges, searched log-uniformly. Units:
-#: lam 1/s, K, eta0 (the prior's gain) N, beta N s/m, half_width and half_range (the rule
-#: centres span [-half_range, half_range], so the spacing is 2 half_range / (count - 1)) m/s,
-#: delta N/m, Gamma N, delta_c, delta_w, gamma_p, gamma_i Shahnazi's adaptation rates.
-SPACES: dict[str, dict[str, tuple[float, float]]] = {
-    "smc": {**_LAM, **_BETA, "K_x": (10.0, 1000.0), "K_y": (10.0, 1000.0)},
-    "fsmc": {**_LAM, **_BETA, "K_x": (10.0, 1000.0), "K_y": (10.0, 1000.0),
-             "half_width": (0.01, 2.0)},
-    "afsmc61": {**_LAM, **_BETA, **_ADAPT},
-    "afsmc80": {**_LAM, **_BETA, **_ADAPT, "Gamma": (0.01, 100.0)},
-    "shahnazi": {**_LAM, **_BETA, **_ADAPT, "delta_c": (1e-4, 1.0), "delta_w": (1e-4, 1.0),
-                 "gamma_p": (1.0, 1e4), "gamma_i": (1.0, 1e4)},
-}
+
+
+@dataclass(frozen=True)
+class Knob:
+    """One searched scenario key: ``controller.<key>``, searched in [low, high] (log-uniform
+    when ``log``), as one value (``scalar``), one per axis (``pair``: <key>_x, <key>_y) or the
+    diagonal of a gain matrix (``diag``)."""
+
+    key: str
+    low: float
+    high: float
+    log: bool
+    shape: str  # "scalar" | "pair" | "diag"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (self.key,) if self.shape == "scalar" else (f"{self.key}_x", f"{self.key}_y")
+
+
+def search_space(law: str) -> list[Knob]:
+    """A law's free parameters and their ranges, as its Spec declares them (``tune=``)."""
+    from afsmc.control.registry import resolve_law
+
+    knobs = []
+    spec = resolve_law(law).Spec
+    for name, f in spec.model_fields.items():
+        fields = [(f.alias or name, f)]
+        if isinstance(f.default, BaseModel):  # a nested section: the rule base
+            fields = [(f"{name}.{n}", g) for n, g in type(f.default).model_fields.items()]
+        for key, g in fields:
+            extra = g.json_schema_extra if isinstance(g.json_schema_extra, dict) else {}
+            if "tune" not in extra:
+                continue
+            low, high = extra["tune"]  # type: ignore[misc]
+            d = g.default
+            shape = ("diag" if isinstance(d, list) and d and isinstance(d[0], list)
+                     else "pair" if isinstance(d, list) else "scalar")
+            knobs.append(Knob(key, float(low), float(high), bool(extra.get("log")), shape))
+    return knobs
 
 
 @dataclass(frozen=True)
@@ -87,22 +121,13 @@ class TuneStudy:
 
 
 def gains_overrides(law: str, p: dict[str, float]) -> dict[str, Any]:
-    """Dotted scenario overrides for a law's parameters (``SPACES`` names)."""
-    out: dict[str, Any] = {"controller.lambda": [p["lam_x"], p["lam_y"]],
-                           "controller.beta": [[p["beta_x"], 0.0], [0.0, p["beta_y"]]]}
-    if "K_x" in p:
-        out["controller.K"] = [p["K_x"], p["K_y"]]
-    if "half_width" in p:
-        out["controller.half_width"] = p["half_width"]
-    if "delta_x" in p:
-        out["controller.delta"] = [p["delta_x"], p["delta_y"]]
-        out["controller.eta0_gain"] = [p["eta0_x"], p["eta0_y"]]
-        out["controller.rules.half_range"] = p["half_range"]
-    if "Gamma" in p:
-        out["controller.Gamma"] = [p["Gamma"], p["Gamma"]]
-    for key in ("delta_c", "delta_w", "gamma_p", "gamma_i"):
-        if key in p:
-            out[f"controller.{key}"] = [p[key], p[key]]
+    """Dotted scenario overrides for a law's searched parameters (``Knob.names``)."""
+    out: dict[str, Any] = {}
+    for knob in search_space(law):
+        values = [p[n] for n in knob.names]
+        out[f"controller.{knob.key}"] = (
+            values[0] if knob.shape == "scalar"
+            else [[values[0], 0.0], [0.0, values[1]]] if knob.shape == "diag" else values)
     return out
 
 
@@ -146,11 +171,11 @@ def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[st
         warnings.simplefilter("ignore")  # constant_liar is "experimental"
         sampler = optuna.samplers.TPESampler(seed=cfg.seed, constant_liar=True)
     study = optuna.create_study(direction="minimize", sampler=sampler)
-    space = SPACES[law]
+    space = {n: k for k in search_space(law) for n in k.names}
     done = 0
     while done < cfg.trials:
         trials = [study.ask() for _ in range(min(cfg.batch, cfg.trials - done))]
-        params = [{k: t.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in space.items()}
+        params = [{n: t.suggest_float(n, k.low, k.high, log=k.log) for n, k in space.items()}
                   for t in trials]
         items = [it for j, p in enumerate(params)
                  for it in _items(law, gains_overrides(law, p), arms, cfg.duration, {"trial": j})]
@@ -165,16 +190,16 @@ def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[st
             study.tell(t, cost)
             trials_csv.append({"law": law, "trial": t.number, "cost": cost, **p})
         done += len(trials)
-        write_csv(out / "trials.csv", trials_csv, _trial_columns())
+        write_csv(out / "trials.csv", trials_csv, _trial_columns(cfg.laws))
         runner.say(f"study tune {law}: {done}/{cfg.trials} trials, best cost "
                    f"{study.best_value:.3g}")
     return dict(study.best_params) if done else None
 
 
-def _trial_columns() -> list[str]:
+def _trial_columns(laws: tuple[str, ...]) -> list[str]:
     names: list[str] = []
-    for space in SPACES.values():
-        names += [k for k in space if k not in names]
+    for law in laws:
+        names += [n for k in search_space(law) for n in k.names if n not in names]
     return ["law", "trial", "cost", *names]
 
 
