@@ -66,7 +66,7 @@ def test_the_tune_study_writes_every_trial_and_runnable_tuned_scenarios(study_di
         assert scn.controller.type == law
         best = min((r for r in trials if r["law"] == law), key=lambda r: float(r["cost"]))
         lam = [float(best["lambda_x"]), float(best["lambda_y"])]
-        assert scn.controller.lam == pytest.approx(lam)
+        assert scn.controller.lam == pytest.approx(lam, rel=1e-5)  # the CSV keeps 6 digits
 
 
 def test_the_battery_scorecard_covers_every_effect_at_its_levels_and_the_baseline(study_dir):
