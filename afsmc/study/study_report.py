@@ -144,7 +144,7 @@ def _tune_section(tune: TuneStudy, out: Path, add) -> None:
         "otherwise; 100 + failures if a run failed. Held-out arms, paper and tuned gains:")
     add("")
     add(markdown_table(["law", "gains", "cost", "worst error (m)", "chattering (N m/step)",
-                        "peak |tau| (N m)", "failed runs"],
+                        "peak \\|tau\\| (N m)", "failed runs"],
                        [[r["law"], r["gains"], r["cost"], r["worst_error"], r["chattering"],
                          r["max_abs_tau"], r["failed"]] for r in tune.rows]))
     add("")
