@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering_1",
-                  "chattering_2")
+                  "chattering_2", "max_abs_tau_1_late", "max_abs_tau_2_late")
 
 
 Num = Annotated[float, Field(allow_inf_nan=False)]
