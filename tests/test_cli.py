@@ -13,8 +13,14 @@ from afsmc.scenario.shipped import scenario_path
 BAD = sorted((Path(__file__).parent / "bad_scenarios").glob("*.yaml"))
 
 
-def test_the_bad_scenario_corpus_is_large_enough():
-    assert len(BAD) >= 15
+def test_each_bad_scenario_is_refused_for_a_reason_of_its_own(tmp_path, capsys):
+    """A fixture that broke in an unintended way (a YAML typo, a missing field) would be refused
+    with another fixture's message and test nothing new: the reasons must all differ."""
+    reasons = {}
+    for path in BAD:
+        assert main(["run", str(path), "--out", str(tmp_path / "run.mcap"), "--quiet"]) == 2
+        reasons[path.name] = capsys.readouterr().err.strip().split(": ", 2)[2]
+    assert len(set(reasons.values())) == len(BAD), reasons
 
 
 @pytest.mark.parametrize("path", BAD, ids=lambda p: p.stem)

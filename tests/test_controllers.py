@@ -153,7 +153,22 @@ def test_shahnazi_adapts_more_parameters_than_afsmc80():
     assert controller("afsmc61").adaptive_parameters == 14
 
 
-def test_shahnazi_is_documented_as_a_reconstruction():
-    from afsmc.control import shahnazi
-
-    assert "RECONSTRUCTION" in shahnazi.__doc__
+def test_shahnazi_adapts_its_premise_and_afsmc80_keeps_its_premise_fixed():
+    """[38] adapts "the parameters of the premise and sequel parts": centres and widths move;
+    eq. (80) adapts the consequents eta only."""
+    kw = inputs(np.random.default_rng(9))
+    kw["x_des"] = kw["x"]
+    kw["xd_des"] = kw["xd"] - np.array([0.03, -0.05])
+    sh = controller("shahnazi")
+    n = 2 * sh.M
+    premise0 = sh.state[n : 3 * n].copy()
+    af = controller("afsmc80")
+    centres0, widths0 = af.rules.centres.copy(), af.rules.widths.copy()
+    for _ in range(200):
+        sh.step(**kw)
+        af.step(**kw)
+    moved = np.abs(sh.state[n : 3 * n] - premise0)
+    assert moved[:n].max() > 1e-6 and moved[n:].max() > 1e-6  # centres and widths
+    np.testing.assert_array_equal(af.rules.centres, centres0)
+    np.testing.assert_array_equal(af.rules.widths, widths0)
+    assert not np.array_equal(af.state, af.initial_state())

@@ -186,3 +186,106 @@ def test_inverse_kinematics_rejects_points_out_of_reach():
         kin.inverse_kinematics(np.array([2.0, 0.0]), TABLE1_TRUE)
     with pytest.raises(kin.Unreachable):
         kin.inverse_kinematics(np.array([0.1, 0.0]), TABLE1_TRUE)
+
+
+# ------------------------------------------------------------ the point masses, written again
+def point_masses(q, arm, payload):
+    """(mass, base-frame position) of every point mass, from the geometry alone: m1 at the
+    elbow, m2 at the link-2 tip, a payload at the tip plus its offset in the link-2 frame."""
+    a = q[0] + q[1]
+    elbow = arm.L1 * np.array([np.cos(q[0]), np.sin(q[0])])
+    tip = elbow + arm.L2 * np.array([np.cos(a), np.sin(a)])
+    masses = [(arm.m1, elbow), (arm.m2, tip)]
+    if payload is not None:
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        masses.append((payload.mass, tip + R @ np.asarray(payload.offset)))
+    return masses
+
+
+def tool_point(q, arm, payload):
+    return point_masses(q, arm, payload)[-1][1]
+
+
+def test_kinetic_energy_and_the_mass_matrix_are_half_sum_m_v_squared(arm, payload, states):
+    h = 1e-6
+    for q, qd in states[:40]:
+        before, after = point_masses(q - h * qd, arm, payload), point_masses(q + h * qd, arm,
+                                                                             payload)
+        T = sum(0.5 * m * np.sum(((p1 - p0) / (2 * h)) ** 2)
+                for (m, p0), (_, p1) in zip(before, after, strict=True))
+        assert dyn.kinetic_energy(q, qd, arm, payload) == pytest.approx(T, rel=1e-7, abs=1e-9)
+        assert 0.5 * qd @ dyn.mass_matrix(q, arm, payload) @ qd == pytest.approx(T, rel=1e-7,
+                                                                                 abs=1e-9)
+
+
+def test_potential_energy_is_sum_m_g_y_and_gravity_is_its_gradient(arm, payload, states):
+    def U(q):
+        return sum(m * arm.g * p[1] for m, p in point_masses(q, arm, payload))
+
+    for q, _ in states[:40]:
+        assert dyn.potential_energy(q, arm, payload) == pytest.approx(U(q), rel=1e-12, abs=1e-12)
+        grad = numeric_derivative(lambda x: np.array([U(x)]), q)[0]
+        np.testing.assert_allclose(dyn.gravity(q, arm, payload), grad, rtol=1e-6, atol=1e-6)
+
+
+def test_the_bias_is_the_velocity_terms_plus_gravity(arm, payload, states):
+    for q, qd in states[:20]:
+        np.testing.assert_allclose(
+            dyn.bias(q, qd, arm, payload),
+            dyn.velocity_terms(q, qd, arm, payload) + dyn.gravity(q, arm, payload), rtol=1e-14)
+
+
+def test_the_measured_point_is_the_tool_point_of_the_payload_or_the_tip(arm, payload, states):
+    for q, _ in states[:40]:
+        x = kin.tip_position(q, arm, payload)
+        np.testing.assert_allclose(x, tool_point(q, arm, payload), atol=1e-12)
+        r, phi = kin.measured_point(arm, payload)
+        elbow = point_masses(q, arm, None)[0][1]
+        assert np.linalg.norm(x - elbow) == pytest.approx(r, rel=1e-12)
+        assert kin.manipulability_sin(q, arm, payload) == pytest.approx(
+            np.linalg.det(kin.jacobian(q, arm, payload)) / (arm.L1 * r), rel=1e-9, abs=1e-12)
+        d2 = float(x @ x)
+        assert kin.elbow_cosine(d2, arm.L1, r) == pytest.approx(np.cos(q[1] + phi), abs=1e-9)
+
+
+def test_a_massless_payload_moves_the_measured_point_but_not_the_dynamics(states):
+    from afsmc.arm.params import Payload
+
+    tool = Payload(0.0, (0.2, 0.1))
+    assert len(dyn.distal_masses(TABLE1_TRUE, tool)) == 1
+    assert len(dyn.distal_masses(TABLE1_TRUE, Payload(0.5, (0.2, 0.1)))) == 2
+    for q, qd in states[:10]:
+        np.testing.assert_allclose(dyn.mass_matrix(q, TABLE1_TRUE, tool),
+                                   dyn.mass_matrix(q, TABLE1_TRUE), rtol=1e-14)
+        np.testing.assert_allclose(dyn.bias(q, qd, TABLE1_TRUE, tool),
+                                   dyn.bias(q, qd, TABLE1_TRUE), rtol=1e-14)
+        assert np.abs(kin.tip_position(q, TABLE1_TRUE, tool)
+                      - kin.tip_position(q, TABLE1_TRUE)).max() > 0.05
+
+
+@pytest.mark.parametrize("elbow", [1, -1])
+def test_inverse_kinematics_picks_the_elbow_it_is_asked_for(elbow, arm, payload, states):
+    for q, _ in states[:30]:
+        x = kin.tip_position(q, arm, payload)
+        q_back = kin.inverse_kinematics(x, arm, payload, elbow=elbow)
+        np.testing.assert_allclose(kin.tip_position(q_back, arm, payload), x, atol=1e-10)
+        assert np.sign(kin.manipulability_sin(q_back, arm, payload)) == elbow
+
+
+def test_an_unreachable_point_is_reported_with_the_workspace_annulus():
+    with pytest.raises(kin.Unreachable, match=r"^point \(2\.000, 0\.000\) m is outside the "
+                       r"workspace 0\.200 m <= \|X\| <= 1\.800 m$"):
+        kin.inverse_kinematics(np.array([2.0, 0.0]), TABLE1_TRUE)
+
+
+@pytest.mark.parametrize("model", [dyn.task_space_model, dyn.task_space_model_reference])
+def test_the_singularity_threshold_sits_at_sin_q2_of_about_a_thousandth(model):
+    """det J / (|J_1| |J_2|) = L1 sin q2 / |X| for the bare arm: refused below 1e-3.
+
+    |X| is 1.8 m stretched (q2 near 0) and 0.2 m folded (q2 near pi)."""
+    qd = np.array([0.1, 0.2])
+    for q2 in (3e-3, -3e-3, np.pi - 3e-4):  # 1.7e-3, 1.5e-3: near, not at, no exception
+        model(np.array([0.4, q2]), qd, TABLE1_TRUE)
+    for q2 in (1e-3, -1e-3, np.pi - 1.5e-4):  # 5.6e-4, 7.5e-4
+        with pytest.raises(kin.SingularConfiguration, match=r"^Jacobian is singular \(\|det J\|"):
+            model(np.array([0.4, q2]), qd, TABLE1_TRUE)

@@ -57,36 +57,49 @@ def test_torque_limits_too_tight_diverge_cleanly():
     assert r.status == "failed" and "tracking error" in r.message
 
 
-def _interrupt(cmd: list[str], sig: int, wait_for: Path | None, tmp_path: Path):
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env=env)
-    deadline = time.monotonic() + 60
-    if wait_for is not None:  # wait until the sweep has written a finished row
-        while time.monotonic() < deadline and not (
-                wait_for.exists() and len(wait_for.read_text().splitlines()) >= 2):
-            time.sleep(0.2)
-    else:
-        time.sleep(4.0)  # imports and model build, then well inside the run
-    proc.send_signal(sig)
-    out, err = proc.communicate(timeout=120)
-    return proc.returncode, out.decode(), err.decode()
+#: runs the CLI and touches a marker file once the closed loop is running (its first progress
+#: call, k = 0), so the signal lands inside the run, never during the imports or the build
+RUN_WITH_MARKER = """
+import pathlib, sys
+import afsmc.cli as cli
+marker = pathlib.Path(sys.argv[1])
+original = cli._Progress.__call__
+def progress(self, k, n):
+    marker.touch()
+    return original(self, k, n)
+cli._Progress.__call__ = progress
+sys.exit(cli.main(sys.argv[2:]))
+"""
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_an_interrupted_run_finalizes_a_readable_log_and_exits_130(sig, tmp_path):
-    out = tmp_path / "long.mcap"
-    cmd = [sys.executable, "-m", "afsmc.cli", "run", str(scenario_path("paper/step1_smc.yaml")),
-           "--set", "duration=600", "--out", str(out), "--quiet"]
-    code, _, err = _interrupt(cmd, sig, None, tmp_path)
-    assert code == 130, err
+    work = tmp_path / "work"
+    work.mkdir()
+    marker = tmp_path / "running"
+    out = work / "long.mcap"
+    cmd = [sys.executable, "-c", RUN_WITH_MARKER, str(marker), "run",
+           str(scenario_path("paper/step1_smc.yaml")), "--set", "duration=600", "--out", str(out),
+           "--quiet"]
+    proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    deadline = time.monotonic() + 120
+    while not marker.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert marker.exists(), "the run never started"
+    time.sleep(0.5)  # some steps into the run
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    err = err.decode()
+    assert proc.returncode == 130, err
     assert "Traceback" not in err
-    leftovers = [p.name for p in tmp_path.iterdir() if p.name != "long.mcap"]
-    assert leftovers == []  # never a temporary or half file
-    if out.exists():  # finalized, or not there at all
-        data = mcaplog.read(out)
-        assert data.metadata["afsmc.run"]["status"] == "interrupted"
-        assert 0 < data.result.steps < 1_200_001
+    assert [p.name for p in work.iterdir()] == ["long.mcap"]  # no temporary or half file
+    data = mcaplog.read(out)  # the README's promise: the log so far, finalized and readable
+    meta = data.metadata["afsmc.run"]
+    assert meta["status"] == "interrupted" and "interrupted at t = " in meta["message"]
+    assert 0 < data.result.steps < 1_200_001
+    assert data.result.events[-1].kind == "status"
+    assert np.all(np.isfinite(data.result.tau))
 
 
 def test_a_log_missing_a_topic_is_refused(tmp_path, capsys):
@@ -110,21 +123,33 @@ def test_corrupted_and_truncated_logs_are_refused_in_one_line_never_with_a_trace
                  "duration=0.1", "--out", str(good), "--quiet"]) == 0
     data = good.read_bytes()
     rng = np.random.default_rng(5)
-    cases = [data[:cut] for cut in (0, 5, 8, 40, *rng.integers(0, len(data), 8))]
+    cases = [data[:cut] for cut in (0, 5, 8, 40, *rng.integers(0, len(data), 8))]  # 12
     for _ in range(24):  # flipped bytes: chunk data, records, summary, attachments
         corrupt = bytearray(data)
         for pos in rng.integers(0, len(corrupt), 2):
             corrupt[pos] ^= 0x5A
         cases.append(bytes(corrupt))
-    refused = 0
+    reference = mcaplog.read(good).result
+    truncations = 12
+    refused = {"compare": 0, "validate": 0}
     for i, content in enumerate(cases):
         path = tmp_path / f"case{i}.mcap"
         path.write_bytes(content)
         for command in ("compare", "validate"):
             code = main([command, str(path), *(["--no-rerun"] if command == "validate" else [])])
             err = capsys.readouterr().err.strip()
-            assert code in (0, 1, 2), (i, command)
             if code == 2:
-                refused += 1
+                refused[command] += 1
                 assert len(err.splitlines()) == 1 and err.startswith("afsmc: error: "), err
-    assert refused >= len(cases)  # every truncation, and most flips, are refused
+                continue
+            # read: never a truncated file; its numbers are the original ones, unless validate
+            # says they are not (exit 1)
+            assert i >= truncations, (i, command, "a truncated log was accepted")
+            back = mcaplog.read(path).result
+            same = all(np.array_equal(getattr(back, key), getattr(reference, key)) for key in
+                       ("q", "qd", "x", "xd", "s", "F", "tau", "tau_ext", "x_des", "F_ext"))
+            assert (code, same) in ((0, True), *([(1, False)] if command == "validate" else [])), (
+                i, command, code, err)
+    flips = len(cases) - truncations
+    for command, count in refused.items():  # every truncation and nearly every flip refused
+        assert count >= truncations + 0.75 * flips, (command, refused)

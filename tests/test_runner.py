@@ -45,11 +45,22 @@ def test_smooth_afsmc80_with_a_perfect_model_keeps_converging_below_a_micrometre
     assert window[-1] < 1e-6
 
 
+#: max |e| (m) over 3 s <= t <= 6 s under Table 1 uncertainty and the paper's disturbance, about
+#: twice what each law gave when measured (MuJoCo 3.x, RK4, dt 0.5 ms): smc 2.80e-4,
+#: smc19 2.35e-4, computed_torque 2.26e-4, fsmc 1.60e-4, afsmc61 1.19e-4, afsmc80 6.71e-5,
+#: smc_boundary 3.48e-5, shahnazi 1.74e-5, super_twisting 1.10e-7.
+LATE_ERROR_BOUND = {
+    "smc": 6e-4, "smc19": 5e-4, "computed_torque": 5e-4, "fsmc": 3.5e-4, "afsmc61": 2.5e-4,
+    "afsmc80": 1.5e-4, "smc_boundary": 7e-5, "shahnazi": 3.5e-5, "super_twisting": 2.5e-7,
+}
+
+
 @pytest.mark.parametrize("name", sorted(ALL_CONTROLLER_SCENARIOS))
-def test_every_controller_tracks_within_a_millimetre_under_table1_uncertainty(name):
+def test_every_controller_keeps_its_measured_late_error_under_table1_uncertainty(name):
     result = run(shipped(ALL_CONTROLLER_SCENARIOS[name], duration=6.0))
     assert result.ok, result.message
-    assert np.abs(result.e[result.t >= 3.0]).max() < 1e-3
+    late = np.abs(result.e[result.t >= 3.0]).max()
+    assert late < LATE_ERROR_BOUND[name], late
 
 
 def test_sgn_switching_chatters_and_the_fuzzy_laws_do_not():
@@ -80,8 +91,18 @@ def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
         )
         np.testing.assert_allclose(q, result.q[k + 1], atol=1e-13)
         np.testing.assert_allclose(qd, result.qd[k + 1], atol=1e-11)
-    np.testing.assert_allclose(result.t[1] - result.t[0], scn.dt)
-    np.testing.assert_allclose(result.e, result.x - result.x_des)
+    # row k holds the tip of the state of row k and X_d(t_k) of the scenario's circle, so
+    # e_k = X(q_k) - X_d(k dt) from the geometry, independent of how the runner stored them
+    traj = scn.trajectory
+    a = 2 * np.pi / traj.period * (np.arange(result.steps) * scn.dt) + traj.phase
+    x_des = np.asarray(traj.centre) + traj.radius * np.stack([np.cos(a), np.sin(a)], axis=1)
+    tips = np.array([kin.tip_position(q, arm) for q in result.q])
+    np.testing.assert_allclose(result.x, tips, atol=1e-12)
+    np.testing.assert_allclose(result.x_des, x_des, atol=1e-12)
+    np.testing.assert_allclose(result.e, tips - x_des, atol=1e-12)
+    for k in range(0, result.steps, 53):
+        np.testing.assert_allclose(result.xd[k], kin.jacobian(result.q[k], arm) @ result.qd[k],
+                                   atol=1e-12)
 
 
 def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
