@@ -284,8 +284,20 @@ def test_the_singularity_threshold_sits_at_sin_q2_of_about_a_thousandth(model):
 
     |X| is 1.8 m stretched (q2 near 0) and 0.2 m folded (q2 near pi)."""
     qd = np.array([0.1, 0.2])
-    for q2 in (3e-3, -3e-3, np.pi - 3e-4):  # 1.7e-3, 1.5e-3: near, not at, no exception
-        model(np.array([0.4, q2]), qd, TABLE1_TRUE)
-    for q2 in (1e-3, -1e-3, np.pi - 1.5e-4):  # 5.6e-4, 7.5e-4
-        with pytest.raises(kin.SingularConfiguration, match=r"^Jacobian is singular \(\|det J\|"):
-            model(np.array([0.4, q2]), qd, TABLE1_TRUE)
+    for q1 in (0.4, 1.4, -2.0):  # both columns of J enter the scale, whatever their direction
+        for q2 in (3e-3, -3e-3, np.pi - 3e-4):  # 1.7e-3, 1.5e-3: near, not at, no exception
+            model(np.array([q1, q2]), qd, TABLE1_TRUE)
+        for q2 in (1e-3, -1e-3, np.pi - 1.5e-4):  # 5.6e-4, 7.5e-4
+            with pytest.raises(kin.SingularConfiguration,
+                               match=r"^Jacobian is singular \(\|det J\|"):
+                model(np.array([q1, q2]), qd, TABLE1_TRUE)
+
+
+def test_inverse_kinematics_defaults_to_the_positive_elbow_and_reaches_the_boundary():
+    x = kin.tip_position(np.array([0.3, 1.2]), TABLE1_TRUE)
+    np.testing.assert_allclose(kin.inverse_kinematics(x, TABLE1_TRUE), [0.3, 1.2], atol=1e-12)
+    arm = TABLE1_TRUE.replace(L1=1.0, L2=0.5)  # reach 1.5 m and 0.5 m: exact squares
+    np.testing.assert_allclose(kin.inverse_kinematics(np.array([1.5, 0.0]), arm), [0.0, 0.0],
+                               atol=1e-12)
+    np.testing.assert_allclose(kin.inverse_kinematics(np.array([0.5, 0.0]), arm), [0.0, np.pi],
+                               atol=1e-12)

@@ -339,7 +339,7 @@ def test_shahnazi_force_is_f_hat_minus_beta_s_minus_rho_minus_pi():
     for rng in seeds():
         ctrl.state = random_shahnazi_state(rng, 5)
         eta, c, zeta, kP, kI, z = split(ctrl.state, 5)
-        kw = measurement(rng)
+        kw = measurement(rng, s_scale=rng.choice([0.05, 0.3]))  # 0.3: memberships sum below 1
         *_, s, _, _, F_hat = paper_terms(kw)
         rho = shahnazi_rho(s, eta, c, zeta)
         pi = kP * s + kI * z
@@ -470,3 +470,102 @@ def test_super_twisting_is_continuous_in_f_and_switches_dv_dt():
         close(out.terms["damping"], BETA @ s)
         close(out.F, F_hat - BETA @ s - twisting + v)
         close(ctrl.state, v - DT * k2 * np.sign(s))
+
+
+# ------------------------------------------------------------------ settings and edge cases
+POSITIVE, NON_NEGATIVE = "> 0", ">= 0"
+RULE_KW = {"rules": RULES, "eta0": np.zeros((2, 5))}
+LAWS = {
+    SMC19: ({"K": K}, {"K": POSITIVE}),
+    SMC36: ({"K": K, "beta": BETA}, {"K": POSITIVE}),
+    SMCBoundary: ({"K": K, "beta": BETA, "phi": 0.02}, {"K": POSITIVE, "phi": POSITIVE}),
+    FSMC: ({"K": K, "beta": BETA}, {"K": POSITIVE}),
+    AFSMC61: ({"beta": BETA, "delta": 1.0, **RULE_KW}, {"delta": NON_NEGATIVE}),
+    AFSMC80: ({"beta": BETA, "delta": 1.0, "Gamma": 1.0, **RULE_KW},
+              {"delta": NON_NEGATIVE, "Gamma": NON_NEGATIVE}),
+    Shahnazi: ({"beta": BETA, "kP0": 1.0, "kI0": 1.0, "zeta_min": 0.01, **RULE_KW,
+                **{k: 1.0 for k in SH_RATES}},
+               {k: NON_NEGATIVE for k in (*SH_RATES, "kP0", "kI0")}),
+    ComputedTorque: ({"Kp": 1.0, "Kd": 1.0}, {"Kp": POSITIVE, "Kd": POSITIVE}),
+    SuperTwisting: ({"k1": 1.0, "k2": 1.0, "beta": BETA}, {"k1": POSITIVE, "k2": POSITIVE}),
+}
+
+
+@pytest.mark.parametrize("cls", list(LAWS), ids=lambda c: c.name)
+def test_each_gain_is_refused_by_its_own_name_when_out_of_range(cls):
+    good, ranges = LAWS[cls]
+    cls(**good, **COMMON)
+    for gain, allowed in ranges.items():
+        with pytest.raises(ValueError, match=rf"^{gain}: must be {allowed}$"):
+            cls(**{**good, gain: [1.0, -1.0]}, **COMMON)
+        if allowed == POSITIVE:
+            with pytest.raises(ValueError, match=rf"^{gain}: must be > 0$"):
+                cls(**{**good, gain: [0.0, 1.0]}, **COMMON)
+        else:
+            cls(**{**good, gain: 0.0}, **COMMON)  # zero is allowed
+    if "beta" in good:
+        with pytest.raises(ValueError, match=r"^beta: must be positive definite$"):
+            cls(**{**good, "beta": -BETA}, **COMMON)
+
+
+def test_a_zero_rate_or_prior_is_allowed_and_a_negative_one_is_refused():
+    eta0 = linear_prior(RULES, [0.0, 150.0])
+    np.testing.assert_array_equal(eta0[0], 0.0)
+    with pytest.raises(ValueError, match=r"^eta0_gain: must be >= 0$"):
+        linear_prior(RULES, [-1.0, 150.0])
+    ctrl = Shahnazi(**{**LAWS[Shahnazi][0], "kP0": 0.0, "kI0": 0.0}, **COMMON)
+    np.testing.assert_array_equal(ctrl.state[-6:-2], 0.0)
+
+
+def test_gains_and_states_are_float_arrays_even_from_integers():
+    assert as_pair(3, "K").dtype == float
+    assert as_gain_matrix([[80, 0], [0, 80]], "beta").dtype == float
+    assert as_gain_matrix(np.diag([0.5, 0.5]), "beta")[0, 0] == 0.5  # small but definite
+    assert RuleBase.of([-1, 0, 1], [1, 1, 1]).centres.dtype == float
+    assert RuleBase.of([-1, 0, 1], [1, 1, 1]).widths.dtype == float
+    ctrl = AFSMC61(beta=BETA, rules=RULES, delta=1.0, eta0=np.ones((2, 5), dtype=int), **COMMON)
+    assert ctrl.state.dtype == float
+    sl = ctrl.sliding(ctrl.model(np.array([0.3, 1.4]), np.zeros(2)), [1, 0], [0, 0], [1, 0],
+                      [0, 0], [0, 0])
+    for field in (sl.e, sl.edot, sl.s, sl.xdd_d, sl.xdd_r):
+        assert field.dtype == float
+
+
+def test_a_law_without_adaptation_has_an_empty_state_and_rate():
+    ctrl = SMC36(K=K, beta=BETA, **COMMON)
+    assert ctrl.state.size == 0 and ctrl.adaptive_parameters == 0 and ctrl.state_labels == ()
+    assert ctrl.fuzzy_rules == 0
+    kw = measurement(np.random.default_rng(2))
+    sl = ctrl.sliding(ctrl.model(kw["q"], kw["qd"]), kw["x"], kw["xd"], kw["x_des"],
+                      kw["xd_des"], kw["xdd_des"])
+    assert ctrl.rate(sl).shape == (0,)
+    ctrl.step(**kw)
+    assert ctrl.state.size == 0
+    assert FSMC(K=K, beta=BETA, **COMMON).half_width == 0.5  # eq. (49)-(50)
+
+
+def test_a_nominal_payload_given_at_construction_is_the_controllers_model():
+    load = Payload(1.5, (0.1, -0.05))
+    ctrl = SMC36(K=K, beta=BETA, nominal_payload=load, **COMMON)
+    kw = measurement(np.random.default_rng(3))
+    *_, F_hat = paper_terms(kw, payload=load)
+    out = ctrl.step(**kw)
+    close(out.F, F_hat - K * np.sign(out.s) - BETA @ out.s)
+
+
+def test_on_the_surface_exactly_every_switching_term_is_zero():
+    """At s = 0 exactly sgn(s) = 0: F = F_hat - rho(0) (adaptive) and nothing switches."""
+    kw = measurement(np.random.default_rng(4))
+    kw["x_des"], kw["xd_des"] = kw["x"].copy(), kw["xd"].copy()
+    *_, s, _, _, F_hat = paper_terms(kw)
+    assert np.all(s == 0.0)
+    for ctrl in (SMC19(K=K, **COMMON), SMC36(K=K, beta=BETA, **COMMON)):
+        close(ctrl.step(**kw).F, F_hat)
+    af = AFSMC80(beta=BETA, delta=1.0, Gamma=[7.0, 3.0], **RULE_KW, **COMMON)
+    out = af.step(**kw)
+    close(out.terms["robust"], [0.0, 0.0])
+    close(out.F, F_hat)  # eta0 = 0: rho = 0
+    st = SuperTwisting(k1=[30.0, 20.0], k2=[500.0, 300.0], beta=BETA, **COMMON)
+    st.state = np.array([4.0, -2.0])
+    close(st.step(**kw).F, F_hat + np.array([4.0, -2.0]))
+    close(st.state, [4.0, -2.0])
