@@ -57,6 +57,24 @@ def test_torque_limits_too_tight_diverge_cleanly():
     assert r.status == "failed" and "tracking error" in r.message
 
 
+def _interrupt(cmd: list[str], sig: int, wait_for: Path | None, tmp_path: Path):
+    """Run ``cmd``, signal it once ``wait_for`` holds a finished row (or after 4 s), and return
+    (exit code, stdout, stderr). The sweep test uses it (tests/test_sweep.py)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env)
+    deadline = time.monotonic() + 60
+    if wait_for is not None:  # wait until the sweep has written a finished row
+        while time.monotonic() < deadline and not (
+                wait_for.exists() and len(wait_for.read_text().splitlines()) >= 2):
+            time.sleep(0.2)
+    else:
+        time.sleep(4.0)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    return proc.returncode, out.decode(), err.decode()
+
+
 #: runs the CLI and touches a marker file once the closed loop is running (its first progress
 #: call, k = 0), so the signal lands inside the run, never during the imports or the build
 RUN_WITH_MARKER = """
