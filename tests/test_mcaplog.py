@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import jsonschema
 import mujoco
 import numpy as np
 import pytest
@@ -58,23 +57,68 @@ def test_every_topic_of_the_contract_is_present_with_its_schema(grasp_log):
     assert all(counts[t] == 2001 for t in S.DATA_TOPICS)
 
 
-def test_every_json_message_is_valid_against_its_embedded_named_schema(grasp_log):
-    with open(grasp_log[0].path, "rb") as f:
-        reader = make_reader(f)
-        validators = {}
-        seen = 0
-        for schema, channel, message in reader.iter_messages():
-            if channel.message_encoding != "json":
-                continue
-            assert schema.encoding == "jsonschema" and schema.name.startswith("afsmc.")
-            if channel.topic not in validators:
-                validators[channel.topic] = jsonschema.Draft202012Validator(
-                    json.loads(schema.data))
-            msg = json.loads(message.data)
-            validators[channel.topic].validate(msg)
-            assert message.log_time == round(msg["t"] * 1e9)
-            seen += 1
-    assert seen == 4 * 2001
+def test_every_afsmc_message_decodes_through_its_embedded_schema_with_the_contract_fields(
+        grasp_log):
+    logged, _ = grasp_log
+    r = logged.result
+    expected = {S.TASK: [f.name for f in S.task_fields()],
+                S.CONTROL: [f.name for f in S.control_fields(tuple(r.terms))],
+                S.ADAPTATION: ["t", "state"],
+                S.DISTURBANCE: [f.name for f in S.disturbance_fields()]}
+    seen = dict.fromkeys(expected, 0)
+    with open(logged.path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages(
+                topics=list(expected)):
+            assert channel.message_encoding == schema.encoding == "protobuf"
+            assert schema.name == S.SCHEMA_NAMES[channel.topic]
+            assert [fd.name for fd in decoded.DESCRIPTOR.fields] == expected[channel.topic]
+            assert message.log_time == round(decoded.t * 1e9)
+            if channel.topic == S.ADAPTATION:
+                assert [fd.name for fd in decoded.state.DESCRIPTOR.fields] == list(
+                    r.state_labels)
+            seen[channel.topic] += 1
+    assert all(count == 2001 for count in seen.values())
+
+
+def test_the_bulk_joint_states_are_the_bytes_of_foxglove_sdks_own_encoder():
+    from afsmc.log.encode import _joint_states
+    from foxglove import messages as fm
+
+    rng = np.random.default_rng(3)
+    ns = np.array([0, 500_000, 1_000_000_000, 3_250_000_000, 127_999_999_999])
+    q, qd, tau = (rng.standard_normal((5, 2)) for _ in range(3))
+    q[0] = 0.0  # zero doubles are written, zero integers are not
+    for k, data in enumerate(_joint_states(5, ns, q, qd, tau)):
+        sec, nanos = divmod(int(ns[k]), 1_000_000_000)
+        assert data == fm.JointStates(timestamp=fm.Timestamp(sec, nanos), joints=[
+            fm.JointState(name=name, position=q[k, i], velocity=qd[k, i], effort=tau[k, i])
+            for i, name in enumerate(S.JOINT_NAMES)]).encode()
+
+
+def test_rows_encode_any_double_exactly_and_varints_of_every_length():
+    from google.protobuf import descriptor_pool, message_factory
+    from google.protobuf.descriptor_pb2 import FileDescriptorSet
+
+    from afsmc.log.encode import _fields
+    from afsmc.log.rows import RowEncoder, varint, varint_columns
+
+    values = np.array([0, 1, 127, 128, 16383, 16384, 2**34, 2**35 - 1])
+    cols, lengths = varint_columns(values, width=5)
+    for v, row, length in zip(values.tolist(), cols, lengths, strict=True):
+        assert row[:length].tobytes() == varint(v)
+    pool = descriptor_pool.DescriptorPool()
+    for file in FileDescriptorSet.FromString(S.descriptor_set(S.TASK)).file:
+        pool.Add(file)
+    Task = message_factory.GetMessageClass(pool.FindMessageTypeByName("afsmc.Task"))
+    rng = np.random.default_rng(0)
+    special = [0.0, -0.0, 5e-324, 1.7976931348623157e308, 1 / 3]
+    t = np.array([*special, *rng.standard_normal(3)])
+    vec = rng.standard_normal((8, 2)) * 10.0 ** rng.integers(-300, 300, (8, 2))
+    rows = _fields(RowEncoder(8), S.task_fields(), [t, *([vec] * 6)]).rows()
+    for k, data in enumerate(rows):
+        msg = Task.FromString(data)
+        assert msg.t == t[k] and list(msg.e) == vec[k].tolist() and list(msg.x) == vec[k].tolist()
 
 
 def test_protobuf_channels_decode_through_the_descriptors_in_the_file(grasp_log):
@@ -122,14 +166,15 @@ def test_non_finite_rows_never_reach_the_file(tmp_path):
 
 
 def test_a_failed_write_leaves_no_file_behind(tmp_path, monkeypatch):
-    from afsmc.log import writer
+    from afsmc.log.encode import EncodedRun
 
     logged = run_and_log(shipped("paper/step1_smc.yaml", duration=0.1), None)
 
-    def boom(*args, **kwargs):
+    def boom(self, logs, **kwargs):  # half of the messages, then Ctrl-C
+        logs[S.TASK](self.data[S.TASK][0], self.ns[0])
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(writer, "_write_viewer", boom)
+    monkeypatch.setattr(EncodedRun, "replay", boom)
     with pytest.raises(KeyboardInterrupt):
         mcaplog.write(tmp_path / "half.mcap", logged.result, scenario_yaml="", model_xml=None,
                       metrics={})

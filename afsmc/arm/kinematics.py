@@ -22,6 +22,7 @@ __all__ = [
     "inverse_kinematics",
     "jacobian",
     "jacobian_dot_qd",
+    "link_points",
     "manipulability_sin",
     "measured_point",
     "tip_position",
@@ -117,3 +118,13 @@ def elbow_cosine(d2, L1: float, r: float):
     """cos(q2 + phi) that puts the measured point at squared distance ``d2`` (m^2) from the base
     (law of cosines); a float or an array like ``d2``. Outside [-1, 1]: unreachable."""
     return (d2 - L1 * L1 - r * r) / (2.0 * L1 * r)
+
+
+def link_points(q: np.ndarray, params: ArmParams) -> tuple[np.ndarray, np.ndarray]:
+    """Base-frame elbow and link-2 tip positions (m) for joint angles ``q`` (N, 2) (rad):
+    two (N, 2) arrays. The drawing of the arm (the log's 3D scene, the animation) uses them."""
+    q = np.asarray(q, dtype=float).reshape(-1, 2)
+    q1, q12 = q[:, 0], q[:, 0] + q[:, 1]
+    elbow = params.L1 * np.column_stack([np.cos(q1), np.sin(q1)])
+    tip = elbow + params.L2 * np.column_stack([np.cos(q12), np.sin(q12)])
+    return elbow, tip

@@ -1,20 +1,25 @@
-"""The MCAP log contract: topic names, schema names and the JSON Schemas of the JSON topics.
+"""The MCAP log contract: topic names, schema names, fields with units, and their protobuf schemas.
 
-One source for these facts; the writer, the reader, the Foxglove layout and the tests use them.
-log_time of every message is the simulation time in nanoseconds.
+One source for these facts; the encoder, the reader, the layouts and the tests use them.
+log_time of every message is the simulation time in nanoseconds. Every topic is protobuf; the
+schema of each is a FileDescriptorSet stored in the file (Foxglove and the MCAP readers decode
+with it).
 
-| topic           | encoding | schema                   | rate                |
-|-----------------|----------|--------------------------|---------------------|
-| /joint_states   | protobuf | foxglove.JointStates     | every control step  |
-| /task           | json     | afsmc.Task               | every control step  |
-| /control        | json     | afsmc.Control            | every control step  |
-| /adaptation     | json     | afsmc.Adaptation         | every control step  |
-| /disturbance    | json     | afsmc.Disturbance        | every control step  |
-| /tf             | protobuf | foxglove.FrameTransforms | viewer rate (50 Hz) |
-| /scene          | protobuf | foxglove.SceneUpdate     | viewer rate (50 Hz) |
-| /events         | protobuf | foxglove.Log             | when they happen    |
+| topic           | schema                   | rate                |
+|-----------------|--------------------------|---------------------|
+| /joint_states   | foxglove.JointStates     | every control step  |
+| /task           | afsmc.Task               | every control step  |
+| /control        | afsmc.Control            | every control step  |
+| /adaptation     | afsmc.Adaptation         | every control step  |
+| /disturbance    | afsmc.Disturbance        | every control step  |
+| /tf             | foxglove.FrameTransforms | viewer rate (50 Hz) |
+| /scene          | foxglove.SceneUpdate     | viewer rate (50 Hz) |
+| /events         | foxglove.Log             | when they happen    |
 
 "every control step" is thinned to every ``log.every``-th step when the scenario asks.
+The afsmc messages were JSON until the log had to cost less than the physics step: their
+protobuf bytes are encoded for all rows at once (``afsmc.log.rows``), their message paths in
+Foxglove (``/task.e[0]``, ``/adaptation.state.eta_x_NB``) are unchanged.
 Metadata records ``afsmc.run``, ``afsmc.metrics`` and ``afsmc.events``; attachments
 ``scenario.yaml`` (the resolved scenario) and ``model.xml`` (the MuJoCo model as compiled
 for the run).
@@ -22,7 +27,10 @@ for the run).
 
 from __future__ import annotations
 
-from typing import Any
+import re
+from dataclasses import dataclass
+
+from google.protobuf import descriptor_pb2 as pb
 
 __all__ = [
     "ATTACHMENT_MODEL",
@@ -33,10 +41,12 @@ __all__ = [
     "METADATA_METRICS",
     "METADATA_RUN",
     "TOPICS",
-    "adaptation_schema",
-    "control_schema",
-    "disturbance_schema",
-    "task_schema",
+    "Field",
+    "adaptation_fields",
+    "control_fields",
+    "descriptor_set",
+    "disturbance_fields",
+    "task_fields",
 ]
 
 JOINT_STATES, TASK, CONTROL, ADAPTATION, DISTURBANCE = (
@@ -44,6 +54,11 @@ JOINT_STATES, TASK, CONTROL, ADAPTATION, DISTURBANCE = (
 TF, SCENE, EVENTS = "/tf", "/scene", "/events"
 TOPICS = (JOINT_STATES, TASK, CONTROL, ADAPTATION, DISTURBANCE, TF, SCENE, EVENTS)
 DATA_TOPICS = (JOINT_STATES, TASK, CONTROL, ADAPTATION, DISTURBANCE)
+AFSMC_TOPICS = (TASK, CONTROL, ADAPTATION, DISTURBANCE)
+SCHEMA_NAMES = {
+    JOINT_STATES: "foxglove.JointStates", TASK: "afsmc.Task", CONTROL: "afsmc.Control",
+    ADAPTATION: "afsmc.Adaptation", DISTURBANCE: "afsmc.Disturbance",
+    TF: "foxglove.FrameTransforms", SCENE: "foxglove.SceneUpdate", EVENTS: "foxglove.Log"}
 JOINT_NAMES = ("q1", "q2")
 FRAMES = ("world", "link1", "link2", "tip", "tool")
 
@@ -54,64 +69,92 @@ METADATA_EVENTS = "afsmc.events"  # the event list as JSON, with each grasp's ma
 ATTACHMENT_SCENARIO = "scenario.yaml"
 ATTACHMENT_MODEL = "model.xml"
 
-_VEC2 = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
-_T = {"type": "number", "description": "simulation time (s)"}
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
-def _object(title: str, description: str, props: dict[str, Any]) -> dict[str, Any]:
-    return {
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": title,
-        "description": description,
-        "type": "object",
-        "properties": props,
-        "required": list(props),
-        "additionalProperties": False,
-    }
+@dataclass(frozen=True)
+class Field:
+    """One field of an afsmc message: ``size`` 0 is a double, 2 an [x, y] (or joint 1, 2)
+    pair; ``unit`` and ``meaning`` are for people (layouts, docs). Field numbers follow the
+    order of the message's field list, from 1."""
+
+    name: str
+    size: int
+    unit: str
+    meaning: str
 
 
-def _vec(description: str) -> dict[str, Any]:
-    return {**_VEC2, "description": description}
+def _checked(names: tuple[str, ...], what: str) -> tuple[str, ...]:
+    for name in names:
+        if not _IDENTIFIER.match(name):
+            raise ValueError(f"{what} {name!r} is not an identifier (letters, digits, _)")
+    return names
 
 
-def task_schema() -> dict[str, Any]:
-    return _object("afsmc.Task", "Task-space state of the tool point, each [x, y] in SI units", {
-        "t": _T,
-        "x": _vec("measured point position, true (m)"),
-        "x_des": _vec("desired position X_d (m)"),
-        "xd": _vec("measured point velocity, true (m/s)"),
-        "xd_des": _vec("desired velocity (m/s)"),
-        "e": _vec("tracking error x - x_des (m)"),
-        "s": _vec("sliding variable edot + lambda e (m/s)"),
-    })
+_T = Field("t", 0, "s", "simulation time")
 
 
-def control_schema(term_names: tuple[str, ...]) -> dict[str, Any]:
-    props = {
-        "t": _T,
-        "F": _vec("task-space force of the law (N)"),
-        "tau": _vec("joint torque as applied, after limits (N m)"),
-    }
-    for name in term_names:
-        props[name] = _vec(f"law term {name} (N)")
-    return _object("afsmc.Control", "Control law output and its named terms", props)
+def task_fields() -> tuple[Field, ...]:
+    """afsmc.Task: the task-space state of the measured (tool) point."""
+    return (_T,
+            Field("x", 2, "m", "measured point position, true"),
+            Field("x_des", 2, "m", "desired position X_d"),
+            Field("xd", 2, "m/s", "measured point velocity, true"),
+            Field("xd_des", 2, "m/s", "desired velocity"),
+            Field("e", 2, "m", "tracking error x - x_des"),
+            Field("s", 2, "m/s", "sliding variable edot + lambda e"))
 
 
-def adaptation_schema(labels: tuple[str, ...]) -> dict[str, Any]:
-    state = {
-        "type": "object",
-        "description": "adaptive state used at this step, by label",
-        "properties": {label: {"type": "number"} for label in labels},
-        "required": list(labels),
-        "additionalProperties": False,
-    }
-    return _object("afsmc.Adaptation", "The controller's adaptive state", {"t": _T,
-                                                                          "state": state})
+def control_fields(term_names: tuple[str, ...]) -> tuple[Field, ...]:
+    """afsmc.Control: the law's task-space force, the applied torque and the law's terms."""
+    own = (_T, Field("F", 2, "N", "task-space force of the law"),
+           Field("tau", 2, "N m", "joint torque as applied, after limits"))
+    clash = set(_checked(term_names, "control term")) & {f.name for f in own}
+    if clash:
+        raise ValueError(f"control term {sorted(clash)[0]!r} clashes with a field of /control")
+    return own + tuple(Field(name, 2, "N", f"law term {name}") for name in term_names)
 
 
-def disturbance_schema() -> dict[str, Any]:
-    return _object("afsmc.Disturbance", "External disturbance acting on the plant", {
-        "t": _T,
-        "F_ext": _vec("task-space force at the tool point, -T_dX (N)"),
-        "tau_ext": _vec("its generalized joint force J^T F_ext as added to the plant (N m)"),
-    })
+def adaptation_fields(labels: tuple[str, ...]) -> tuple[Field, ...]:
+    """afsmc.Adaptation: ``t`` and the nested ``state`` (afsmc.Adaptation.State), one double
+    per label of the controller's adaptive state (unit: the law's own)."""
+    return (_T, *(Field(label, 0, "", "adaptive state") for label in
+                  _checked(labels, "adaptive state label")))
+
+
+def disturbance_fields() -> tuple[Field, ...]:
+    """afsmc.Disturbance: the external disturbance acting on the plant."""
+    return (_T, Field("F_ext", 2, "N", "task-space force at the tool point, -T_dX"),
+            Field("tau_ext", 2, "N m", "its generalized joint force J^T F_ext, as applied"))
+
+
+def _message(proto: pb.DescriptorProto, fields: tuple[Field, ...]) -> None:
+    for number, f in enumerate(fields, start=1):
+        proto.field.add(
+            name=f.name, number=number, type=pb.FieldDescriptorProto.TYPE_DOUBLE,
+            label=(pb.FieldDescriptorProto.LABEL_REPEATED if f.size
+                   else pb.FieldDescriptorProto.LABEL_OPTIONAL))
+
+
+def descriptor_set(topic: str, *, term_names: tuple[str, ...] = (),
+                   labels: tuple[str, ...] = ()) -> bytes:
+    """The serialized FileDescriptorSet (proto3) of an afsmc topic's message."""
+    name = SCHEMA_NAMES[topic].split(".", 1)[1]
+    file = pb.FileDescriptorProto(name=f"afsmc/{name}.proto", package="afsmc", syntax="proto3")
+    msg = file.message_type.add(name=name)
+    if topic == TASK:
+        _message(msg, task_fields())
+    elif topic == CONTROL:
+        _message(msg, control_fields(term_names))
+    elif topic == DISTURBANCE:
+        _message(msg, disturbance_fields())
+    elif topic == ADAPTATION:
+        t, *state = adaptation_fields(labels)
+        _message(msg, (t,))
+        _message(msg.nested_type.add(name="State"), tuple(state))
+        msg.field.add(name="state", number=2, type=pb.FieldDescriptorProto.TYPE_MESSAGE,
+                      label=pb.FieldDescriptorProto.LABEL_OPTIONAL,
+                      type_name=".afsmc.Adaptation.State")
+    else:
+        raise KeyError(topic)
+    return pb.FileDescriptorSet(file=[file]).SerializeToString()

@@ -1,7 +1,7 @@
 """MCAP log -> arrays: the inverse of the writer, for compare, validate and tests.
 
-Reads with the ``mcap`` library; protobuf channels decode through the descriptors stored in the
-file (mcap-protobuf-support), JSON channels with orjson. Any unreadable or incomplete log is a
+Reads with the ``mcap`` library; every channel decodes through the protobuf descriptors stored
+in the file (mcap-protobuf-support). Any unreadable or incomplete log is a
 ``UserError`` that names the file.
 """
 
@@ -110,38 +110,35 @@ def _read(p: Path) -> LogData:
     times: list[float] = []
     events: list[EventRecord] = []
     counts = dict.fromkeys(topics, 0)
+    task_keys = [f.name for f in S.task_fields()[1:]]
     with _open(p) as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        json_topics = [S.TASK, S.CONTROL, S.ADAPTATION, S.DISTURBANCE]
-        for _, channel, message in reader.iter_messages(topics=json_topics):
-            msg = orjson.loads(message.data)
-            counts[channel.topic] += 1
-            if channel.topic == S.TASK:
-                times.append(msg["t"])
-                for key in ("x", "x_des", "xd", "xd_des", "e", "s"):
-                    columns[key].append(msg[key])
-            elif channel.topic == S.CONTROL:
-                columns["F"].append(msg["F"])
-                columns["tau"].append(msg["tau"])
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=list(S.TOPICS)):
+            topic = channel.topic
+            counts[topic] += 1
+            if topic == S.TASK:
+                times.append(msg.t)
+                for key in task_keys:
+                    columns[key].append(list(getattr(msg, key)))
+            elif topic == S.CONTROL:
+                columns["F"].append(list(msg.F))
+                columns["tau"].append(list(msg.tau))
                 for name in term_names:
-                    terms[name].append(msg[name])
-            elif channel.topic == S.ADAPTATION:
-                state.append([msg["state"][label] for label in labels])
-            else:
-                columns["F_ext"].append(msg["F_ext"])
-                columns["tau_ext"].append(msg["tau_ext"])
-        for _, channel, _, decoded in reader.iter_decoded_messages(
-                topics=[S.JOINT_STATES, S.EVENTS]):
-            counts[channel.topic] += 1
-            if channel.topic == S.JOINT_STATES:
-                columns["q"].append([j.position for j in decoded.joints])
-                columns["qd"].append([j.velocity for j in decoded.joints])
-            else:
-                text = decoded.message
+                    terms[name].append(list(getattr(msg, name)))
+            elif topic == S.ADAPTATION:
+                state.append([getattr(msg.state, label) for label in labels])
+            elif topic == S.DISTURBANCE:
+                columns["F_ext"].append(list(msg.F_ext))
+                columns["tau_ext"].append(list(msg.tau_ext))
+            elif topic == S.JOINT_STATES:
+                columns["q"].append([j.position for j in msg.joints])
+                columns["qd"].append([j.velocity for j in msg.joints])
+            elif topic == S.EVENTS:
+                text = msg.message
                 kind = text[1:text.index("]")] if text.startswith("[") else "log"
-                t = decoded.timestamp.seconds + 1e-9 * decoded.timestamp.nanos
+                t = msg.timestamp.seconds + 1e-9 * msg.timestamp.nanos
                 events.append(EventRecord(t, -1, kind, text[len(kind) + 3:],
-                                          _LEVEL_NAMES.get(int(decoded.level), "info")))
+                                          _LEVEL_NAMES.get(int(msg.level), "info")))
     if S.METADATA_EVENTS in metadata:  # the full records (with payload data), in run order
         events = [EventRecord(float(e["t"]), int(e["step"]), e["kind"], e["message"],
                               e["level"], dict(e["data"]))

@@ -12,7 +12,14 @@ from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 from afsmc.study import metrics
 
-__all__ = ["LoggedRun", "default_log_path", "run_and_log"]
+__all__ = ["LoggedRun", "default_log_path", "run_and_log", "versions"]
+
+
+def versions() -> dict[str, str]:
+    """The software that made a run, as the log records it."""
+    import mujoco
+
+    return {"afsmc": __version__, "mujoco": mujoco.__version__}
 
 
 @dataclass
@@ -41,5 +48,5 @@ def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
     path = log.write(out, result, scenario_yaml=to_yaml(scn),
                          model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
                          metrics=row, every=scn.log.every, viewer_rate=scn.log.viewer_rate,
-                         version=__version__)
+                         versions=versions())
     return LoggedRun(result, row, path, time.perf_counter() - t0)
