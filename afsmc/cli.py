@@ -82,6 +82,24 @@ def _install_sigterm() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+def _live_writer(args: argparse.Namespace):
+    """``run --live``: the server (started now: a port in use fails before the run) and the
+    writer that publishes the run to it while writing the log."""
+    import functools
+
+    from afsmc.log.live import LiveServer
+
+    if not args.speed > 0:
+        raise UserError("--speed: must be > 0")
+    server = LiveServer(host=args.host, port=args.port)
+    print(f"live: {server.url} (Foxglove: Open connection; {args.speed:g}x real time)",
+          flush=True)
+    on_hold = functools.partial(print, f"live: run served; holding {server.url} "
+                                "(Ctrl-C to stop)", flush=True)
+    return server, functools.partial(server.publish_and_write, speed=args.speed,
+                                     hold=args.hold, on_hold=on_hold)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.scenario.build import load_checked
     from afsmc.scenario.files import parse_overrides
@@ -90,8 +108,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scn = load_checked(args.scenario, parse_overrides(args.set or []))
     out = Path(args.out) if args.out else default_log_path(scn)
     _install_sigterm()
-    logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
-                         backend=args.backend)
+    server, write = _live_writer(args) if args.live else (None, None)
+    try:
+        logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
+                             backend=args.backend, write=write)
+    finally:
+        if server is not None:
+            server.stop()
     r, m = logged.result, logged.metrics
     if not args.quiet:
         from afsmc.tables import text_table
@@ -238,6 +261,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario field (dotted path, YAML value); repeatable")
     p.add_argument("--backend", choices=["mujoco", "analytic"], help="override plant.backend")
     p.add_argument("--quiet", action="store_true", help="print nothing")
+    p.add_argument("--live", action="store_true",
+                   help="also serve the run to Foxglove over WebSocket, paced at real time")
+    p.add_argument("--port", type=int, default=8765, help="--live port (default 8765)")
+    p.add_argument("--host", default="127.0.0.1", help="--live address (default 127.0.0.1)")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="--live pace, x real time (default 1)")
+    p.add_argument("--hold", action="store_true",
+                   help="--live: keep serving the whole run after it ends, until Ctrl-C")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="metrics table (and plots) from logs")

@@ -8,7 +8,7 @@ logging function per channel: the MCAP file, the live server, or both.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +50,19 @@ class EncodedRun:
     @property
     def message_count(self) -> int:
         return len(self.ns) * len(self.data) + len(self.viewer)
+
+    def in_time_order(self) -> Iterator[tuple[int, str, bytes]]:
+        """(log_time ns, topic, bytes) of every message, in the order of ``replay``."""
+        data = list(self.data.items())
+        viewer = self.viewer
+        j, nv = 0, len(viewer)
+        for k, ns in enumerate(self.ns):
+            for topic, msgs in data:
+                yield ns, topic, msgs[k]
+            while j < nv and viewer[j][0] <= ns:
+                yield viewer[j]
+                j += 1
+        yield from viewer[j:]
 
     def replay(self, logs: dict[str, LogFn], *, before: Callable[[int], None] | None = None,
                ) -> None:

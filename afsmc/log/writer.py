@@ -21,7 +21,7 @@ from afsmc.log import contract as S
 from afsmc.log.encode import ChannelSpec, EncodedRun, encode_run
 from afsmc.sim.result import RunResult
 
-__all__ = ["LogFile", "open_channels", "write"]
+__all__ = ["LogFile", "open_channels", "scene_inputs", "write"]
 
 
 def open_channels(specs: tuple[ChannelSpec, ...],
@@ -37,14 +37,14 @@ def open_channels(specs: tuple[ChannelSpec, ...],
     return logs
 
 
-def _arm_of(result: RunResult) -> ArmParams:
-    arm = result.info["arm"]
-    return ArmParams(**{k: float(arm[k]) for k in ("L1", "L2", "m1", "m2", "g")})  # type: ignore[index]
-
-
-def _payload0_of(result: RunResult) -> Payload | None:
-    p = result.info.get("payload0")
-    return None if not p else Payload(float(p["mass"]), tuple(p["offset"]))  # type: ignore[index]
+def scene_inputs(result: RunResult, arm: ArmParams | None,
+                 payload0: Payload | None) -> tuple[ArmParams, Payload | None]:
+    """(arm, payload0) as given, or both from ``result.info`` when ``arm`` is None."""
+    if arm is not None:
+        return arm, payload0
+    a, p = result.info["arm"], result.info.get("payload0")
+    arm = ArmParams(**{k: float(a[k]) for k in ("L1", "L2", "m1", "m2", "g")})  # type: ignore[index]
+    return arm, None if not p else Payload(float(p["mass"]), tuple(p["offset"]))  # type: ignore[index]
 
 
 class LogFile:
@@ -118,8 +118,7 @@ def write(
     ``arm`` and ``payload0`` (the true arm and the payload held at t = 0) draw the 3D scene;
     without ``arm`` both are read from ``result.info``. ``versions``: {"afsmc": ..., "mujoco": ...}.
     """
-    if arm is None:
-        arm, payload0 = _arm_of(result), _payload0_of(result)
+    arm, payload0 = scene_inputs(result, arm, payload0)
     encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
                          viewer_rate=viewer_rate)
     log_file = LogFile(path, encoded)

@@ -35,9 +35,10 @@ def default_log_path(scn: Scenario, root: Path | str = "logs") -> Path:
 
 
 def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
-                backend: str | None = None) -> LoggedRun:
+                backend: str | None = None, write=None) -> LoggedRun:
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
-    a failed or interrupted run, so what happened can be inspected."""
+    a failed or interrupted run, so what happened can be inspected. ``write``: what writes it
+    (default ``afsmc.log.write``; ``afsmc run --live`` passes a server's publish_and_write)."""
     import time
 
     result = run(scn, progress=progress, backend=backend)
@@ -45,7 +46,7 @@ def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
     if out is None:
         return LoggedRun(result, row, None)
     t0 = time.perf_counter()
-    path = log.write(out, result, scenario_yaml=to_yaml(scn),
+    path = (write or log.write)(out, result, scenario_yaml=to_yaml(scn),
                          model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
                          metrics=row, every=scn.log.every, viewer_rate=scn.log.viewer_rate,
                          versions=versions())
