@@ -250,6 +250,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_layout(args: argparse.Namespace) -> int:
+    from afsmc.study.layouts import generic_layout, layout_for_log, write_layout
+
+    if args.log:
+        layout = layout_for_log(args.log)
+        out = Path(args.out) if args.out else Path(args.log).with_suffix(".layout.json")
+    else:
+        layout, out = generic_layout(), Path(args.out or "layout.json")
+    print(f"layout: {write_layout(layout, out)} (Foxglove: Layouts > Import from file)")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -307,6 +319,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop the solve_ivp comparison after S seconds (default 60)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("layout", help="a Foxglove layout made for a log (or the generic one)")
+    p.add_argument("log", nargs="?", help="MCAP log (default: the generic layout for any log)")
+    p.add_argument("--out", metavar="FILE",
+                   help="layout JSON (default LOG.layout.json, or layout.json)")
+    p.set_defaults(func=_cmd_layout)
 
     p = sub.add_parser("check-model",
                        help="compare a MuJoCo model with the analytic model")

@@ -1,0 +1,178 @@
+"""Foxglove layouts: one made for a log from its own channels and fields, and the generic one.
+
+The classic layout format, which the Foxglove app imports and Lichtblick (the open Foxglove
+Studio fork) uses: ``configById`` (panel id "<Type>!<name>" -> config) and ``layout``, a
+react-mosaic tree whose nodes give their ``first`` child ``splitPercentage`` percent. Panel
+titles are written under both keys the apps read (``foxglovePanelTitle``,
+``lichtblickPanelTitle``), with the unit; the Foxglove Plot also shows ``yAxisLabel``.
+Each plot column is a right-nested chain of splits that gives every plot the same height.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from google.protobuf.descriptor_pb2 import FileDescriptorSet
+
+from afsmc.errors import UserError
+from afsmc.log import contract as S
+
+__all__ = ["Plot", "generic_layout", "layout_for_log", "make_layout", "message_paths",
+           "write_layout"]
+
+_ARM_3D: dict[str, Any] = {
+    "foxglovePanelTitle": "arm (x-z plane)", "lichtblickPanelTitle": "arm (x-z plane)",
+    "cameraState": {"distance": 4.0, "perspective": True, "phi": 80.0, "thetaOffset": 0.0,
+                    "targetOffset": [0.8, 0.0, 0.3], "target": [0, 0, 0],
+                    "targetOrientation": [0, 0, 0, 1], "fovy": 45, "near": 0.01, "far": 100},
+    "followMode": "follow-none", "followTf": "world",
+    "scene": {"enableStats": False, "transforms": {"showLabel": True, "axisScale": 0.5}},
+    "transforms": {}, "topics": {S.SCENE: {"visible": True}},
+    "layers": {"grid": {"visible": True, "frameLocked": True, "label": "Grid",
+                        "instanceId": "grid", "layerId": "foxglove.Grid", "size": 4,
+                        "divisions": 8, "lineWidth": 1, "color": "#248eff40",
+                        "position": [0, 0, 0], "rotation": [90, 0, 0], "frameId": "world"}},
+    "imageMode": {},
+}
+_EVENTS = {"foxglovePanelTitle": "events", "lichtblickPanelTitle": "events",
+           "searchTerms": [], "minLogLevel": 1, "topicToRender": S.EVENTS}
+
+
+@dataclass(frozen=True)
+class Plot:
+    """A Plot panel: ``series`` are (message path, legend label) pairs, ``unit`` of the y axis
+    ("" when the quantity has none the log knows)."""
+
+    key: str
+    title: str
+    unit: str
+    series: tuple[tuple[str, str], ...]
+
+
+def _plot_config(plot: Plot) -> dict[str, Any]:
+    title = f"{plot.title} ({plot.unit})" if plot.unit else plot.title
+    return {
+        "foxglovePanelTitle": title, "lichtblickPanelTitle": title,
+        "paths": [{"value": path, "enabled": True, "timestampMethod": "receiveTime",
+                   "label": label} for path, label in plot.series],
+        "yAxisLabel": plot.unit or plot.title, "xAxisLabel": "t (s)",
+        "showXAxisLabels": True, "showYAxisLabels": True, "showLegend": True,
+        "legendDisplay": "floating", "showPlotValuesInLegend": False, "isSynced": True,
+        "xAxisVal": "timestamp", "sidebarDimension": 240,
+    }
+
+
+def _equal(ids: list[str], direction: str) -> str | dict[str, Any]:
+    """``ids`` side by side with equal shares: node i gives ``first`` 100 / (N - i) percent."""
+    if len(ids) == 1:
+        return ids[0]
+    return {"direction": direction, "first": ids[0], "second": _equal(ids[1:], direction),
+            "splitPercentage": 100.0 / len(ids)}
+
+
+def make_layout(columns: list[list[Plot]]) -> dict[str, Any]:
+    """The 3D view over the event log on the left, then one column of equal plots per entry
+    of ``columns`` (empty columns are left out)."""
+    config: dict[str, Any] = {"3D!arm": _ARM_3D, "RosOut!events": _EVENTS}
+    stacks = []
+    for plots in (c for c in columns if c):
+        ids = [f"Plot!{p.key}" for p in plots]
+        config.update({pid: _plot_config(p) for pid, p in zip(ids, plots, strict=True)})
+        stacks.append(ids)
+    right = _equal([_equal(ids, "column") for ids in stacks], "row")  # type: ignore[arg-type]
+    left = {"direction": "column", "first": "3D!arm", "second": "RosOut!events",
+            "splitPercentage": 75}
+    return {"configById": config, "globalVariables": {}, "userNodes": {},
+            "linkedGlobalVariables": [],
+            "playbackConfig": {"speed": 1.0, "messageOrder": "receiveTime"},
+            "layout": {"direction": "row", "first": left, "second": right,
+                       "splitPercentage": 100.0 / (1 + len(stacks))}}
+
+
+def _pair(path: str, name: str) -> tuple[tuple[str, str], ...]:
+    return ((f"{path}[0]", f"{name}_x"), (f"{path}[1]", f"{name}_y"))
+
+
+def _joint_pair(path: str, name: str) -> tuple[tuple[str, str], ...]:
+    return ((f"{path}[0]", f"{name}_1"), (f"{path}[1]", f"{name}_2"))
+
+
+def _common() -> list[Plot]:
+    """The plots every afsmc log has (no series twice: torque is /control.tau only)."""
+    return [
+        Plot("error", "tracking error e", "m", _pair("/task.e", "e")),
+        Plot("sliding", "sliding variable s", "m/s", _pair("/task.s", "s")),
+        Plot("torque", "joint torque tau", "N m", _joint_pair("/control.tau", "tau")),
+        Plot("disturbance", "disturbance at the tool point F_ext", "N",
+             _pair("/disturbance.F_ext", "F")),
+    ]
+
+
+def generic_layout() -> dict[str, Any]:
+    """The layout for any afsmc log: the plots every law's log has (the shipped one)."""
+    return make_layout([_common()])
+
+
+def law_plots(term_names: tuple[str, ...], labels: tuple[str, ...]) -> list[Plot]:
+    """One plot per named term of the law, and one of its adaptive state."""
+    units = {f.name: f.unit for f in S.control_fields(term_names)}
+    plots = [Plot(f"term_{name}", f"law term {name}", units[name],
+                  _pair(f"/control.{name}", name)) for name in term_names]
+    if labels:
+        plots.append(Plot("adaptation", "adaptive state", "", tuple(
+            (f"/adaptation.state.{label}", label) for label in labels)))
+    return plots
+
+
+def _fields_in_file(schema_data: bytes, message: str) -> tuple[list[str], list[str]]:
+    """(fields of ``message``, fields of its nested State) in a FileDescriptorSet."""
+    for file in FileDescriptorSet.FromString(schema_data).file:
+        for msg in file.message_type:
+            if f"{file.package}.{msg.name}" == message:
+                nested = [f.name for m in msg.nested_type if m.name == "State" for f in m.field]
+                return [f.name for f in msg.field], nested
+    return [], []
+
+
+def layout_for_log(path: Path | str) -> dict[str, Any]:
+    """A layout for the log at ``path``, from the fields its /control and /adaptation schemas
+    declare: the common plots, the law's terms and its adaptive state."""
+    from mcap.reader import make_reader
+
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"{p}: no such log file")
+    try:
+        with p.open("rb") as f:
+            summary = make_reader(f).get_summary()
+    except Exception as exc:  # untrusted input
+        raise UserError(f"{p}: not a readable MCAP log ({type(exc).__name__}: {exc})") from None
+    if summary is None:
+        raise UserError(f"{p}: not a complete MCAP log (no summary: truncated?)")
+    schemas = {ch.topic: summary.schemas.get(ch.schema_id) for ch in summary.channels.values()}
+    if schemas.get(S.TASK) is None:
+        raise UserError(f"{p}: missing topic {S.TASK} (not an afsmc log?)")
+    terms: tuple[str, ...] = ()
+    labels: tuple[str, ...] = ()
+    if (control := schemas.get(S.CONTROL)) is not None:
+        fields, _ = _fields_in_file(control.data, S.SCHEMA_NAMES[S.CONTROL])
+        own = {f.name for f in S.control_fields(())}
+        terms = tuple(name for name in fields if name not in own)
+    if (adaptation := schemas.get(S.ADAPTATION)) is not None:
+        labels = tuple(_fields_in_file(adaptation.data, S.SCHEMA_NAMES[S.ADAPTATION])[1])
+    return make_layout([_common(), law_plots(terms, labels)])
+
+
+def message_paths(layout: dict[str, Any]) -> list[str]:
+    """Every message path the layout's plots draw."""
+    return [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
+
+
+def write_layout(layout: dict[str, Any], out: Path | str) -> Path:
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(layout, indent=2) + "\n")
+    return out
