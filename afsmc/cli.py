@@ -262,6 +262,17 @@ def _cmd_layout(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from afsmc.study.animate import animate_log
+
+    out = Path(args.out) if args.out else Path(args.log).with_suffix(".gif")
+    anim = animate_log(args.log, out, fps=args.fps, speed=args.speed)
+    size = anim.path.stat().st_size / 1e6
+    print(f"animation: {anim.path} ({anim.frames} frames, {anim.size[0]}x{anim.size[1]} px, "
+          f"{size:.2f} MB)")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="afsmc", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -325,6 +336,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE",
                    help="layout JSON (default LOG.layout.json, or layout.json)")
     p.set_defaults(func=_cmd_layout)
+
+    p = sub.add_parser("animate", help="draw the arm from a log as a GIF (or MP4)")
+    p.add_argument("log", help="MCAP log written by afsmc run")
+    p.add_argument("--out", metavar="FILE", help="FILE.gif or FILE.mp4 (default LOG.gif)")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="seconds of run per second of video (default 1)")
+    p.set_defaults(func=_cmd_animate)
 
     p = sub.add_parser("check-model",
                        help="compare a MuJoCo model with the analytic model")
