@@ -85,7 +85,7 @@ def test_a_client_connected_during_the_run_receives_the_files_task_messages_as_t
     scn = shipped("paper/step3_2_afsmc80.yaml", duration=1.0)
     server = LiveServer(port=0)
     try:
-        thread, _, _ = _serve_in_thread(server, scn, tmp_path / "live.mcap", speed=1.0)
+        thread, _, _ = _serve_in_thread(server, scn, tmp_path / "live.mcap", speed=0.5)
         channels, got = asyncio.run(_collect(server.url, "/task"))
         thread.join(30)
     finally:

@@ -125,7 +125,7 @@ class LiveServer:
         arm, payload0 = scene_inputs(result, arm, payload0)
         encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
                              viewer_rate=viewer_rate)
-        live = open_channels(encoded.channels, self.context)
+        live = open_channels(encoded.channels, self.context)  # open until the server stops
         self.listener.encoded, self.listener.logs = encoded, live
         log_file = LogFile(path, encoded)
         to_file = log_file.logs
