@@ -101,25 +101,8 @@ def _install_sigterm() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
-def _live_writer(args: argparse.Namespace):
-    """``run --live``: the server (started now: a port in use fails before the run) and the
-    writer that publishes the run to it while writing the log."""
-    import functools
-
-    from afsmc.log.live import LiveServer
-
-    if not args.speed > 0:
-        raise UserError("--speed: must be > 0")
-    server = LiveServer(host=args.host, port=args.port)
-    print(f"live: {server.url} (Foxglove: Open connection; {args.speed:g}x real time)",
-          flush=True)
-    on_hold = functools.partial(print, f"live: run served; holding {server.url} "
-                                "(Ctrl-C to stop)", flush=True)
-    return server, functools.partial(server.publish_and_write, speed=args.speed,
-                                     hold=args.hold, on_hold=on_hold)
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
+    from afsmc.log import serve_run
     from afsmc.scenario.build import load_checked
     from afsmc.scenario.files import parse_overrides
     from afsmc.scenario.shipped import resolve
@@ -129,13 +112,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scn = load_checked(resolve(args.scenario, kind="scenario"), overrides)
     out = Path(args.out) if args.out else default_log_path(scn)
     _install_sigterm()
-    server, write = _live_writer(args) if args.live else (None, None)
-    try:
+    with serve_run(live=args.live, host=args.host, port=args.port, speed=args.speed,
+                   hold=args.hold) as write:  # a port in use fails before the run
         logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
                              backend=args.backend, write=write)
-    finally:
-        if server is not None:
-            server.stop()
     r, m = logged.result, logged.metrics
     if not args.quiet:
         from afsmc.tables import text_table
@@ -274,25 +254,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_layout(args: argparse.Namespace) -> int:
-    from afsmc.study.layouts import generic_layout, layout_for_log, write_layout
+    from afsmc.study.layouts import write_layout_for
 
-    if args.log:
-        layout = layout_for_log(args.log)
-        out = Path(args.out) if args.out else Path(args.log).with_suffix(".layout.json")
-    else:
-        layout, out = generic_layout(), Path(args.out or "layout.json")
-    print(f"layout: {write_layout(layout, out)} (Foxglove: Layouts > Import from file)")
+    print(f"layout: {write_layout_for(args.log, args.out)} (Foxglove: Layout > Import from file)")
     return EXIT_OK
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
     from afsmc.study.animate import animate_log
 
-    out = Path(args.out) if args.out else Path(args.log).with_suffix(".gif")
-    anim = animate_log(args.log, out, fps=args.fps, speed=args.speed)
-    size = anim.path.stat().st_size / 1e6
-    print(f"animation: {anim.path} ({anim.frames} frames, {anim.size[0]}x{anim.size[1]} px, "
-          f"{size:.2f} MB)")
+    a = animate_log(args.log, args.out, fps=args.fps, speed=args.speed)
+    print(f"animation: {a.path} ({a.frames} frames, {a.size[0]}x{a.size[1]} px, "
+          f"{a.path.stat().st_size / 1e6:.2f} MB)")
     return EXIT_OK
 
 
@@ -356,14 +329,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario field (dotted path, YAML value); repeatable")
     p.add_argument("--backend", choices=["mujoco", "analytic"], help="override plant.backend")
     p.add_argument("--quiet", action="store_true", help="print nothing")
-    p.add_argument("--live", action="store_true",
-                   help="also serve the run to Foxglove over WebSocket, paced at real time")
+    p.add_argument("--live", action="store_true", help="also serve it to Foxglove (WebSocket)")
     p.add_argument("--port", type=int, default=8765, help="--live port (default 8765)")
     p.add_argument("--host", default="127.0.0.1", help="--live address (default 127.0.0.1)")
-    p.add_argument("--speed", type=float, default=1.0,
-                   help="--live pace, x real time (default 1)")
-    p.add_argument("--hold", action="store_true",
-                   help="--live: keep serving the whole run after it ends, until Ctrl-C")
+    p.add_argument("--speed", type=float, default=1.0, help="--live pace x real time")
+    p.add_argument("--hold", action="store_true", help="--live: keep serving after the run")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="metrics table (and plots) from logs")
@@ -404,17 +374,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("layout", help="a Foxglove layout made for a log (or the generic one)")
-    p.add_argument("log", nargs="?", help="MCAP log (default: the generic layout for any log)")
-    p.add_argument("--out", metavar="FILE",
-                   help="layout JSON (default LOG.layout.json, or layout.json)")
+    p.add_argument("log", nargs="?", help="MCAP log (none: the layout for any log)")
+    p.add_argument("--out", metavar="FILE", help="default LOG.layout.json, or layout.json")
     p.set_defaults(func=_cmd_layout)
 
     p = sub.add_parser("animate", help="draw the arm from a log as a GIF (or MP4)")
     p.add_argument("log", help="MCAP log written by afsmc run")
     p.add_argument("--out", metavar="FILE", help="FILE.gif or FILE.mp4 (default LOG.gif)")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
-    p.add_argument("--speed", type=float, default=1.0,
-                   help="seconds of run per second of video (default 1)")
+    p.add_argument("--speed", type=float, default=1.0, help="run seconds per video second")
     p.set_defaults(func=_cmd_animate)
     p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps")
     p.set_defaults(func=_cmd_scenarios)

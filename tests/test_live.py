@@ -14,6 +14,7 @@ import pytest
 from mcap.reader import make_reader
 
 from afsmc.cli import main
+from afsmc.log import contract as S
 from afsmc.log.live import LiveServer
 from afsmc.scenario.shipped import scenario_path
 from afsmc.study.logged_run import run_and_log
@@ -45,7 +46,9 @@ async def _collect(url: str, topic: str, *, idle_s: float = 1.5):
                                   open_timeout=10) as ws:
         assert ws.subprotocol == SUBPROTOCOL
         channels: dict[str, dict] = {}
-        while topic not in channels:
+        # every channel advertised first: foxglove-sdk 0.30 may refuse a subscription that
+        # comes while it is still adding channels (as Foxglove's app, subscribe after them)
+        while len(channels) < len(S.TOPICS):
             msg = json.loads(await asyncio.wait_for(ws.recv(), 20))
             if msg["op"] == "advertise":
                 channels.update({c["topic"]: c for c in msg["channels"]})

@@ -3,7 +3,25 @@
 The topic names and schemas (the log contract) live in ``afsmc.log.contract``.
 """
 
+from contextlib import contextmanager
+
 from afsmc.log.reader import LogData, read, read_summary
 from afsmc.log.writer import write
 
-__all__ = ["LogData", "read", "read_summary", "write"]
+__all__ = ["LogData", "read", "read_summary", "serve_run", "write"]
+
+
+@contextmanager
+def serve_run(*, live: bool, host: str, port: int, speed: float, hold: bool):
+    """``afsmc run [--live]``: yields the function that writes the run's log; with ``live``, one
+    that also serves it (``afsmc.log.live``, imported only then), stopped on exit."""
+    if not live:
+        yield write
+        return
+    from afsmc.log.live import serve_run as start
+
+    server, publish = start(host=host, port=port, speed=speed, hold=hold)
+    try:
+        yield publish
+    finally:
+        server.stop()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -20,7 +21,7 @@ from afsmc.log.scene import viewer_messages
 from afsmc.sim.result import RunResult
 from foxglove import messages as fm
 
-__all__ = ["ChannelSpec", "EncodedRun", "encode_run", "finite_rows"]
+__all__ = ["ChannelSpec", "EncodedRun", "LogFn", "encode_run", "finite_rows"]
 
 LogFn = Callable[[bytes, int], None]
 
@@ -167,7 +168,7 @@ def encode_run(result: RunResult, *, arm: ArmParams, payload0: Payload | None,
 def channels(term_names: tuple[str, ...], labels: tuple[str, ...]) -> tuple[ChannelSpec, ...]:
     """The log's channels, in ``S.TOPICS`` order."""
     specs = []
-    foxglove_schemas = {S.JOINT_STATES: fm.JointStates, S.TF: fm.FrameTransforms,
+    foxglove_schemas: dict[str, Any] = {S.JOINT_STATES: fm.JointStates, S.TF: fm.FrameTransforms,
                         S.SCENE: fm.SceneUpdate, S.EVENTS: fm.Log}
     for topic in S.TOPICS:
         if topic in foxglove_schemas:

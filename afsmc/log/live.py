@@ -33,7 +33,7 @@ from afsmc.log.encode import EncodedRun, encode_run
 from afsmc.log.writer import LogFile, open_channels, scene_inputs
 from afsmc.sim.result import RunResult
 
-__all__ = ["LiveServer", "Pacer"]
+__all__ = ["LiveServer", "Pacer", "serve_run"]
 
 _TIME_HZ = 30.0  # how often the server broadcasts the simulation time
 
@@ -179,3 +179,18 @@ class LiveServer:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def serve_run(*, host: str, port: int, speed: float, hold: bool):
+    """``afsmc run --live``: start the server (a port in use fails now, before the run), print
+    its address; returns it and the writer that publishes the run while writing the log."""
+    import functools
+
+    if not speed > 0:
+        raise UserError("--speed: must be > 0")
+    server = LiveServer(host=host, port=port)
+    print(f"live: {server.url} (Foxglove: Open connection; {speed:g}x real time)", flush=True)
+    on_hold = functools.partial(print, f"live: run served; holding {server.url} "
+                                "(Ctrl-C to stop)", flush=True)
+    return server, functools.partial(server.publish_and_write, speed=speed, hold=hold,
+                                     on_hold=on_hold)

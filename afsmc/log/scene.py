@@ -125,12 +125,13 @@ def viewer_messages(result: RunResult, n: int, *, arm: ArmParams, payload0: Payl
             ]
             entities = [_line("tip_trail", tip_points[max(0, i - trail): i + 1], ts, red, 3.0)]
             deletions = []
-            if held[i] is not None:
-                along, across = held[i].offset
+            payload = held[i]
+            if payload is not None:
+                along, across = payload.offset
                 transforms.append(fm.FrameTransform(
                     timestamp=ts, parent_frame_id="tip", child_frame_id="tool",
                     translation=fm.Vector3(x=along, z=across), rotation=_IDENTITY))
-                entities.append(_payload_entity(ts, held[i]))
+                entities.append(_payload_entity(ts, payload))
             else:
                 deletions.append(fm.SceneEntityDeletion(
                     timestamp=ts, type=fm.SceneEntityDeletionType.MatchingId, id="payload"))

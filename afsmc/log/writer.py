@@ -18,16 +18,16 @@ from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 import foxglove
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
-from afsmc.log.encode import ChannelSpec, EncodedRun, encode_run
+from afsmc.log.encode import ChannelSpec, EncodedRun, LogFn, encode_run
 from afsmc.sim.result import RunResult
 
 __all__ = ["LogFile", "open_channels", "scene_inputs", "write"]
 
 
 def open_channels(specs: tuple[ChannelSpec, ...],
-                  context: foxglove.Context) -> dict[str, object]:
+                  context: foxglove.Context) -> dict[str, LogFn]:
     """topic -> the raw ``log(bytes, log_time)`` of a channel of ``context`` for each spec."""
-    logs = {}
+    logs: dict[str, LogFn] = {}
     for spec in specs:
         schema = foxglove.Schema(name=spec.schema_name, encoding=spec.schema_encoding,
                                  data=spec.schema)

@@ -50,12 +50,12 @@ def _payload_text(p: Payload | None) -> str:
     return "no payload" if p is None else f"holding {p.mass:g} kg"
 
 
-def animate_log(log: Path | str, out: Path | str, *, fps: float = 30.0, speed: float = 1.0,
-                size_in: float = 4.0, dpi: int = 80) -> Animation:
-    """Draw the log at ``log`` into ``out`` (.gif or .mp4)."""
+def animate_log(log: Path | str, out: Path | str | None = None, *, fps: float = 30.0,
+                speed: float = 1.0, size_in: float = 4.0, dpi: int = 80) -> Animation:
+    """Draw the log at ``log`` into ``out`` (.gif or .mp4; default LOG.gif)."""
     from afsmc import log as mcaplog
 
-    out = Path(out)
+    out = Path(out) if out is not None else Path(log).with_suffix(".gif")
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise UserError(f"--out {out}: must end in .gif or .mp4")
     if not fps > 0 or not speed > 0:
@@ -63,7 +63,7 @@ def animate_log(log: Path | str, out: Path | str, *, fps: float = 30.0, speed: f
     result = mcaplog.read(log).result
     if result.steps < 2 or "arm" not in result.info:
         raise UserError(f"{log}: no run to draw (fewer than 2 steps or no scenario attached)")
-    arm = ArmParams(**{k: float(v) for k, v in result.info["arm"].items()})  # type: ignore[union-attr]
+    arm = ArmParams(**{k: float(v) for k, v in result.info["arm"].items()})  # type: ignore[attr-defined]
     p0 = result.info.get("payload0")
     payload0 = None if not p0 else Payload(float(p0["mass"]), tuple(p0["offset"]))  # type: ignore[index]
     frames = _render(result, arm, payload0, fps=fps, speed=speed, size_in=size_in, dpi=dpi)
@@ -119,7 +119,7 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
         payload.set_data(([x[k, 0]], [x[k, 1]]) if held[i] is not None else ([], []))
         seg = x[max(0, k - trail_rows): k + 1: trail_stride]
         if len(seg) > 1:
-            trail.set_segments(np.stack([seg[:-1], seg[1:]], axis=1))
+            trail.set_segments(list(np.stack([seg[:-1], seg[1:]], axis=1)))
             alpha = np.linspace(0.05, 1.0, len(seg) - 1)
             trail.set_color([(0.85, 0.1, 0.1, a) for a in alpha])
         else:
@@ -127,7 +127,7 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
         text.set_text(f"t = {result.t[k]:5.2f} s\n|e| = {np.hypot(*e[k]) * 1e3:7.3f} mm\n"
                       f"{_payload_text(held[i])}")
         fig.canvas.draw()
-        return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+        return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()  # type: ignore[attr-defined]
 
     try:
         return [draw(i) for i in range(len(times))]

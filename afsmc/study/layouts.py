@@ -21,7 +21,7 @@ from afsmc.errors import UserError
 from afsmc.log import contract as S
 
 __all__ = ["Plot", "generic_layout", "layout_for_log", "make_layout", "message_paths",
-           "write_layout"]
+           "write_layout", "write_layout_for"]
 
 _ARM_3D: dict[str, Any] = {
     "foxglovePanelTitle": "arm (x-z plane)", "lichtblickPanelTitle": "arm (x-z plane)",
@@ -65,7 +65,7 @@ def _plot_config(plot: Plot) -> dict[str, Any]:
     }
 
 
-def _equal(ids: list[str], direction: str) -> str | dict[str, Any]:
+def _equal(ids: list[Any], direction: str) -> Any:
     """``ids`` side by side with equal shares: node i gives ``first`` 100 / (N - i) percent."""
     if len(ids) == 1:
         return ids[0]
@@ -82,7 +82,7 @@ def make_layout(columns: list[list[Plot]]) -> dict[str, Any]:
         ids = [f"Plot!{p.key}" for p in plots]
         config.update({pid: _plot_config(p) for pid, p in zip(ids, plots, strict=True)})
         stacks.append(ids)
-    right = _equal([_equal(ids, "column") for ids in stacks], "row")  # type: ignore[arg-type]
+    right = _equal([_equal(ids, "column") for ids in stacks], "row")
     left = {"direction": "column", "first": "3D!arm", "second": "RosOut!events",
             "splitPercentage": 75}
     return {"configById": config, "globalVariables": {}, "userNodes": {},
@@ -176,3 +176,11 @@ def write_layout(layout: dict[str, Any], out: Path | str) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(layout, indent=2) + "\n")
     return out
+
+
+def write_layout_for(log: Path | str | None, out: Path | str | None) -> Path:
+    """``afsmc layout``: the layout for ``log`` (None: the generic one) written to ``out``
+    (default: beside the log as LOG.layout.json, else layout.json)."""
+    if log is not None:
+        return write_layout(layout_for_log(log), out or Path(log).with_suffix(".layout.json"))
+    return write_layout(generic_layout(), out or "layout.json")
