@@ -102,6 +102,7 @@ def _install_sigterm() -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from afsmc.log import serve_run
     from afsmc.scenario.build import load_checked
     from afsmc.scenario.files import parse_overrides
     from afsmc.scenario.shipped import resolve
@@ -111,8 +112,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scn = load_checked(resolve(args.scenario, kind="scenario"), overrides)
     out = Path(args.out) if args.out else default_log_path(scn)
     _install_sigterm()
-    logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
-                         backend=args.backend)
+    with serve_run(live=args.live, host=args.host, port=args.port, speed=args.speed,
+                   hold=args.hold) as write:  # a port in use fails before the run
+        logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
+                             backend=args.backend, write=write)
     r, m = logged.result, logged.metrics
     if not args.quiet:
         from afsmc.tables import text_table
@@ -250,6 +253,22 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_layout(args: argparse.Namespace) -> int:
+    from afsmc.study.layouts import write_layout_for
+
+    print(f"layout: {write_layout_for(args.log, args.out)} (Foxglove: Layout > Import from file)")
+    return EXIT_OK
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from afsmc.study.animate import animate_log
+
+    a = animate_log(args.log, args.out, fps=args.fps, speed=args.speed)
+    print(f"animation: {a.path} ({a.frames} frames, {a.size[0]}x{a.size[1]} px, "
+          f"{a.path.stat().st_size / 1e6:.2f} MB)")
+    return EXIT_OK
+
+
 def _cmd_scenarios(args: argparse.Namespace) -> int:
     from afsmc.scenario.shipped import scenarios_dir, shipped_files
 
@@ -310,6 +329,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a scenario field (dotted path, YAML value); repeatable")
     p.add_argument("--backend", choices=["mujoco", "analytic"], help="override plant.backend")
     p.add_argument("--quiet", action="store_true", help="print nothing")
+    p.add_argument("--live", action="store_true", help="also serve it to Foxglove (WebSocket)")
+    p.add_argument("--port", type=int, default=8765, help="--live port (default 8765)")
+    p.add_argument("--host", default="127.0.0.1", help="--live address (default 127.0.0.1)")
+    p.add_argument("--speed", type=float, default=1.0, help="--live pace x real time")
+    p.add_argument("--hold", action="store_true", help="--live: keep serving after the run")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="metrics table (and plots) from logs")
@@ -349,6 +373,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_bench)
 
+    p = sub.add_parser("layout", help="a Foxglove layout made for a log (or the generic one)")
+    p.add_argument("log", nargs="?", help="MCAP log (none: the layout for any log)")
+    p.add_argument("--out", metavar="FILE", help="default LOG.layout.json, or layout.json")
+    p.set_defaults(func=_cmd_layout)
+
+    p = sub.add_parser("animate", help="draw the arm from a log as a GIF (or MP4)")
+    p.add_argument("log", help="MCAP log written by afsmc run")
+    p.add_argument("--out", metavar="FILE", help="FILE.gif or FILE.mp4 (default LOG.gif)")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument("--speed", type=float, default=1.0, help="run seconds per video second")
+    p.set_defaults(func=_cmd_animate)
     p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps")
     p.set_defaults(func=_cmd_scenarios)
 
