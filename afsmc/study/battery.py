@@ -113,7 +113,7 @@ def tracked_up_to(rows: list[dict[str, Any]]) -> int:
 
 def run_battery(runner: StudyRunner, out: Path, cfg: BatteryConfig = BatteryConfig(),
                 log_dir: str | None = None) -> BatteryStudy:
-    plan = [("none", 0, 0, {})]
+    plan: list[tuple[str, int, Any, dict[str, Any]]] = [("none", 0, 0, {})]
     for effect in EFFECTS:
         plan += [(effect.name, i + 1, level, effect.overrides(level))
                  for i, level in enumerate(_levels(effect, cfg.levels))]

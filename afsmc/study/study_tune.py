@@ -23,7 +23,7 @@ import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from pydantic import BaseModel
 
@@ -90,11 +90,11 @@ def search_space(law: str) -> list[Knob]:
             extra = g.json_schema_extra if isinstance(g.json_schema_extra, dict) else {}
             if "tune" not in extra:
                 continue
-            low, high = extra["tune"]  # type: ignore[misc]
+            low, high = cast("list[float]", extra["tune"])
             d = g.default
             shape = ("diag" if isinstance(d, list) and d and isinstance(d[0], list)
                      else "pair" if isinstance(d, list) else "scalar")
-            knobs.append(Knob(key, float(low), float(high), bool(extra.get("log")), shape))
+            knobs.append(Knob(key, low, high, bool(extra.get("log")), shape))
     return knobs
 
 
