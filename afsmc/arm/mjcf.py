@@ -24,6 +24,7 @@ __all__ = [
     "apply_payload",
     "build_model",
     "build_spec",
+    "exact_xml",
     "model_path",
     "models_dir",
 ]
@@ -108,6 +109,60 @@ def build_model(
     """A compiled ``MjModel`` of the arm with the given truths (and payload, and effects)."""
     return build_spec(true_params, payload=payload, timestep=timestep, path=path,
                       effects=effects).compile()
+
+
+#: Numeric attributes ``exact_xml`` rewrites, by element: XML attribute -> MjSpec field.
+_EXACT = {"body": {"pos": "pos"},
+          "inertial": {"pos": "ipos", "mass": "mass", "diaginertia": "inertia"},
+          "joint": {"damping": "damping", "armature": "armature", "frictionloss": "frictionloss"},
+          "site": {"pos": "pos"}}
+
+
+def exact_xml(spec: mujoco.MjSpec) -> str:
+    """``spec.to_xml()`` with the dynamics' numbers at full precision.
+
+    MuJoCo writes 6 significant digits (a rod's m L^2 / 12 = 0.41666... becomes 0.416667, a
+    relative error of 8e-7): a model compiled from that text is not the one simulated. This
+    rewrites every body, inertial, joint and site number the builder sets, and the option's
+    timestep and gravity, with the shortest text that reads back as the same double."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(spec.to_xml())
+
+    def put(element, attr: str, value) -> None:
+        if attr not in element.attrib:  # a default (e.g. 0) the writer left out
+            return
+        n = len(element.attrib[attr].split())
+        values = np.atleast_1d(np.asarray(value, dtype=float))[:n]
+        element.attrib[attr] = " ".join(_shortest(float(v)) for v in values)
+
+    option = root.find("option")
+    if option is not None:
+        put(option, "timestep", spec.option.timestep)
+        put(option, "gravity", spec.option.gravity)
+    for element in root.iter("body"):
+        body = spec.body(element.get("name", ""))
+        if body is None:
+            continue
+        put(element, "pos", body.pos)
+        inertial = element.find("inertial")
+        if inertial is not None:
+            for attr, name in _EXACT["inertial"].items():
+                put(inertial, attr, getattr(body, name))
+    for tag, find in (("joint", spec.joint), ("site", spec.site)):
+        for element in root.iter(tag):
+            if "name" not in element.attrib or (item := find(element.get("name"))) is None:
+                continue
+            for attr, name in _EXACT[tag].items():
+                put(element, attr, getattr(item, name))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _shortest(value: float) -> str:
+    """The shortest text that reads back as ``value`` ("5" for 5.0, as MuJoCo writes it)."""
+    text = repr(value)
+    return text[:-2] if text.endswith(".0") else text
 
 
 def _tool_point(true_params: ArmParams, payload: Payload | None) -> list[float]:

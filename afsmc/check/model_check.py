@@ -4,32 +4,32 @@ forward dynamics.
 Used by ``afsmc check-model`` and by the static part of ``afsmc validate``. MuJoCo's task
 coordinates (x, y) of the paper are world (x, z): rows 0 and 2 of MuJoCo's site Jacobian.
 
-M, bias, J and the tip are the terms of eq. (1); they cannot see a force that eq. (1) lacks
-(joint damping, springs, friction loss, gravity compensation, a gear other than 1). The
-forward-dynamics comparison can: at each state and torque it sets ``ctrl`` and
-``qfrc_applied``, runs ``mj_forward`` and compares MuJoCo's qacc with the analytic
-qdd = M^-1 (tau + tau_ext - h) of ``afsmc.check.analytic``, expressed as the generalized force
-M (qacc_mj - qdd) that eq. (1) does not explain.
+The analytic side is an ``AnalyticModel`` (``afsmc.check.analytic``) with the plant effects the
+scenario declares: rods and armature are in M and h, viscous damping in the acceleration. M, bias,
+J and the tip are the terms of eq. (1); they cannot see a force outside M and h (joint damping,
+springs, friction loss, gravity compensation, a gear other than 1). The forward-dynamics
+comparison can: at each state and torque it sets ``ctrl`` and ``qfrc_applied``, runs
+``mj_forward`` and compares MuJoCo's qacc with the analytic qdd = M^-1 (tau + tau_ext - h - D qd),
+expressed as the generalized force M (qacc_mj - qdd) that the model does not explain. Friction
+loss has no closed form: MuJoCo's own constraint force (``qfrc_constraint``) is added to the
+analytic side, and the part of it beyond the declared friction loss counts as unexplained, so a
+model with no declared friction, or with more than declared, still fails.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
 from afsmc.arm.mjcf import ModelIds
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.check.analytic import AnalyticModel
 
 __all__ = ["TOLERANCE", "ModelDeviation", "compare_model", "sample_states"]
-
-#: qdd (rad/s^2) from (q, qd, u = tau + tau_ext), each (2,): the analytic side of eq. (1).
-Acceleration = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 #: Relative deviation above which the model and the analytic equations disagree.
 TOLERANCE = 1e-8
@@ -45,8 +45,10 @@ class ModelDeviation:
     ``mass_matrix``: max |M_mj - M| / max |M|; ``bias``: max |h_mj - h| / max(|h|, 1 N m);
     ``jacobian``: max |J_mj - J| / max |J|; ``tip``: max |x_mj - x| / (L1 + L2);
     ``forward_dynamics``: max |M (qacc_mj - qdd)| / max(|u|, |h|, |M| |qacc_mj|, 1 N m), u = tau +
-    tau_ext, over every state and torque tried (the unexplained force relative to the size of
-    the terms of eq. (1)); ``states``: count; ``torques``: torque pairs tried in all.
+    tau_ext (+ MuJoCo's friction force, where friction loss is declared; its excess over the
+    declared friction loss is added), over every state and torque tried (the unexplained force
+    relative to the size of the terms of eq. (1)); ``states``: count; ``torques``: torque pairs
+    tried in all.
     """
 
     mass_matrix: float
@@ -99,23 +101,21 @@ def compare_model(
     *,
     payload: Payload | None = None,
     torques: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
-    acceleration: Acceleration | None = None,
+    analytic: AnalyticModel | None = None,
     seed: int = 0,
 ) -> ModelDeviation:
     """Deviation between ``model`` and the analytic model with ``params`` (and ``payload``).
 
     The forward dynamics are compared at every state under one seeded random (tau, tau_ext)
     pair, plus ``torques[i]`` (N m, each (2,)) at state i when given (e.g. the logged ones).
-    ``acceleration``: the analytic qdd(q, qd, tau + tau_ext); default: the analytic plant of
-    ``params`` and ``payload`` (``AnalyticModel``).
+    ``analytic``: the analytic model (with its plant effects, e.g. a scenario's); default: the
+    paper's arm with ``params``.
     """
     data = mujoco.MjData(model)
     ids = ModelIds.of(model)
-    if acceleration is None:
+    if analytic is None:
         analytic = AnalyticModel.of_params(params, timestep=model.opt.timestep)
-
-        def acceleration(q, qd, u):
-            return analytic.acceleration(q, qd, u, payload=payload)
+    friction = analytic.friction_bound
 
     actuators = [ids.act_tau1, ids.act_tau2]
     rng = np.random.default_rng(seed)
@@ -130,8 +130,8 @@ def compare_model(
         mujoco.mj_forward(model, data)
         mujoco.mj_fullM(model, data, M_mj)
         mujoco.mj_jacSite(model, data, jacp, None, ids.tool_site)
-        M = dyn.mass_matrix(q, params, payload)
-        h = dyn.bias(q, qd, params, payload)
+        M = analytic.mass_matrix(q, payload=payload)
+        h = analytic.bias(q, qd, payload=payload)
         J = kin.jacobian(q, params, payload)
         x = kin.tip_position(q, params, payload)
         terms = [
@@ -150,10 +150,13 @@ def compare_model(
             data.qfrc_applied[:] = tau_ext
             mujoco.mj_forward(model, data)
             u = np.asarray(tau, dtype=float) + np.asarray(tau_ext, dtype=float)
-            unexplained = M @ (data.qacc - acceleration(q, qd, u))
+            f = data.qfrc_constraint  # zero unless the model has friction loss (or limits)
+            explained = np.clip(f, -friction, friction)  # at most the declared friction loss
+            qdd = analytic.acceleration(q, qd, u + explained, payload=payload)
+            unexplained = np.abs(M @ (data.qacc - qdd)) + np.abs(f - explained)
             size = max(np.abs(u).max(), np.abs(h).max(),
                        np.abs(M).max() * np.abs(data.qacc).max(), 1.0)
-            fd = max(fd, float(np.abs(unexplained).max() / size))
+            fd = max(fd, float(unexplained.max() / size))
             tried += 1
         worst = np.maximum(worst, [*terms, fd])
         count += 1

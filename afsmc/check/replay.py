@@ -4,7 +4,8 @@ From each logged state, one control period of the analytic plant under the logge
 tau_ext (held, as the runner holds them) must land on the next logged state. It needs the torque
 of every control step: a thinned log (``log.every`` > 1) does not have it (the torques between
 logged rows are unknown), so there the replay is not applicable and says why; the rerun covers
-such a log.
+such a log. Nor does it apply where the analytic model cannot include an effect of the plant
+(friction loss, ``AnalyticModel.not_modelled``): the step would miss the friction force.
 """
 
 from __future__ import annotations
@@ -25,8 +26,11 @@ REPLAY_CHECKS = {"replay_q": "one analytic control step from each logged state (
                  "replay_qd": "one analytic control step from each logged state (rad/s)"}
 
 
-def replay_not_applicable(*, every: int) -> str:
-    """Why the replay cannot apply to a log (empty when it can)."""
+def replay_not_applicable(*, every: int, not_modelled: str = "") -> str:
+    """Why the replay cannot apply to a log (empty when it can); ``not_modelled``: why the
+    analytic model cannot reproduce the plant's motion ("" when it can)."""
+    if not_modelled:
+        return not_modelled
     if every > 1:
         return f"log.every = {every}: the torques between logged rows are unknown"
     return ""
@@ -35,7 +39,7 @@ def replay_not_applicable(*, every: int) -> str:
 def replay_checks(r: RunResult, analytic: AnalyticModel, held: Sequence[Payload | None], *,
                   substeps: int, every: int) -> list[Check]:
     """``replay_q`` and ``replay_qd``; ``held[k]``: payload over [t_k, t_k+1]."""
-    why = replay_not_applicable(every=every)
+    why = replay_not_applicable(every=every, not_modelled=analytic.not_modelled)
     if why:
         return [Check.not_applicable(name, "dynamic", TOLERANCES[name], why, detail)
                 for name, detail in REPLAY_CHECKS.items()]

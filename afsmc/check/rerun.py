@@ -4,7 +4,9 @@
 The rerun records every control step; a log keeps every ``log.every``-th one (rows 0, every,
 2 every, ...), so logged row i is compared with rerun step i * every. The rerun's times at those
 steps must equal the logged times (a log with rows missing, extra or shifted fails
-``trajectory_t``); then joint angles, tool point and applied torques must agree.
+``trajectory_t``); then joint angles, tool point and applied torques must agree. Where the
+analytic plant cannot include an effect of the logged plant (friction loss) the rerun is not
+applicable (``rerun_not_applicable``): it would integrate another arm.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from afsmc.check.checks import Check
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.sim.result import RunResult
 
-__all__ = ["RERUN_CHECKS", "rerun_checks", "rerun_skipped"]
+__all__ = ["RERUN_CHECKS", "rerun_checks", "rerun_not_applicable", "rerun_skipped"]
 
 RERUN_CHECKS = {
     "trajectory_t": "logged times vs the analytic rerun's (s)",
@@ -27,6 +29,11 @@ RERUN_CHECKS = {
 
 def rerun_skipped(why: str) -> list[Check]:
     return [Check.skipped(name, "dynamic", TOLERANCES[name], why, detail)
+            for name, detail in RERUN_CHECKS.items()]
+
+
+def rerun_not_applicable(why: str) -> list[Check]:
+    return [Check.not_applicable(name, "dynamic", TOLERANCES[name], why, detail)
             for name, detail in RERUN_CHECKS.items()]
 
 

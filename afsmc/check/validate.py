@@ -33,7 +33,7 @@ from afsmc.check.checks import Check, ValidationReport
 from afsmc.check.log_kinematics import log_kinematics_checks
 from afsmc.check.model_check import compare_model
 from afsmc.check.replay import replay_checks
-from afsmc.check.rerun import rerun_checks, rerun_skipped
+from afsmc.check.rerun import rerun_checks, rerun_not_applicable, rerun_skipped
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
@@ -91,7 +91,9 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     checks += log_kinematics_checks(r, analytic, held)
     checks += replay_checks(r, analytic, held, substeps=scn.plant.substeps, every=every)
     notes: list[str] = []
-    if trajectory:
+    if analytic.not_modelled:
+        checks += rerun_not_applicable(analytic.not_modelled)
+    elif trajectory:
         rerun, rerun_notes = rerun_checks(r, run(scn, backend="analytic"), every=every)
         checks += rerun
         notes += rerun_notes
@@ -118,18 +120,19 @@ def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
         by_payload.setdefault(held[k], []).append(int(k))
     for payload, rows in by_payload.items():
         apply_payload(model, mjdata, analytic.params, payload)
-
-        def acceleration(q, qd, u, payload=payload):
-            return analytic.acceleration(q, qd, u, payload=payload)
-
         dev = compare_model(model, analytic.params, [(r.q[k], r.qd[k]) for k in rows],
-                            payload=payload, acceleration=acceleration,
+                            payload=payload, analytic=analytic,
                             torques=[(r.tau[k], r.tau_ext[k]) for k in rows])
         terms, forward = max(terms, dev.terms), max(forward, dev.forward_dynamics)
+    friction = analytic.friction_bound
+    forward_what = ("MuJoCo's qacc vs analytic M^-1 (tau + tau_ext - h - D qd), logged and random "
+                    "torques (rel.)")
+    if friction.any():
+        forward_what += (f"; friction force taken from MuJoCo, bounded by the declared "
+                         f"[{friction[0]:g}, {friction[1]:g}] N m (a smaller friction passes)")
     return [
         Check("model", "model", terms, None, TOLERANCES["model"],
               f"MuJoCo's M, bias, J, tip vs analytic at {len(pick)} logged states (rel.)"),
         Check("forward_dynamics", "model", forward, None, TOLERANCES["forward_dynamics"],
-              "MuJoCo's qacc vs analytic M^-1 (tau + tau_ext - h), logged and random "
-              "torques (rel.)"),
+              forward_what),
     ]

@@ -18,7 +18,7 @@ import numpy as np
 
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
-from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec
+from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec, exact_xml
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 __all__ = ["BACKENDS", "AnalyticPlant", "MujocoPlant", "Observation", "Plant", "make_plant"]
@@ -66,7 +66,7 @@ class MujocoPlant:
         self.effects = effects
         spec = build_spec(true_params, payload=payload, timestep=timestep, effects=effects)
         self.model = spec.compile()
-        self.model_xml = spec.to_xml()
+        self.model_xml = exact_xml(spec)
         self.data = mujoco.MjData(self.model)
         self.ids = ModelIds.of(self.model)
         self.payload = payload
