@@ -17,7 +17,10 @@ from afsmc.check.checks import Check
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.sim.result import RunResult
 
-__all__ = ["RERUN_CHECKS", "rerun_checks", "rerun_not_applicable", "rerun_skipped"]
+__all__ = ["RERUN_CHECKS", "first_failing_row", "rerun_checks", "rerun_not_applicable",
+           "rerun_residuals", "rerun_skipped"]
+
+COMPARED = {"trajectory_q": "q", "trajectory_tip": "x", "trajectory_tau": "tau"}
 
 RERUN_CHECKS = {
     "trajectory_t": "logged times vs the analytic rerun's (s)",
@@ -37,21 +40,46 @@ def rerun_not_applicable(why: str) -> list[Check]:
             for name, detail in RERUN_CHECKS.items()]
 
 
-def rerun_checks(r: RunResult, rerun: RunResult, *, every: int) -> tuple[list[Check], list[str]]:
-    """The four checks of a log ``r`` (thinned by ``every``) against its full-rate ``rerun``."""
-    notes: list[str] = []
+def rerun_residuals(r: RunResult, rerun: RunResult, *, every: int
+                    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The logged rows the rerun reaches, and per row |rerun - log| of q, x and tau (max over
+    the two components): ``(rows, {"q": (n,), "x": (n,), "tau": (n,)})``."""
     steps = np.arange(r.steps) * every
+    rows = np.flatnonzero(steps < rerun.steps)
+    at = steps[rows]
+    return rows, {key: np.abs(getattr(rerun, key)[at] - getattr(r, key)[rows]).max(axis=1)
+                  if len(rows) else np.zeros(0) for key in COMPARED.values()}
+
+
+def first_failing_row(r: RunResult, rerun: RunResult, *, every: int) -> int | None:
+    """The first logged row at which q, x or tau leaves its tolerance (None: none does)."""
+    rows, res = rerun_residuals(r, rerun, every=every)
+    bad = np.zeros(len(rows), dtype=bool)
+    for name, key in COMPARED.items():
+        bad |= res[key] > TOLERANCES[name]
+    hits = np.flatnonzero(bad)
+    return int(rows[hits[0]]) if len(hits) else None
+
+
+def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int | None = None
+                 ) -> tuple[list[Check], list[str]]:
+    """The four checks of a log ``r`` (thinned by ``every``) against its full-rate ``rerun``;
+    ``before_step``: compare only the rows logged before that control step."""
+    notes: list[str] = []
     expected_rows = -(-rerun.steps // every)  # ceil: rows 0, every, ... below rerun.steps
-    inside = steps < rerun.steps
-    rows, at = np.flatnonzero(inside), steps[inside]
+    rows, res = rerun_residuals(r, rerun, every=every)
+    at = rows * every
     if r.steps != expected_rows:
         notes.append(f"the log has {r.steps} rows; the rerun ({rerun.steps} control steps, "
                      f"every {every}th logged) gives {expected_rows}")
     dt = np.abs(rerun.t[at] - r.t[rows]).max() if len(rows) else np.inf
     if r.steps != expected_rows:
         dt = np.inf
-    values = [dt] + [np.abs(getattr(rerun, key)[at] - getattr(r, key)[rows]).max()
-                     if len(rows) else np.inf for key in ("q", "x", "tau")]
-    checks = [Check(name, "dynamic", float(value), None, TOLERANCES[name], detail)
+    kept = slice(None) if before_step is None else at < before_step
+    values = [dt] + [res[key][kept].max() if len(res[key][kept]) else np.inf
+                     for key in COMPARED.values()]
+    until = "" if before_step is None else f" (rows before t = {rerun.t[before_step]:.6g} s)"
+    checks = [Check(name, "dynamic", float(value), None, TOLERANCES[name],
+                    detail + ("" if name == "trajectory_t" else until))
               for (name, detail), value in zip(RERUN_CHECKS.items(), values, strict=True)]
     return checks, notes

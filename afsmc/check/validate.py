@@ -33,7 +33,14 @@ from afsmc.check.checks import Check, ValidationReport
 from afsmc.check.log_kinematics import log_kinematics_checks
 from afsmc.check.model_check import compare_model
 from afsmc.check.replay import replay_checks
-from afsmc.check.rerun import rerun_checks, rerun_not_applicable, rerun_skipped
+from afsmc.check.rerun import (
+    first_failing_row,
+    rerun_checks,
+    rerun_not_applicable,
+    rerun_residuals,
+    rerun_skipped,
+)
+from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
@@ -69,7 +76,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     """Every check on a log read by ``afsmc.log.read``; ``trajectory=False``: no rerun."""
     import yaml
 
-    from afsmc.scenario.build import payload_events, payload_of, run
+    from afsmc.scenario.build import payload_events, payload_of
     from afsmc.scenario.files import scenario_from_dict
 
     if not data.scenario_yaml:
@@ -94,12 +101,44 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     if analytic.not_modelled:
         checks += rerun_not_applicable(analytic.not_modelled)
     elif trajectory:
-        rerun, rerun_notes = rerun_checks(r, run(scn, backend="analytic"), every=every)
+        rerun, rerun_notes = _rerun_checks(scn, r, every)
         checks += rerun
         notes += rerun_notes
     else:
         checks += rerun_skipped("--no-rerun")
     return ValidationReport(name, checks, notes)
+
+
+def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]]:
+    """The rerun checks; where a quantized measurement of the rerun lay within a rounding tie of
+    the log's before they part (``afsmc.check.rounding``), only the rows before it."""
+    from afsmc.scenario.build import build, run
+
+    rerun = run(scn, backend="analytic")
+    checks, notes = rerun_checks(r, rerun, every=every)
+    quanta = {"joint_position": scn.noise.quantization.joint_position,
+              "tip_position": scn.noise.quantization.tip_position
+              if scn.controller.feedback == "sensor" else 0.0}
+    failed = first_failing_row(r, rerun, every=every)
+    if failed is None or not any(v > 0 for v in quanta.values()) or not checks[0].ok:
+        return checks, notes
+    noise = build(scn.model_copy(update={"plant": scn.plant.model_copy(
+        update={"backend": "analytic"})})).sensor_noise
+    n = rerun.steps
+    noise = np.zeros((n, 4, 2)) if noise is None else noise[:n]
+    rows, res = rerun_residuals(r, rerun, every=every)
+    agreed = rows < failed
+    agreement = {"joint_position": float(res["q"][agreed].max(initial=0.0)),
+                 "tip_position": float(res["x"][agreed].max(initial=0.0))}
+    measured = {"joint_position": rerun.q + noise[:, 2], "tip_position": rerun.x + noise[:, 0]}
+    tie = first_rounding_tie(measured, quanta, agreement, before=failed * every + 1)
+    if tie is None:
+        return checks, notes
+    if tie.step == 0:
+        why = tie.describe(0.0) + "; nothing before it"
+        return rerun_not_applicable(why), notes
+    checks, notes = rerun_checks(r, rerun, every=every, before_step=tie.step)
+    return checks, [*notes, tie.describe(float(rerun.t[tie.step]))]
 
 
 def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
