@@ -184,3 +184,32 @@ def test_the_first_rounding_tie_is_the_first_step_within_the_margin_of_a_quantiz
     assert first_rounding_tie({"joint_position": q}, steps, agreement, before=6) is None
     tighter = {"joint_position": 1e-13, "tip_position": 0.0}  # 3e-12 is beyond 10 x 1e-13
     assert first_rounding_tie({"joint_position": q}, steps, tighter, before=10).step == 8
+
+
+def _parting_rerun(log: mcaplog.LogData, step: int, *, on_boundary: bool):
+    """The log's own run as its "rerun", parting from it at ``step`` (torques 1 N m apart),
+    with the joint-1 measurement there put on a rounding boundary of the 1e-4 rad step or not."""
+    rerun = copy.deepcopy(log.result)
+    rerun.series["tau"][step:] += 1.0
+    quantum = 1e-4
+    q1 = rerun.series["q"][step, 0]
+    boundary = (np.floor(q1 / quantum) + 0.5) * quantum
+    rerun.series["q"][step, 0] = boundary if on_boundary else boundary + 0.25 * quantum
+    return rerun
+
+
+@pytest.mark.parametrize("on_boundary", [True, False], ids=["tie", "no_tie"])
+def test_a_rerun_that_parts_at_a_rounding_tie_is_compared_before_it_and_otherwise_fails(
+        logs, monkeypatch, on_boundary):
+    import afsmc.scenario.build as build_module
+
+    log = logs("quantization")
+    rerun = _parting_rerun(log, 600, on_boundary=on_boundary)
+    monkeypatch.setattr(build_module, "run", lambda scn, **kw: rerun)
+    report = validate_data(log, name="quantization")
+    if on_boundary:
+        assert report.verdict == "ok", report.table()
+        assert "rounding boundary" in " ".join(report.notes)
+        assert "rows before t = 0.3 s" in report.check("trajectory_tau").detail
+    else:
+        assert {"trajectory_q", "trajectory_tau"} <= _failed(report)
