@@ -11,58 +11,53 @@ A non-finite value, a singular configuration, a commanded torque above ``max_tor
 limits: a law that asks for it has lost the arm), or a tracking error beyond ``max_error``
 ends the run with status "failed"; Ctrl-C ends it with status "interrupted". No exception
 escapes from the plant or the controller: what was recorded is returned.
+
+Two loops run this one specification. ``python_loop`` below is the reference, readable
+beside the paper, and runs anything. The compiled engine (``afsmc.sim.engine``) runs the same
+steps as numba code calling MuJoCo's C API, with each built-in law as a kernel held equal to
+its readable class by tests; ``simulate`` takes it whenever the run allows (``engine_support``
+says why not otherwise) and records the choice in ``result.info["engine"]``.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from afsmc.arm import kinematics as kin
-from afsmc.arm.params import Payload
 from afsmc.control.base import TaskSpaceController
-from afsmc.sim.plant import Plant
+from afsmc.sim.outcome import PayloadEvent, assemble_result, due, event_record, failure_message
+from afsmc.sim.plant import MujocoPlant, Plant
 from afsmc.sim.result import SERIES, EventRecord, RunResult
 from afsmc.sim.trajectories import Trajectory
 
-__all__ = ["FEEDBACK_MODES", "PayloadEvent", "simulate"]
+__all__ = ["ENGINES", "FEEDBACK_MODES", "PayloadEvent", "engine_support", "python_loop",
+           "simulate"]
 
 FEEDBACK_MODES = ("sensor", "nominal_fk")
-
-
-@dataclass(frozen=True)
-class PayloadEvent:
-    """At time ``t`` (s) grasp ``payload`` (or release, payload None).
-
-    ``update_nominal``: also tell the controller's nominal model (default: it does not know).
-    """
-
-    t: float
-    payload: Payload | None
-    update_nominal: bool = False
-
-    @property
-    def kind(self) -> str:
-        return "grasp" if self.payload is not None else "release"
-
-    def describe(self) -> str:
-        if self.payload is None:
-            return "release payload"
-        p = self.payload
-        return (
-            f"grasp payload m = {p.mass:g} kg, contact point offset "
-            f"({p.offset[0]:g}, {p.offset[1]:g}) m from the link-2 tip"
-            + (" (nominal model updated)" if self.update_nominal else "")
-        )
+ENGINES = ("auto", "compiled", "python")
 
 
 def _finite(a: np.ndarray, b: np.ndarray) -> bool:
     """Every entry of two (2,) vectors is finite: their sum is not if one entry is not (and
     finite entries cannot overflow it: they are bounded far below 1e308 by max_torque)."""
     return math.isfinite(a[0] + a[1] + b[0] + b[1])
+
+
+def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: int = 1,
+                   **_ignored) -> str | None:
+    """Why the compiled engine cannot run this (None: it can)."""
+    from afsmc.control import kernels
+
+    if not isinstance(plant, MujocoPlant):
+        return f"plant {type(plant).__name__}: the compiled engine steps MuJoCo only"
+    if not kernels.supports(controller):
+        return f"law {type(controller).__module__}.{type(controller).__name__} has no kernel"
+    if substeps < 1:
+        return "substeps < 1"
+    return None
 
 
 def simulate(
@@ -84,6 +79,7 @@ def simulate(
     max_torque: float = 1e5,
     name: str = "run",
     progress: Callable[[int, int], None] | None = None,
+    engine: str = "auto",
 ) -> RunResult:
     """Run the closed loop for ``duration`` s at control period ``dt`` s; returns a RunResult.
 
@@ -91,7 +87,79 @@ def simulate(
     sensor_noise: (N, 4, 2) additive noise on [x, xd, q, qd] of the measurement.
     torque_limit: (2,) N m, |tau_i| <= limit_i. feedback: "sensor" (tip sensor) or "nominal_fk"
     (X from the joint angles through the controller's nominal kinematics).
+    engine: "auto" (compiled when ``engine_support`` allows, else the readable loop),
+    "compiled" (ValueError when it cannot) or "python" (the readable reference loop).
     """
+    if feedback not in FEEDBACK_MODES:
+        raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}")
+    args = dict(plant=plant, controller=controller, trajectory=trajectory, duration=duration,
+                dt=dt, q0=q0, qd0=qd0, T_dX=T_dX, sensor_noise=sensor_noise, substeps=substeps,
+                torque_limit=torque_limit, feedback=feedback, events=events,
+                max_error=max_error, max_torque=max_torque, name=name, progress=progress)
+    reason = None if engine == "python" else engine_support(**args)
+    if engine == "compiled" and reason is not None:
+        raise ValueError(f"engine compiled: {reason}")
+    if engine == "python" or reason is not None:
+        result = python_loop(**args)
+        result.info["engine"] = "python"
+        result.info["engine_reason"] = reason or "asked for"
+        return result
+    return _compiled(**args)
+
+
+def _compiled(*, plant, controller, trajectory, duration, dt, q0, qd0, T_dX, sensor_noise,
+              substeps, torque_limit, feedback, events, max_error, max_torque, name,
+              progress) -> RunResult:
+    """One run on the compiled engine: a batch of one member on the plant's own model."""
+    from afsmc.sim import engine
+
+    n = round(duration / dt) + 1
+    t = np.arange(n) * dt
+    member = engine.Member(
+        controller=controller, x_ref=np.concatenate(trajectory.sample(t), axis=1),
+        F_ext=-(np.zeros((n, 2)) if T_dX is None else np.asarray(T_dX, dtype=float)),
+        noise=None if sensor_noise is None else np.asarray(sensor_noise).reshape(n, 8),
+        q0=np.asarray(q0, dtype=float), qd0=np.asarray(qd0, dtype=float),
+        torque_limit=None if torque_limit is None else np.asarray(torque_limit, dtype=float),
+        feedback=feedback, events=tuple(events), max_error=max_error, max_torque=max_torque,
+        name=name)
+    m, ids = plant.model, plant.ids
+    layout = np.array([[m.jnt_qposadr[m.joint("q1").id], m.jnt_dofadr[m.joint("q1").id],
+                        ids.act_tau1, ids.tool_site, m.body_rootid[m.site_bodyid[ids.tool_site]],
+                        ids.tip_pos_adr, ids.tip_vel_adr]])
+    (result,) = engine.run_members(
+        m, plant.data, layout, [member], dt=dt, n=n, substeps=substeps,
+        set_payload=lambda _b, payload: plant.set_payload(payload), progress=progress,
+        info={"substeps": substeps, "feedback": feedback})
+    if progress is not None:
+        progress(n, n)
+    return result
+
+
+def python_loop(
+    *,
+    plant: Plant,
+    controller: TaskSpaceController,
+    trajectory: Trajectory,
+    duration: float,
+    dt: float,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    T_dX: np.ndarray | None = None,
+    sensor_noise: np.ndarray | None = None,
+    substeps: int = 1,
+    torque_limit: np.ndarray | None = None,
+    feedback: str = "sensor",
+    events: tuple[PayloadEvent, ...] = (),
+    max_error: float = 0.5,
+    max_torque: float = 1e5,
+    name: str = "run",
+    progress: Callable[[int, int], None] | None = None,
+) -> RunResult:
+    """The reference loop, one numpy law call and one plant call per step (see the module
+    docstring); ``simulate``'s arguments."""
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
     fk_params = controller.nominal  # nominal_fk: the controller's own model, never the truth
@@ -121,18 +189,16 @@ def simulate(
     k = 0
     try:
         for k in range(n):
-            while pending and pending[0].t <= t[k] + 1e-12:
+            while pending and due(pending[0], t[k]):
                 ev = pending.pop(0)
                 plant.set_payload(ev.payload)
                 if ev.update_nominal:
                     controller.set_nominal_payload(ev.payload)
-                data = {} if ev.payload is None else {"mass": ev.payload.mass,
-                                                      "offset": list(ev.payload.offset)}
-                log.append(EventRecord(float(t[k]), k, ev.kind, ev.describe(), data=data))
+                log.append(event_record(ev, t[k], k))
             obs = plant.observe()
             q, qd, x, xd = obs.q, obs.qd, obs.x, obs.xd
             if not _finite(q, qd):
-                status, message = "failed", f"non-finite state at t = {t[k]:.4f} s"
+                status, message = "failed", failure_message("non-finite state", t[k])
                 break
             rec_q[k], rec_qd[k], rec_x[k], rec_xd[k] = q, qd, x, xd
             ex, ey = x[0] - x_des_f[k][0], x[1] - x_des_f[k][1]  # true error, before noise
@@ -152,21 +218,18 @@ def simulate(
             for arr, key in term_rows:
                 arr[k] = out.terms[key]
             if not _finite(out.tau, out.F):
-                status, message = "failed", f"non-finite torque at t = {t[k]:.4f} s"
+                status, message = "failed", failure_message("non-finite torque", t[k])
                 break
             tau_max = max(abs(out.tau[0]), abs(out.tau[1]))
             if tau_max > max_torque:
                 status = "failed"
-                message = (f"unbounded torque |tau| = {tau_max:.3g} N m > "
-                           f"{max_torque:g} N m at t = {t[k]:.4f} s (near the singularity?)")
+                message = failure_message("unbounded torque", t[k], tau_max,
+                                          max_torque=max_torque)
                 break
             err = math.hypot(ex, ey)
             if err > max_error:
                 status = "failed"
-                message = (
-                    f"tracking error {err:.3g} m exceeds {max_error:g} m at "
-                    f"t = {t[k]:.4f} s: the arm left the path"
-                )
+                message = failure_message("tracking error", t[k], err, max_error=max_error)
                 break
             if k == n - 1:
                 k = n
@@ -176,37 +239,15 @@ def simulate(
             if progress is not None and k % every == 0:
                 progress(k, n)
     except kin.SingularConfiguration as exc:
-        status, message = "failed", f"singular configuration at t = {t[k]:.4f} s: {exc}"
+        status, message = "failed", failure_message("singular", t[k], detail=str(exc))
     except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted at t = {t[k]:.4f} s"
+        status, message = "interrupted", failure_message("interrupted", t[k])
     except (FloatingPointError, np.linalg.LinAlgError) as exc:  # numerical, not programming
-        status, message = "failed", f"numerical failure at t = {t[k]:.4f} s: {exc}"
+        status, message = "failed", failure_message("numerical", t[k], detail=str(exc))
     kept = min(k, n) if status != "ok" else n
-    rec["e"][:kept] = rec_x[:kept] - x_des[:kept]  # e = X - X_d (14), true tip, in bulk
-    level = "info" if status == "ok" else "error"
-    log.append(
-        EventRecord(
-            float(t[min(kept, n - 1)]),
-            kept,
-            "status",
-            f"{status}: {message}" if message else status,
-            level,
-        )
-    )
-    result = RunResult(
-        name=name,
-        controller=controller.name,
-        dt=dt,
-        t=t,
-        series=rec,
-        terms=terms,
-        state=state,
-        state_labels=controller.state_labels,
-        status=status,
-        message=message,
-        events=log,
-        info={"substeps": substeps, "feedback": feedback},
-    )
     if progress is not None:
         progress(n, n)
-    return result if kept == n else result.truncated(kept)
+    return assemble_result(name=name, controller=controller.name, dt=dt, t=t, series=rec,
+                           terms=terms, state=state, state_labels=controller.state_labels,
+                           status=status, message=message, events=log, kept=kept,
+                           info={"substeps": substeps, "feedback": feedback})

@@ -1,0 +1,150 @@
+"""Many runs stepped together: B arms in one MjModel, one compiled loop (afsmc.sim.engine).
+
+Each member is its own copy of the arm's MJCF (``afsmc.arm.mjcf.build_spec`` with its own
+true parameters and payload), attached side by side in one model: its own bodies, joints,
+actuators and sensors, no contacts, so the members never touch. MuJoCo integrates every tree
+on its own, and a member's numbers are the numbers of the same arm alone (tests/
+test_engine_batch.py holds q, qd, tau equal to the single run's, bit for bit). What only a
+picture needs (the light, the base and link capsules, the elbow and tip sites, the joint
+sensors) is left out of the batch model: none of it has mass or enters the dynamics.
+
+``simulate_batch`` takes the arguments of ``runner.simulate`` for each member; the members
+share the time step, the number of steps, the substeps and gravity (``batch_key`` says
+which runs can share a batch).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from afsmc.arm.mjcf import ModelIds, build_spec
+from afsmc.arm.params import ArmParams, Payload
+from afsmc.sim import engine
+from afsmc.sim.result import RunResult
+from afsmc.sim.runner import engine_support
+
+__all__ = ["BatchModel", "batch_key", "simulate_batch"]
+
+VISUAL_ONLY = {"geom": ("base", "link1_geom", "link2_geom"), "site": ("elbow", "tip"),
+               "sensor": ("q1_pos", "q2_pos", "q1_vel", "q2_vel")}
+
+
+def batch_key(run: Mapping[str, Any]) -> tuple | None:
+    """Runs with the same key can share a batch; None: this run needs the readable loop."""
+    if engine_support(**run) is not None:
+        return None
+    n = round(run["duration"] / run["dt"]) + 1
+    return (n, float(run["dt"]), int(run.get("substeps", 1)),
+            float(run["plant"].true_params.g), float(run["plant"].timestep))
+
+
+def _member_spec(arm: ArmParams, payload: Payload | None, timestep: float) -> mujoco.MjSpec:
+    spec = build_spec(arm, payload=payload, timestep=timestep)
+    for light in list(spec.lights):
+        spec.delete(light)
+    for kind, names in VISUAL_ONLY.items():
+        for name in names:
+            spec.delete(getattr(spec, kind)(name))
+    return spec
+
+
+class BatchModel:
+    """B arms in one compiled model, with per-member payload edits."""
+
+    def __init__(self, arms: Sequence[tuple[ArmParams, Payload | None]], timestep: float):
+        parent = mujoco.MjSpec()
+        first = build_spec(arms[0][0], timestep=timestep)
+        parent.option.timestep = first.option.timestep
+        parent.option.integrator = first.option.integrator
+        parent.option.gravity = first.option.gravity
+        parent.option.disableflags = first.option.disableflags
+        parent.compiler.degree = first.compiler.degree
+        for i, (arm, payload) in enumerate(arms):
+            frame = parent.worldbody.add_frame()
+            parent.attach(_member_spec(arm, payload, timestep), prefix=f"m{i}_", frame=frame)
+        self.model = parent.compile()
+        self.data = mujoco.MjData(self.model)
+        self.arms = [a for a, _ in arms]
+        self.timestep = timestep
+        m = self.model
+        rows, self._edit = [], []
+        for i in range(len(arms)):
+            q1 = m.joint(f"m{i}_q1").id
+            tool = m.site(f"m{i}_tool").id
+            rows.append([m.jnt_qposadr[q1], m.jnt_dofadr[q1], m.actuator(f"m{i}_tau1").id, tool,
+                         m.body_rootid[m.site_bodyid[tool]],
+                         m.sensor_adr[m.sensor(f"m{i}_tip_pos").id],
+                         m.sensor_adr[m.sensor(f"m{i}_tip_vel").id]])
+            self._edit.append((tool, m.body(f"m{i}_payload").id))
+        self.layout = np.array(rows, dtype=np.int64)
+
+    def set_payload(self, b: int, payload: Payload | None) -> None:
+        """Member b grasps ``payload`` (None: releases): the fields that
+        ``afsmc.arm.mjcf.apply_payload`` edits, read from the member's own model so built."""
+        alone = build_spec(self.arms[b], payload=payload, timestep=self.timestep).compile()
+        ids = ModelIds.of(alone)
+        tool, body = self._edit[b]
+        m = self.model
+        m.site_pos[tool] = alone.site_pos[ids.tool_site]
+        m.body_pos[body] = alone.body_pos[ids.payload]
+        m.body_mass[body] = alone.body_mass[ids.payload]
+        m.body_inertia[body] = alone.body_inertia[ids.payload]
+
+    def commit_payloads(self) -> None:
+        """MuJoCo's derived constants after edits, keeping the state (as apply_payload)."""
+        d = self.data
+        qpos, qvel = d.qpos.copy(), d.qvel.copy()
+        mujoco.mj_setConst(self.model, d)
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        mujoco.mj_forward(self.model, d)
+
+
+def simulate_batch(runs: Sequence[Mapping[str, Any]], *, full: bool = True,
+                   progress=None) -> list[RunResult]:
+    """Run B simulate() argument sets together; results in order, each as ``simulate`` gives
+    it (``full=False``: only x, x_des, e and tau are recorded, for metrics)."""
+    keys = {batch_key(r) for r in runs}
+    if None in keys or len(keys) != 1:
+        raise ValueError("simulate_batch: the runs need the compiled engine and one "
+                         "time step, length, substeps and gravity (see batch_key)")
+    n, dt, substeps, _, timestep = keys.pop()  # type: ignore[misc]
+    t = np.arange(n) * dt
+    batch = BatchModel([(r["plant"].true_params, r["plant"].payload) for r in runs], timestep)
+    members = []
+    for r in runs:
+        T_dX = r.get("T_dX")
+        noise = r.get("sensor_noise")
+        lim = r.get("torque_limit")
+        members.append(engine.Member(
+            controller=r["controller"], x_ref=np.concatenate(r["trajectory"].sample(t), axis=1),
+            F_ext=-(np.zeros((n, 2)) if T_dX is None else np.asarray(T_dX, dtype=float)),
+            noise=None if noise is None else np.asarray(noise).reshape(n, 8),
+            q0=np.asarray(r["q0"], dtype=float), qd0=np.asarray(r["qd0"], dtype=float),
+            torque_limit=None if lim is None else np.asarray(lim, dtype=float),
+            feedback=r.get("feedback", "sensor"), events=tuple(r.get("events", ())),
+            max_error=r.get("max_error", 0.5), max_torque=r.get("max_torque", 1e5),
+            name=r.get("name", "run")))
+    results = engine.run_members(
+        batch.model, batch.data, batch.layout, members, dt=dt, n=n, substeps=substeps,
+        full=full, set_payload=batch.set_payload, commit_payloads=batch.commit_payloads,
+        progress=progress, info={"substeps": substeps, "batch_size": len(runs)})
+    if any(_bad_state_warnings(batch.data)):  # counted since run_members' mj_resetData
+        # MuJoCo reset the whole batch's state on one member's bad value: run each alone
+        raise BatchReset("MuJoCo reset the batch (bad qpos/qvel/qacc)")
+    for r, res in zip(runs, results, strict=True):
+        res.info["feedback"] = r.get("feedback", "sensor")
+    return results
+
+
+class BatchReset(RuntimeError):
+    """MuJoCo's own checks reset the batch's mjData: the members must be run alone."""
+
+
+def _bad_state_warnings(d: mujoco.MjData) -> tuple[int, ...]:
+    W = mujoco.mjtWarning
+    return tuple(int(d.warning[w].number) for w in (W.mjWARN_BADQPOS, W.mjWARN_BADQVEL,
+                                                    W.mjWARN_BADQACC))

@@ -1,0 +1,92 @@
+"""What both loops (the readable runner and the compiled engine) say about a run, written once:
+payload events and their records, the failure messages, and the RunResult they assemble."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from afsmc.arm.params import Payload
+from afsmc.sim.result import EventRecord, RunResult
+
+__all__ = ["PayloadEvent", "assemble_result", "due", "event_record", "failure_message"]
+
+EVENT_SLACK = 1e-12  # s: an event at t applies at the first control step with t_k >= t - slack
+
+
+@dataclass(frozen=True)
+class PayloadEvent:
+    """At time ``t`` (s) grasp ``payload`` (or release, payload None).
+
+    ``update_nominal``: also tell the controller's nominal model (default: it does not know).
+    """
+
+    t: float
+    payload: Payload | None
+    update_nominal: bool = False
+
+    @property
+    def kind(self) -> str:
+        return "grasp" if self.payload is not None else "release"
+
+    def describe(self) -> str:
+        if self.payload is None:
+            return "release payload"
+        p = self.payload
+        return (
+            f"grasp payload m = {p.mass:g} kg, contact point offset "
+            f"({p.offset[0]:g}, {p.offset[1]:g}) m from the link-2 tip"
+            + (" (nominal model updated)" if self.update_nominal else "")
+        )
+
+
+def due(ev: PayloadEvent, t_k: float) -> bool:
+    """Is the event applied at (before the observation of) the control step at t_k?"""
+    return ev.t <= t_k + EVENT_SLACK
+
+
+def event_record(ev: PayloadEvent, t_k: float, k: int) -> EventRecord:
+    data = {} if ev.payload is None else {"mass": ev.payload.mass,
+                                          "offset": list(ev.payload.offset)}
+    return EventRecord(float(t_k), k, ev.kind, ev.describe(), data=data)
+
+
+def failure_message(kind: str, t_k: float, value: float = float("nan"), *,
+                    max_torque: float = 0.0, max_error: float = 0.0, detail: str = "") -> str:
+    """The message of a run that ended at t_k: ``kind`` is one of non-finite state, singular,
+    non-finite torque, unbounded torque, tracking error, interrupted, numerical."""
+    if kind == "non-finite state":
+        return f"non-finite state at t = {t_k:.4f} s"
+    if kind == "singular":
+        return (f"singular configuration at t = {t_k:.4f} s: "
+                f"{detail or f'Jacobian is singular (|det J| = {abs(value):.3g})'}")
+    if kind == "non-finite torque":
+        return f"non-finite torque at t = {t_k:.4f} s"
+    if kind == "unbounded torque":
+        return (f"unbounded torque |tau| = {value:.3g} N m > {max_torque:g} N m at "
+                f"t = {t_k:.4f} s (near the singularity?)")
+    if kind == "tracking error":
+        return (f"tracking error {value:.3g} m exceeds {max_error:g} m at t = {t_k:.4f} s: "
+                "the arm left the path")
+    if kind == "interrupted":
+        return f"interrupted at t = {t_k:.4f} s"
+    return f"numerical failure at t = {t_k:.4f} s: {detail}"
+
+
+def assemble_result(*, name: str, controller: str, dt: float, t: np.ndarray,
+                    series: dict[str, np.ndarray], terms: dict[str, np.ndarray],
+                    state: np.ndarray, state_labels: tuple[str, ...], status: str,
+                    message: str, events: list[EventRecord], kept: int,
+                    info: dict[str, object]) -> RunResult:
+    """The RunResult of a run that recorded ``kept`` rows: e = x - x_des (14) in bulk, the
+    status record appended, the rows after ``kept`` dropped."""
+    n = len(t)
+    series["e"][:kept] = series["x"][:kept] - series["x_des"][:kept]
+    level = "info" if status == "ok" else "error"
+    events.append(EventRecord(float(t[min(kept, n - 1)]), kept, "status",
+                              f"{status}: {message}" if message else status, level))
+    result = RunResult(name=name, controller=controller, dt=dt, t=t, series=series,
+                       terms=terms, state=state, state_labels=state_labels, status=status,
+                       message=message, events=events, info=info)
+    return result if kept == n else result.truncated(kept)
