@@ -190,18 +190,27 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     _install_sigterm()
     t0 = time.perf_counter()
 
+    tty = sys.stderr.isatty()
+    next_line = [0]  # piped output: a line every 5 % (a terminal gets one line, rewritten)
+
     def on_row(row, done, total):
         live.add(row)
-        if not args.quiet and sys.stderr.isatty():
+        if args.quiet:
+            return
+        if tty:
             sys.stderr.write(f"\r  {done}/{total} runs ({row['status']})")
             sys.stderr.flush()
+        elif done >= next_line[0] or done == total:
+            print(f"  {done}/{total} runs ({100 * done // total}%), "
+                  f"{time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+            next_line[0] = done + max(1, total // 20)
 
     try:
         rows, interrupted = run_sweep(samples, workers=workers, scheduler=args.scheduler,
-                                      log_dir=log_dir, on_row=on_row)
+                                      log_dir=log_dir, on_row=on_row, batch=args.batch)
     finally:
         live.close()
-    if not args.quiet and sys.stderr.isatty():
+    if not args.quiet and tty:
         sys.stderr.write("\n")
     minutes = (time.perf_counter() - t0) / 60.0
     rate = len(rows) / minutes if minutes > 0 else float("nan")
@@ -266,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="an existing Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--out", metavar="DIR", help="output folder (default reports/sweeps/<name>)")
     p.add_argument("--logs", action="store_true", help="keep each run's MCAP log")
+    p.add_argument("--batch", type=int, metavar="N",
+                   help="runs per task, stepped together in one MuJoCo model (default: about "
+                   "ten tasks per worker, 16 to 256 runs each)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_sweep)
 

@@ -119,19 +119,19 @@ def _fma_intrinsic(typingctx, a, b, c):
     return sig, codegen
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _fma(a, b, c):
     """a b + c rounded once (BLAS dgemv's rounding of a 2x2 product, see the docstring)."""
     return _fma_intrinsic(a, b, c)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _mv(m00, m01, m10, m11, x0, x1):
     """numpy's M @ x for a 2x2 M (BLAS dgemv)."""
     return _fma(m00, x0, m01 * x1), _fma(m10, x0, m11 * x1)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _sum(a, n):
     """numpy's add.reduce of a[0:n] (pairwise: sequential below 8 terms, 8 lanes up to 128)."""
     if n < 8:
@@ -154,7 +154,7 @@ def _sum(a, n):
     return res
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _sign(v):
     if v > 0.0:
         return 1.0
@@ -163,7 +163,7 @@ def _sign(v):
     return v  # 0.0, -0.0 or nan, as np.sign
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _basis(s, cen, wid, m, psi):
     """Eq. (60) on one axis, as fuzzy.normalized_basis: psi[0:m] = mu / sum mu."""
     for j in range(m):
@@ -184,7 +184,7 @@ def _basis(s, cen, wid, m, psi):
         psi[jb] = 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _dot(a, b, m, tmp):
     """numpy's (a * b).sum() over m terms."""
     for j in range(m):

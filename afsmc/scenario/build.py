@@ -42,6 +42,7 @@ from afsmc.sim.trajectories import (
 
 __all__ = [
     "Setup",
+    "annotate",
     "build",
     "make_controller",
     "make_trajectory",
@@ -257,7 +258,11 @@ def run(scn: Scenario, *, progress=None, backend: str | None = None) -> RunResul
     if backend is not None and backend != scn.plant.backend:
         scn = scn.model_copy(update={"plant": scn.plant.model_copy(update={"backend": backend})})
     setup = build(scn)
-    result = simulate(**setup.simulate_kwargs(), progress=progress)
+    return annotate(simulate(**setup.simulate_kwargs(), progress=progress), setup)
+
+
+def annotate(result: RunResult, setup: Setup) -> RunResult:
+    """Add what the log records about the setup to ``result.info`` (also for batched runs)."""
     result.info.update(setup.info)
     result.info["adaptive_parameters"] = setup.controller.adaptive_parameters
     result.info["fuzzy_rules"] = setup.controller.fuzzy_rules

@@ -15,7 +15,10 @@ which runs can share a batch).
 
 from __future__ import annotations
 
+import copy
+import functools
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -53,46 +56,41 @@ def _member_spec(arm: ArmParams, payload: Payload | None, timestep: float) -> mu
 
 
 class BatchModel:
-    """B arms in one compiled model, with per-member payload edits."""
+    """B arms in one compiled model, with per-member payload edits.
+
+    The B-member model is compiled once per (B, time step, gravity) from one template arm and
+    cached; each member's own numbers are then written into its bodies and sites (exactly the
+    fields ``build_spec`` sets from the parameters and the payload, read from a single-arm
+    model so built) and ``mj_setConst`` derives the rest, as the compiler does.
+    """
 
     def __init__(self, arms: Sequence[tuple[ArmParams, Payload | None]], timestep: float):
-        parent = mujoco.MjSpec()
-        first = build_spec(arms[0][0], timestep=timestep)
-        parent.option.timestep = first.option.timestep
-        parent.option.integrator = first.option.integrator
-        parent.option.gravity = first.option.gravity
-        parent.option.disableflags = first.option.disableflags
-        parent.compiler.degree = first.compiler.degree
-        for i, (arm, payload) in enumerate(arms):
-            frame = parent.worldbody.add_frame()
-            parent.attach(_member_spec(arm, payload, timestep), prefix=f"m{i}_", frame=frame)
-        self.model = parent.compile()
+        g = arms[0][0].g
+        template = _template(len(arms), float(timestep), float(g))
+        self.model = copy.copy(template.model)
         self.data = mujoco.MjData(self.model)
         self.arms = [a for a, _ in arms]
         self.timestep = timestep
-        m = self.model
-        rows, self._edit = [], []
-        for i in range(len(arms)):
-            q1 = m.joint(f"m{i}_q1").id
-            tool = m.site(f"m{i}_tool").id
-            rows.append([m.jnt_qposadr[q1], m.jnt_dofadr[q1], m.actuator(f"m{i}_tau1").id, tool,
-                         m.body_rootid[m.site_bodyid[tool]],
-                         m.sensor_adr[m.sensor(f"m{i}_tip_pos").id],
-                         m.sensor_adr[m.sensor(f"m{i}_tip_vel").id]])
-            self._edit.append((tool, m.body(f"m{i}_payload").id))
-        self.layout = np.array(rows, dtype=np.int64)
+        self.layout = template.layout
+        self._fields = template.fields
+        for b, (arm, payload) in enumerate(arms):
+            self._write(b, _alone(arm, payload, timestep))
+        self.commit_payloads()
+
+    def _write(self, b: int, alone: mujoco.MjModel) -> None:
+        m, ids = self.model, ModelIds.of(alone)
+        f = self._fields[b]
+        m.body_pos[f["link2"]] = alone.body_pos[ids.link2]
+        for name, src in (("link1", ids.link1), ("link2", ids.link2), ("payload", ids.payload)):
+            m.body_mass[f[name]] = alone.body_mass[src]
+            m.body_ipos[f[name]] = alone.body_ipos[src]
+            m.body_inertia[f[name]] = alone.body_inertia[src]
+        m.body_pos[f["payload"]] = alone.body_pos[ids.payload]
+        m.site_pos[f["tool"]] = alone.site_pos[ids.tool_site]
 
     def set_payload(self, b: int, payload: Payload | None) -> None:
-        """Member b grasps ``payload`` (None: releases): the fields that
-        ``afsmc.arm.mjcf.apply_payload`` edits, read from the member's own model so built."""
-        alone = build_spec(self.arms[b], payload=payload, timestep=self.timestep).compile()
-        ids = ModelIds.of(alone)
-        tool, body = self._edit[b]
-        m = self.model
-        m.site_pos[tool] = alone.site_pos[ids.tool_site]
-        m.body_pos[body] = alone.body_pos[ids.payload]
-        m.body_mass[body] = alone.body_mass[ids.payload]
-        m.body_inertia[body] = alone.body_inertia[ids.payload]
+        """Member b grasps ``payload`` (None: releases), as ``mjcf.apply_payload`` does."""
+        self._write(b, _alone(self.arms[b], payload, self.timestep))
 
     def commit_payloads(self) -> None:
         """MuJoCo's derived constants after edits, keeping the state (as apply_payload)."""
@@ -101,6 +99,46 @@ class BatchModel:
         mujoco.mj_setConst(self.model, d)
         d.qpos[:], d.qvel[:] = qpos, qvel
         mujoco.mj_forward(self.model, d)
+
+
+def _alone(arm: ArmParams, payload: Payload | None, timestep: float) -> mujoco.MjModel:
+    return build_spec(arm, payload=payload, timestep=timestep).compile()
+
+
+@dataclass(frozen=True)
+class _Template:
+    model: mujoco.MjModel
+    layout: np.ndarray
+    fields: list[dict[str, int]]
+
+
+@functools.lru_cache(maxsize=4)
+def _template(B: int, timestep: float, g: float) -> _Template:
+    from afsmc.arm.params import TABLE1_TRUE
+
+    arm = TABLE1_TRUE.replace(g=g)
+    parent = mujoco.MjSpec()
+    first = build_spec(arm, timestep=timestep)
+    parent.option.timestep = first.option.timestep
+    parent.option.integrator = first.option.integrator
+    parent.option.gravity = first.option.gravity
+    parent.option.disableflags = first.option.disableflags
+    parent.compiler.degree = first.compiler.degree
+    member = _member_spec(arm, None, timestep)
+    for i in range(B):
+        parent.attach(member.copy(), prefix=f"m{i}_", frame=parent.worldbody.add_frame())
+    m = parent.compile()
+    rows, fields = [], []
+    for i in range(B):
+        q1 = m.joint(f"m{i}_q1").id
+        tool = m.site(f"m{i}_tool").id
+        rows.append([m.jnt_qposadr[q1], m.jnt_dofadr[q1], m.actuator(f"m{i}_tau1").id, tool,
+                     m.body_rootid[m.site_bodyid[tool]],
+                     m.sensor_adr[m.sensor(f"m{i}_tip_pos").id],
+                     m.sensor_adr[m.sensor(f"m{i}_tip_vel").id]])
+        fields.append({"link1": m.body(f"m{i}_link1").id, "link2": m.body(f"m{i}_link2").id,
+                       "payload": m.body(f"m{i}_payload").id, "tool": tool})
+    return _Template(m, np.array(rows, dtype=np.int64), fields)
 
 
 def simulate_batch(runs: Sequence[Mapping[str, Any]], *, full: bool = True,

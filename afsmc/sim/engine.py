@@ -104,7 +104,7 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                     for i in range(nst[b]):
                         rstate[b, k, i] = state[b, i]
                 else:
-                    light[b, k, 0], light[b, k, 1] = x1, x2
+                    light[k, b, 0], light[k, b, 1] = x1, x2
                 if arr_i[b, 2] >= 0:
                     w = noise[arr_i[b, 2], k]
                     x1, x2, xd1, xd2 = x1 + w[0], x2 + w[1], xd1 + w[2], xd2 + w[3]
@@ -142,7 +142,7 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                         for i in range(3):
                             terms[b, k, i, 0], terms[b, k, i, 1] = term[i, 0], term[i, 1]
                     else:
-                        light[b, k, 2], light[b, k, 3] = t1, t2
+                        light[k, b, 2], light[k, b, 3] = t1, t2
                     tau_max = max(abs(out[2]), abs(out[3]))
                     if not np.isfinite(out[2] + out[3] + out[0] + out[1]):
                         fail = 3
@@ -231,7 +231,7 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
     rec = np.zeros((B, n if full else 0, 16))
     terms = np.zeros((B, n if full else 0, 3, 2))
     rstate = np.zeros((B, n if full else 0, S))
-    light = np.zeros((B, 0 if full else n, 4))
+    light = np.zeros((0 if full else n, B, 4))  # time-major: one step's writes together
     logs: list[list] = [[] for _ in range(B)]
     pending = [sorted(m.events, key=lambda ev: ev.t) for m in members]
     lay = np.ascontiguousarray(layout, dtype=np.int64)
@@ -299,7 +299,7 @@ def _result(b, m: Member, pack, t, dt, n, k, interrupted, status, kept, value, f
                      enumerate(c.term_names)}
         st_rows = np.ascontiguousarray(rstate[b, :, :len(pack[2])])
     else:  # only what the metrics read
-        series = {"x": light[b, :, 0:2].copy(), "tau": light[b, :, 2:4].copy(),
+        series = {"x": light[:, b, 0:2].copy(), "tau": light[:, b, 2:4].copy(),
                   "x_des": np.zeros((n, 2)), "e": np.zeros((n, 2))}
         term_rows, st_rows = {}, np.zeros((n, len(pack[2])))
     series["x_des"][:] = ref[:, 0:2]

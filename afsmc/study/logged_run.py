@@ -12,7 +12,7 @@ from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 from afsmc.study import metrics
 
-__all__ = ["LoggedRun", "default_log_path", "run_and_log"]
+__all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log"]
 
 
 @dataclass
@@ -31,9 +31,14 @@ def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
                 backend: str | None = None) -> LoggedRun:
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
     a failed or interrupted run, so what happened can be inspected."""
+    return log_result(scn, run(scn, progress=progress, backend=backend), out)
+
+
+def log_result(scn: Scenario, result: RunResult, out: Path | str | None) -> LoggedRun:
+    """The metrics row of a finished run of ``scn``, and its log written to ``out`` (None: no
+    log): what ``run_and_log`` does after the run, also for the runs of a batch."""
     import time
 
-    result = run(scn, progress=progress, backend=backend)
     row = metrics.summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
     if out is None:
         return LoggedRun(result, row, None)

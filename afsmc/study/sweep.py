@@ -10,13 +10,16 @@ engine. Varying ``controller.type`` replaces the base controller by that type wi
 
 The engine is dask.distributed: by default a ``LocalCluster`` of N single-threaded worker
 processes; ``scheduler="tcp://host:8786"`` sends the same tasks to an existing cluster. Each task
-is a plain dict (the resolved scenario); workers build their own models and return one metrics
-row. A failed, diverged or invalid sample is a row with its status; it never stops the sweep.
+is a batch of samples (plain dicts: the resolved scenarios); a worker builds them, steps those
+that can share one MuJoCo model together on the compiled engine (``afsmc.sim.batch``), and
+returns one metrics row per sample, the row the sample gives when run alone. A failed, diverged
+or invalid sample is a row with its status; it never stops the sweep.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import signal
 import time
 from collections.abc import Callable, Iterator
@@ -34,9 +37,11 @@ __all__ = [
     "METRIC_COLUMNS",
     "Sample",
     "SweepSpec",
+    "default_batch",
     "expand",
     "load_sweep",
     "run_sample",
+    "run_samples",
     "run_sweep",
 ]
 
@@ -201,23 +206,88 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     from afsmc.study.logged_run import run_and_log
 
     t0 = time.perf_counter()
-    row: dict[str, Any] = {"run_id": sample.run_id, "base": sample.base, **sample.values}
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
         # run_and_log builds the run; its preflight refuses a bad path or gain (UserError)
-        out = None if log_dir is None else Path(log_dir) / f"{scn.name}.mcap"
-        logged = run_and_log(scn, out)
-        row["controller"] = logged.result.controller
-        row["status"] = logged.result.status
-        row["message"] = logged.result.message
-        for key in METRIC_COLUMNS:
-            row[key] = float(logged.metrics.get(key, float("nan")))
+        row = _row(sample, run_and_log(scn, _log_path(log_dir, scn)))
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
         row = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[str, Any]]:
+    """Run a batch of samples (one Dask task): the samples that can share a compiled batch
+    (``afsmc.sim.batch.batch_key``) are stepped together in one MuJoCo model, the others run
+    alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
+    alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
+    from afsmc.scenario.build import annotate, build
+    from afsmc.scenario.files import scenario_from_dict
+    from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
+    from afsmc.study.logged_run import log_result
+
+    rows: dict[int, dict[str, Any]] = {}
+    groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
+    for sample in samples:
+        t0 = time.perf_counter()
+        try:
+            scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+            setup = build(scn)
+            key = batch_key(setup.simulate_kwargs())
+        except UserError as exc:
+            rows[sample.run_id] = _error_row(sample, "invalid", str(exc))
+        except Exception as exc:
+            rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+        else:
+            if key is None:
+                rows[sample.run_id] = run_sample(sample, log_dir)
+            else:
+                groups.setdefault(key, []).append((sample, scn, setup))
+            continue
+        rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
+    for group in groups.values():
+        t0 = time.perf_counter()
+        try:
+            results = simulate_batch([setup.simulate_kwargs() for _, _, setup in group],
+                                     full=log_dir is not None)
+        except BatchReset:  # MuJoCo reset the shared state: each run alone, as it would be
+            for sample, _, _ in group:
+                rows[sample.run_id] = run_sample(sample, log_dir)
+            continue
+        for (sample, scn, setup), result in zip(group, results, strict=True):
+            try:
+                logged = log_result(scn, annotate(result, setup), _log_path(log_dir, scn))
+                rows[sample.run_id] = _row(sample, logged)
+            except Exception as exc:
+                rows[sample.run_id] = _error_row(sample, "error",
+                                                 f"{type(exc).__name__}: {exc}")
+        share = (time.perf_counter() - t0) / len(group)
+        for sample, _, _ in group:
+            rows[sample.run_id]["wall_s"] = share
+    return [rows[s.run_id] for s in samples]
+
+
+def _log_path(log_dir: str | None, scn) -> Path | None:
+    return None if log_dir is None else Path(log_dir) / f"{scn.name}.mcap"
+
+
+def _row(sample: Sample, logged) -> dict[str, Any]:
+    """The results.csv row of a finished run."""
+    row: dict[str, Any] = {"run_id": sample.run_id, "base": sample.base, **sample.values}
+    row["controller"] = logged.result.controller
+    row["status"] = logged.result.status
+    row["message"] = logged.result.message
+    for key in METRIC_COLUMNS:
+        row[key] = float(logged.metrics.get(key, float("nan")))
+    return row
+
+
+def default_batch(total: int, workers: int) -> int:
+    """Samples per task: about ten tasks per worker (progress and balance), at least 16 runs
+    per batch (the per-run cost of a batch flattens out above that), at most 256."""
+    return max(1, min(total, max(16, math.ceil(total / (10 * max(workers, 1)))), 256))
 
 
 def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
@@ -230,22 +300,26 @@ def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
 def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = None,
               log_dir: str | None = None,
               on_row: Callable[[dict[str, Any], int, int], None] | None = None,
-              ) -> tuple[list[dict[str, Any]], bool]:
+              batch: int | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run every sample; returns (rows in run-id order, interrupted?). ``workers=0``: serial,
-    in this process. ``on_row(row, done, total)`` is called as each row arrives."""
+    in this process. ``on_row(row, done, total)`` is called as each row arrives. ``batch``:
+    samples per task, stepped together (``run_samples``; default ``default_batch``)."""
     rows: list[dict[str, Any]] = []
     total = len(samples)
+    size = batch or default_batch(total, workers)
+    if size < 1:
+        raise UserError("--batch: must be >= 1")
+    chunks = [samples[i:i + size] for i in range(0, total, size)]
     interrupted = False
     if workers == 0 and scheduler is None:
         try:
-            for s in samples:
-                row = run_sample(s, log_dir)
-                if row["status"] == "interrupted":  # Ctrl-C inside the run: not a finished row
-                    interrupted = True
-                    break
-                rows.append(row)
-                if on_row:
-                    on_row(row, len(rows), total)
+            for chunk in chunks:
+                for row in run_samples(chunk, log_dir):
+                    if row["status"] == "interrupted":  # Ctrl-C inside a run: not finished
+                        raise KeyboardInterrupt
+                    rows.append(row)
+                    if on_row:
+                        on_row(row, len(rows), total)
         except KeyboardInterrupt:
             interrupted = True
         return sorted(rows, key=lambda r: r["run_id"]), interrupted
@@ -271,18 +345,20 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
             raise UserError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     futures = []
     try:
-        futures = client.map(run_sample, samples, log_dir=log_dir, pure=False)
-        sample_of = {f.key: s for f, s in zip(futures, samples, strict=True)}
+        futures = client.map(run_samples, chunks, log_dir=log_dir, pure=False)
+        chunk_of = {f.key: c for f, c in zip(futures, chunks, strict=True)}
         for future in as_completed(futures):
             try:
-                row = future.result()
-            except Exception as exc:  # the worker died under it (KilledWorker, ...): a row
-                row = _error_row(sample_of[future.key], "error", f"{type(exc).__name__}: {exc}")
-            if row["status"] == "interrupted":  # a worker got a Ctrl-C of its own
-                raise KeyboardInterrupt
-            rows.append(row)
-            if on_row:
-                on_row(row, len(rows), total)
+                batch_rows = future.result()
+            except Exception as exc:  # the worker died under it (KilledWorker, ...): rows
+                batch_rows = [_error_row(s, "error", f"{type(exc).__name__}: {exc}")
+                              for s in chunk_of[future.key]]
+            for row in batch_rows:
+                if row["status"] == "interrupted":  # a worker got a Ctrl-C of its own
+                    raise KeyboardInterrupt
+                rows.append(row)
+                if on_row:
+                    on_row(row, len(rows), total)
     except KeyboardInterrupt:
         interrupted = True
     finally:
