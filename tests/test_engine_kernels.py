@@ -1,0 +1,123 @@
+"""The compiled kernels compute what the readable laws compute: one step over random states,
+and whole runs (q, qd, tau, status) on the compiled engine against the readable loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from afsmc.arm.params import Payload
+from afsmc.control import kernels as K
+from afsmc.scenario.build import build
+from afsmc.sim.runner import simulate
+
+from .conftest import random_states
+from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
+
+REL = 1e-12  # numpy's exp/tanh and libm's differ in the last bit now and then (~1e-16)
+
+VARIANTS = {name: (path, {}) for name, path in ALL_CONTROLLER_SCENARIOS.items()}
+VARIANTS["afsmc80_tanh"] = ("paper/step3_2_afsmc80.yaml", {"controller.gamma_mode": "tanh"})
+VARIANTS["afsmc61_9_rules"] = ("paper/step3_1_afsmc61.yaml",
+                               {"controller.rules": {"count": 9, "half_range": 0.3}})
+
+
+def close(a, b, rel: float = REL) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = max(1.0, float(np.abs(b).max())) if b.size else 1.0
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rel * scale))
+
+
+def _controller(name: str, nominal_payload: Payload | None = None):
+    path, sets = VARIANTS[name]
+    c = build(shipped(path, duration=0.1, **sets)).controller
+    c.set_nominal_payload(nominal_payload)
+    return c
+
+
+@pytest.mark.parametrize("name", sorted(VARIANTS))
+@pytest.mark.parametrize("nominal_payload", [None, Payload(1.5, (0.1, -0.05))],
+                         ids=["bare", "payload"])
+def test_one_kernel_step_equals_the_readable_law_over_random_states(name, nominal_payload):
+    c = _controller(name, nominal_payload)
+    rng = np.random.default_rng(7)
+    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
+    for q, qd in random_states(40, seed=3):
+        c.reset()
+        c.state = c.state + rng.normal(0.0, 5.0, c.state.size) * (c.state != 0)
+        code, par, st = K.pack(c)
+        x, xd = rng.normal(0.5, 0.3, 2), rng.normal(0.0, 0.5, 2)
+        ref = rng.normal(0.0, 0.5, 6)
+        args = (*q, *qd, *x, *xd, *ref)
+        assert K.law_step(code, par, st, *args, out, terms, scratch)
+        want = c.step(q=q, qd=qd, x=x, xd=xd, x_des=ref[0:2], xd_des=ref[2:4],
+                      xdd_des=ref[4:6])
+        assert close(out[0:2], want.F) and close(out[2:4], want.tau) and close(out[4:6], want.s)
+        for i, key in enumerate(c.term_names):
+            assert close(terms[i], want.terms[key]), key
+        assert close(st, c.state)
+
+
+def test_a_kernel_refuses_the_singular_configuration_as_the_readable_law_does():
+    c = _controller("afsmc80")
+    code, par, st = K.pack(c)
+    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
+    assert not K.law_step(code, par, st, 0.3, 0.0, 0.0, 0.0, *np.zeros(10), out, terms, scratch)
+    assert abs(out[6]) < 1e-12
+
+
+def test_a_subclass_of_a_built_in_law_has_no_kernel():
+    from afsmc.control.smc import SMC36
+
+    class Louder(SMC36):
+        def force(self, sl, model):
+            F, terms = super().force(sl, model)
+            return 2.0 * F, terms
+
+    c = _controller("smc")
+    louder = Louder(nominal=c.nominal, lam=c.lam, dt=c.dt, K=c.K, beta=c.beta)
+    assert K.supports(c) and not K.supports(louder)
+
+
+RUNS = {
+    **{name: (path, {}) for name, path in ALL_CONTROLLER_SCENARIOS.items()},
+    "afsmc80_tanh": VARIANTS["afsmc80_tanh"],
+    "grasp_nominal_updated": ("payload_grasp.yaml", {"plant.events": [
+        {"t": 0.2, "grasp": {"mass": 2.0, "offset": [0.1, 0.05]}, "update_nominal": True},
+        {"t": 0.4, "release": True, "update_nominal": True}]}),
+    "grasp_unknown": ("payload_grasp.yaml", {"plant.events": [
+        {"t": 0.0, "grasp": {"mass": 1.0, "offset": [0.1, 0.0]}},
+        {"t": 0.3, "release": True}]}),
+    "sensor_noise": ("paper/step3_2_afsmc80.yaml", {"noise.tip_position": 1e-4,
+                                                    "noise.joint_position": 1e-4}),
+    "nominal_fk": ("paper/step1_smc.yaml", {"controller.feedback": "nominal_fk"}),
+    "torque_limit_substeps": ("paper/step3_3_shahnazi.yaml",
+                              {"plant.torque_limit": [60.0, 30.0], "plant.substeps": 2}),
+    "leaves_the_path": ("paper/step2_fsmc.yaml", {"max_error": 0.0284}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_a_compiled_run_equals_the_readable_loop(name):
+    path, sets = RUNS[name]
+    scn = shipped(path, **{"duration": 0.5, **sets})
+    ref = simulate(**build(scn).simulate_kwargs(), engine="python")
+    fast = simulate(**build(scn).simulate_kwargs())
+    assert fast.info["engine"] == "compiled" and ref.info["engine"] == "python"
+    assert (fast.status, fast.message, fast.steps) == (ref.status, ref.message, ref.steps)
+    assert [e.message for e in fast.events] == [e.message for e in ref.events]
+    for key in ("q", "qd"):
+        assert np.abs(fast.series[key] - ref.series[key]).max(initial=0.0) <= 1e-12, key
+    for key in ("x", "xd", "e", "s", "F", "tau", "tau_ext", "x_des", "F_ext"):
+        assert close(fast.series[key], ref.series[key]), key
+    for key in ref.terms:
+        assert close(fast.terms[key], ref.terms[key]), key
+    assert fast.state_labels == ref.state_labels and close(fast.state, ref.state)
+    if name == "leaves_the_path":
+        assert ref.status == "failed" and "tracking error" in ref.message
+
+
+def test_the_analytic_backend_falls_back_to_the_readable_loop_and_says_why():
+    scn = shipped("paper/step1_smc.yaml", duration=0.05, **{"plant.backend": "analytic"})
+    res = simulate(**build(scn).simulate_kwargs())
+    assert res.info["engine"] == "python" and "MuJoCo only" in res.info["engine_reason"]
