@@ -2,9 +2,10 @@
 
     .venv/bin/python bench/check_targets.py [--json bench/results/latest.json]
 
-Runs ``afsmc bench`` (afsmc/study/bench.py) and checks the targets of the performance issue on
-AFSMC (80): loop_ratio <= 2, logged_ratio <= 4, solve_ivp_speedup >= 10. Timings depend on the
-machine and its load; run it on an idle machine.
+Runs ``afsmc bench`` (afsmc/study/bench.py) and checks the targets of the performance issue:
+loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other law, logged_ratio <= 3, batch_ratio
+<= 0.5 (batch of 256), the robustness sweep (200 runs of 5 s, 2 workers) <= 15 s,
+solve_ivp_speedup >= 10. Timings depend on the machine and its load; run it on an idle machine.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from afsmc.study.bench import LOGGED_CONTROLLER, TARGETS, format_table, run_bench, write_json
+from afsmc.study.bench import format_table, run_bench, target_checks, write_json
 
 
 def main() -> int:
@@ -21,16 +22,9 @@ def main() -> int:
     parser.add_argument("--ivp-budget", type=float, default=60.0)
     args = parser.parse_args()
     res = run_bench(ivp_budget_s=args.ivp_budget)
-    print(format_table(res))
+    print(format_table(res).rsplit("\n\n", 1)[0])
     write_json(res, args.json)
-    checks = {
-        f"loop_ratio[{LOGGED_CONTROLLER}] <= {TARGETS['loop_ratio']}":
-            res["loop_ratio"][LOGGED_CONTROLLER] <= TARGETS["loop_ratio"],
-        f"logged_ratio <= {TARGETS['logged_ratio']}":
-            res["logged_ratio"] <= TARGETS["logged_ratio"],
-        f"solve_ivp_speedup >= {TARGETS['solve_ivp_speedup']}":
-            res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"],
-    }
+    checks = target_checks(res)
     for name, ok in checks.items():
         print(f"{'met    ' if ok else 'NOT met'}  {name}")
     return 0 if all(checks.values()) else 1

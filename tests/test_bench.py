@@ -12,7 +12,8 @@ from afsmc.study.bench import _paper_scenario, solve_ivp_closed_loop, solve_ivp_
 
 KEYS = ("bare_mj_step_us", "closed_loop_step_us", "loop_ratio", "controller_call_us",
         "adaptive_parameters", "fuzzy_rules", "logged_step_us", "logged_ratio",
-        "mcap_messages_per_s", "solve_ivp_speedup")
+        "mcap_messages_per_s", "solve_ivp_speedup", "batch_ratio", "batch_size",
+        "sweep_arm_steps_per_s", "met")
 
 
 def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
@@ -20,7 +21,10 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     assert main(["bench", "--quick", "--quiet", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     assert set(KEYS) <= set(res)
-    assert set(res["loop_ratio"]) == {"smc", "fsmc", "afsmc61", "afsmc80", "shahnazi"}
+    assert set(res["loop_ratio"]) == {"smc19", "smc", "fsmc", "afsmc61", "afsmc80", "shahnazi",
+                                      "smc_boundary", "computed_torque", "super_twisting"}
+    assert set(res["engine"].values()) == {"compiled"}
+    assert res["batch_ratio"] > 0 and res["sweep_arm_steps_per_s"] > 0
     assert all(v > 0 for v in res["closed_loop_step_us"].values())
     assert res["adaptive_parameters"]["smc"] == 0
     assert res["adaptive_parameters"]["afsmc80"] == 10  # 2 axes x 5 rules

@@ -2,8 +2,13 @@
 
 Both plants hold the torque tau (N m) and the external generalized force tau_ext (N m) constant
 over a step (zero-order hold), integrate with RK4 at the same time step, and measure the tool
-point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor. The plant is
-the only place that touches ``MjData``.
+point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor.
+
+Who touches MuJoCo's data: an ``MjData`` is stepped only in ``afsmc/sim``, by this plant (the
+readable loop) or by the compiled engine (``engine``, ``batch``: on this plant's model and data
+for one run, on a batch model of its own for many). ``afsmc/arm/mjcf`` builds and edits models
+(a payload's grasp); ``afsmc/check`` owns its own ``MjData`` to compare MuJoCo's dynamics with
+the analytic model; ``afsmc bench`` times a bare ``mj_step`` on a plant's model.
 """
 
 from __future__ import annotations

@@ -1,19 +1,25 @@
-"""``afsmc bench``: what a closed-loop step, a control law and a log cost, side by side.
+"""``afsmc bench``: what a closed-loop step, a batch, a sweep, a control law and a log cost.
 
 Everything is measured in one process, as the median of ``repeats`` timings (``perf_counter``),
-on the paper scenarios (Table 1 arm, dt = 0.5 ms, RK4):
+on the paper scenarios and baselines (Table 1 arm, dt = 0.5 ms, RK4):
 
-- ``bare_mj_step_us``: one bare ``mj_step`` of the arm (RK4, no Python work between steps);
-- ``closed_loop_step_us[c]``: one step of ``simulate()`` (sensor read, control law, recording
-  into the result arrays, physics), no file; ``loop_ratio[c]`` = it / bare step;
-- ``controller_call_us[c]``, ``adaptive_parameters[c]``, ``fuzzy_rules[c]``: the law alone;
+- ``bare_mj_step_us``: one bare ``mj_step`` of the arm from Python (RK4, nothing between steps);
+- ``closed_loop_step_us[c]``: one step of ``simulate()`` (the compiled engine: sensor read,
+  control law kernel, recording into the result arrays, physics), no file, for each of the
+  nine laws; ``loop_ratio[c]`` = it / bare step, within each repeat;
+- ``controller_call_us[c]``, ``adaptive_parameters[c]``, ``fuzzy_rules[c]``: the readable law
+  alone (``controller.step``, the paper's measure of a law's cost);
+- ``batch_step_us``, ``batch_ratio``, ``batch_size``: ``simulate_batch`` of ``batch_size``
+  AFSMC (80) runs (each its own arm and nominal model) per arm-step, and / bare step;
+- ``sweep_wall_s``, ``sweep_arm_steps_per_s``: ``run_sweep`` of scenarios/sweeps/robustness.yaml
+  (200 runs of 5 s) on a LocalCluster of ``sweep_workers`` processes, Dask start included;
 - ``logged_step_us``, ``logged_ratio``: a whole AFSMC(80) run plus writing its MCAP log at full
   rate (every data topic one message per control step), per step;
 - ``mcap_messages_per_s``: messages in that log / the time to write it;
 - ``solve_ivp_speedup``: wall time of the 10 s AFSMC(80) paper run through ``scipy.integrate.
   solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``;
-  ``solve_ivp_per_period_speedup``: the same against the sampled-data loop with one solve_ivp
-  call per control period (the closest alternative to what ``simulate()`` does).
+  ``solve_ivp_per_period_speedup``: the same against ``simulate()`` on a plant that integrates
+  each control period with one solve_ivp call (the closest alternative to our RK4 plant).
 
 Numbers depend on the machine and its load; the ``targets`` of the performance issue are
 printed beside them. Nothing here is a test: CI only runs a smoke version (``quick=True``).
@@ -33,13 +39,24 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
-from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
+from afsmc.scenario.shipped import scenario_path
+from afsmc.study.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 
-__all__ = ["LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench", "solve_ivp_closed_loop",
-           "solve_ivp_per_period", "write_json"]
+__all__ = ["LAWS", "LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench",
+           "solve_ivp_closed_loop", "solve_ivp_per_period", "target_checks", "write_json"]
 
 LOGGED_CONTROLLER = "afsmc80"
-TARGETS = {"loop_ratio": 2.0, "logged_ratio": 4.0, "solve_ivp_speedup": 10.0}
+#: the performance issue's targets: loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other
+#: law, logged_ratio <= 3, batch_ratio <= 0.5 (batch >= 256), the robustness sweep <= 15 s
+TARGETS = {"loop_ratio": 2.0, "loop_ratio_afsmc80": 1.5, "logged_ratio": 3.0,
+           "batch_ratio": 0.5, "sweep_wall_s": 15.0, "solve_ivp_speedup": 10.0}
+BATCH_SIZE = 256
+SWEEP_FILE = "sweeps/robustness.yaml"
+LAWS = {"smc19": "baselines/smc19", "smc": "paper/step1_smc", "fsmc": "paper/step2_fsmc",
+        "afsmc61": "paper/step3_1_afsmc61", "afsmc80": "paper/step3_2_afsmc80",
+        "shahnazi": "paper/step3_3_shahnazi", "smc_boundary": "baselines/smc_boundary",
+        "computed_torque": "baselines/computed_torque",
+        "super_twisting": "baselines/super_twisting"}
 
 
 def _median_time(fn: Callable[[], Any], repeats: int) -> float:
@@ -54,8 +71,7 @@ def _median_time(fn: Callable[[], Any], repeats: int) -> float:
 def _paper_scenario(controller: str, duration: float):
     from afsmc.scenario.files import load_scenario
 
-    name = next(s for s in PAPER_STEPS if s.endswith(f"_{controller}"))
-    return load_scenario(scenario_path(f"paper/{name}.yaml"), [("duration", duration)])
+    return load_scenario(scenario_path(f"{LAWS[controller]}.yaml"), [("duration", duration)])
 
 
 def bare_mj_step_us(steps: int, repeats: int) -> float:
@@ -115,104 +131,46 @@ def logged_run(scn, repeats: int) -> tuple[float, float, int]:
     return float(np.median(totals)) / steps * 1e6, float(np.median(writes)), messages
 
 
-class _OverBudget(Exception):
-    pass
-
-
-def solve_ivp_closed_loop(scn, *, rtol: float = 1e-6, atol: float = 1e-9,
-                          budget_s: float | None = None) -> dict[str, Any]:
-    """The same closed loop as one continuous ODE y = (q, qd, state), integrated by
-    ``scipy.integrate.solve_ivp`` (RK45) on the analytic model: the controller is evaluated
-    inside the right-hand side, the disturbance is the scenario's sine.
-
-    A sgn(s) law makes this ODE discontinuous on s = 0 (a Filippov system): RK45 keeps
-    rejecting steps across the switching surface and crawls. ``budget_s`` stops it after that
-    many seconds of wall time. Returns {finished, t_reached, seconds, nfev, q_end, sol}.
-    """
-    from scipy.integrate import solve_ivp
-
-    from afsmc.arm import kinematics as kin
+def batch_step_us(scn, size: int) -> float:
+    """µs per arm-step of ``simulate_batch`` (metrics record) of ``size`` runs of ``scn``, each
+    with its own nominal m1 and true m2 (seeded), from the built setups to the results."""
     from afsmc.scenario.build import build
-    from afsmc.sim.plant import AnalyticPlant
+    from afsmc.sim.batch import simulate_batch
 
-    setup = build(scn)
-    ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
-    accel = AnalyticPlant(arm, timestep=scn.dt).acceleration  # eq. (1), true parameters
-    if [d.type for d in scn.disturbance] != ["sine"]:
-        raise ValueError("solve_ivp_closed_loop: the disturbance must be one sine (the paper's)")
-    amp = np.asarray(scn.disturbance[0].amplitude, dtype=float)
-    omega = float(scn.disturbance[0].omega)
-    ns = ctrl.state.size
-
-    reached = [0.0, 0]
+    rng = np.random.default_rng(0)
+    runs = []
+    for _ in range(size):
+        member = scn.model_copy(update={
+            "nominal": scn.nominal.model_copy(update={"m1": float(rng.uniform(4.0, 6.0))}),
+            "plant": scn.plant.model_copy(update={"m2": float(rng.uniform(3.2, 4.8))})})
+        runs.append(build(member).simulate_kwargs())
     t0 = time.perf_counter()
-
-    def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        reached[0], reached[1] = max(reached[0], t), reached[1] + 1
-        if budget_s is not None and time.perf_counter() - t0 > budget_s:
-            raise _OverBudget
-        q, qd = y[0:2], y[2:4]
-        ctrl.state = y[4:]
-        x_d, xd_d, xdd_d = (a[0] for a in traj.sample(np.array([t])))
-        J_true = kin.jacobian(q, arm)
-        model = ctrl.model(q, qd)
-        sl = ctrl.sliding(model, kin.tip_position(q, arm), J_true @ qd, x_d, xd_d, xdd_d)
-        F, _ = ctrl.force(sl, model)
-        tau = model.J.T @ F + J_true.T @ (-amp * np.sin(omega * t))
-        return np.concatenate([qd, accel(q, qd, tau), ctrl.rate(sl) if ns else np.zeros(0)])
-
-    y0 = np.concatenate([setup.q0, setup.qd0, ctrl.state])
-    try:
-        sol = solve_ivp(rhs, (0.0, scn.duration), y0, method="RK45", rtol=rtol, atol=atol)
-    except _OverBudget:
-        return {"finished": False, "t_reached": reached[0], "nfev": reached[1],
-                "seconds": time.perf_counter() - t0, "q_end": None, "sol": None}
-    return {"finished": sol.status == 0, "t_reached": float(sol.t[-1]), "nfev": int(sol.nfev),
-            "seconds": time.perf_counter() - t0, "q_end": sol.y[0:2, -1], "sol": sol}
+    results = simulate_batch(runs, full=False)
+    seconds = time.perf_counter() - t0
+    if any(r.status != "ok" for r in results):
+        raise RuntimeError(f"{scn.name}: a batch member failed")
+    return seconds / (size * (results[0].steps - 1)) * 1e6
 
 
-def solve_ivp_per_period(scn) -> dict[str, Any]:
-    """The same sampled-data loop as ``simulate()`` (zero-order hold on tau and the disturbance
-    over each control period, the tip measured on the true arm), with the plant integrated by
-    one ``solve_ivp`` (RK45, rtol 1e-6) call per period on the analytic model instead of RK4.
-    Returns {seconds, nfev, q}: q (N, 2) is the joint trajectory at the control instants."""
-    from scipy.integrate import solve_ivp
+def sweep_throughput(*, workers: int, quick: bool) -> dict[str, float]:
+    """Wall time and arm-steps per second of ``run_sweep`` over the robustness sweep."""
+    from afsmc.study.sweep import expand, load_sweep, run_sweep
 
-    from afsmc.arm import kinematics as kin
-    from afsmc.scenario.build import build
-    from afsmc.sim.plant import AnalyticPlant
-
-    setup = build(scn)
-    ctrl, traj, arm = setup.controller, setup.trajectory, setup.plant.true_params
-    accel = AnalyticPlant(arm, timestep=scn.dt).acceleration  # eq. (1), true parameters
-    n = round(scn.duration / scn.dt) + 1
-    ts = np.arange(n) * scn.dt
-    x_des, xd_des, xdd_des = traj.sample(ts)
-    F_ext = -np.asarray(setup.T_dX)
-
-    def rhs(_t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        return np.concatenate([y[2:], accel(y[:2], y[2:], tau)])
-
+    samples = list(expand(*load_sweep(scenario_path(SWEEP_FILE))))
+    if quick:
+        samples = samples[::50]
+        for s in samples:
+            s.scenario["duration"] = 0.1
     t0 = time.perf_counter()
-    ctrl.reset()
-    q, qd = setup.q0.copy(), setup.qd0.copy()
-    qs, nfev = np.zeros((n, 2)), 0
-    qs[0] = q
-    for k in range(n - 1):
-        J = kin.jacobian(q, arm)
-        out = ctrl.step(q=q, qd=qd, x=kin.tip_position(q, arm), xd=J @ qd, x_des=x_des[k],
-                        xd_des=xd_des[k], xdd_des=xdd_des[k])
-        tau = out.tau + J.T @ F_ext[k]
-        sol = solve_ivp(rhs, (ts[k], ts[k + 1]), np.concatenate([q, qd]), args=(tau,),
-                        method="RK45", rtol=1e-6, atol=1e-9)
-        nfev += int(sol.nfev)
-        q, qd = sol.y[:2, -1], sol.y[2:, -1]
-        qs[k + 1] = q
-    return {"seconds": time.perf_counter() - t0, "nfev": nfev, "q": qs}
+    rows, _ = run_sweep(samples, workers=0 if quick else workers)
+    wall = time.perf_counter() - t0
+    steps = sum(round(s.scenario["duration"] / s.scenario.get("dt", 5e-4)) for s in samples)
+    return {"sweep_runs": len(rows), "sweep_wall_s": wall, "sweep_arm_steps_per_s": steps / wall,
+            "sweep_ok": sum(r["status"] == "ok" for r in rows)}
 
 
 def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None,
-              ivp_budget_s: float = 60.0,
+              ivp_budget_s: float = 60.0, sweep_workers: int = 2,
               progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """All measurements as one JSON-ready dict. ``quick``: short runs (a smoke test).
     ``ivp_budget_s``: wall-time budget of the solve_ivp run (see ``solve_ivp_closed_loop``)."""
@@ -220,43 +178,56 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     from afsmc.study.cost import controller_call_us
 
     say = progress or (lambda _msg: None)
-    names = controllers or tuple(s.split("_", 2)[-1] for s in PAPER_STEPS)
+    names = controllers or tuple(LAWS)
     loop_duration, repeats = (0.2, 1) if quick else (2.0, 5)
     say("warm-up")  # the first seconds of a process run up to 2x slower (clocks, caches)
     closed_loop_step_us(_paper_scenario(LOGGED_CONTROLLER, 0.1 if quick else 3.0), 1)
     # the machine's speed drifts (a shared VM: +-30 % over seconds), so every repeat times the
-    # bare step and each closed loop back to back, and the ratio is taken within a repeat
+    # bare step, each closed loop and the batch back to back; ratios are taken within a repeat
     scenarios = {name: _paper_scenario(name, loop_duration) for name in names}
+    batch_scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 1.0)
+    size = 8 if quick else BATCH_SIZE
+    batch_step_us(batch_scn, size)  # compiles the batch model of this size once (cached)
     bare_us: list[float] = []
+    batch_us: list[float] = []
     step_us: dict[str, list[float]] = {name: [] for name in names}
     results = {}
     for r in range(repeats):
-        say(f"bare mj_step and closed loops, repeat {r + 1} of {repeats}")
+        say(f"bare mj_step, closed loops and a batch, repeat {r + 1} of {repeats}")
         bare_us.append(bare_mj_step_us(500 if quick else 4000, 1))
         for name in names:
             us, results[name] = closed_loop_step_us(scenarios[name], 1)
             step_us[name].append(us)
+        batch_us.append(batch_step_us(batch_scn, size))
     bare = float(np.median(bare_us))
     out: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(),
                     "mujoco": mujoco.__version__, "numpy": np.__version__,
-                    "afsmc": __version__},
+                    "afsmc": __version__, "load_average": _load()},
         "quick": quick,
         "repeats": repeats,
         "bare_mj_step_us": bare,
-        "closed_loop_step_us": {}, "loop_ratio": {}, "controller_call_us": {},
+        "closed_loop_step_us": {}, "loop_ratio": {}, "engine": {}, "controller_call_us": {},
         "adaptive_parameters": {}, "fuzzy_rules": {},
+        "batch_size": size,
+        "batch_step_us": float(np.median(batch_us)),
+        "batch_ratio": float(np.median(np.divide(batch_us, bare_us))),
     }
     for name in names:
         say(f"control law {name}")
         controller = build(scenarios[name]).controller
         out["closed_loop_step_us"][name] = float(np.median(step_us[name]))
         out["loop_ratio"][name] = float(np.median(np.divide(step_us[name], bare_us)))
+        out["engine"][name] = results[name].info.get("engine")
         out["controller_call_us"][name] = controller_call_us(
             controller, results[name], calls=200 if quick else 2000, repeats=repeats)
         out["adaptive_parameters"][name] = controller.adaptive_parameters
         out["fuzzy_rules"][name] = controller.fuzzy_rules
+
+    say("sweep")
+    out.update(sweep_throughput(workers=sweep_workers, quick=quick))
+    out["sweep_workers"] = 0 if quick else sweep_workers
 
     say("logged run")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.2 if quick else 10.0)
@@ -288,39 +259,63 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     out["solve_ivp_per_period_s"] = zoh["seconds"]
     out["solve_ivp_per_period_rhs_evaluations"] = zoh["nfev"]
     out["solve_ivp_per_period_speedup"] = zoh["seconds"] / ours
-    out["targets"] = {"loop_ratio": f"<= {TARGETS['loop_ratio']} (afsmc80)",
-                      "logged_ratio": f"<= {TARGETS['logged_ratio']}",
-                      "solve_ivp_speedup": f">= {TARGETS['solve_ivp_speedup']}"}
+    out["targets"] = {key: f"{'>=' if key == 'solve_ivp_speedup' else '<='} {value}"
+                      for key, value in TARGETS.items()}
+    out["met"] = target_checks(out)
     return out
+
+
+def _load() -> float | None:
+    try:
+        import os
+
+        return float(os.getloadavg()[0])
+    except (AttributeError, OSError):
+        return None
+
+
+def target_checks(res: dict[str, Any]) -> dict[str, bool]:
+    """Each target of the performance issue: met or not (quick runs measure nothing real)."""
+    others = [v for k, v in res["loop_ratio"].items() if k != LOGGED_CONTROLLER]
+    return {
+        f"loop_ratio[{LOGGED_CONTROLLER}] <= {TARGETS['loop_ratio_afsmc80']}":
+            res["loop_ratio"].get(LOGGED_CONTROLLER, float("inf"))
+            <= TARGETS["loop_ratio_afsmc80"],
+        f"loop_ratio[every other law] <= {TARGETS['loop_ratio']}":
+            all(v <= TARGETS["loop_ratio"] for v in others),
+        f"logged_ratio <= {TARGETS['logged_ratio']}":
+            res["logged_ratio"] <= TARGETS["logged_ratio"],
+        f"batch_ratio (batch {res['batch_size']}) <= {TARGETS['batch_ratio']}":
+            res["batch_ratio"] <= TARGETS["batch_ratio"] and res["batch_size"] >= BATCH_SIZE,
+        f"robustness sweep wall ({res['sweep_runs']} runs) <= {TARGETS['sweep_wall_s']} s":
+            res["sweep_wall_s"] <= TARGETS["sweep_wall_s"] and res["sweep_runs"] >= 200,
+        f"solve_ivp_speedup >= {TARGETS['solve_ivp_speedup']}":
+            res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"],
+    }
 
 
 def format_table(res: dict[str, Any]) -> str:
     """The benchmark as a Markdown table (what ``afsmc bench`` prints and the README shows)."""
     from afsmc.tables import markdown_table
 
-    rows = [[name, f"{res['closed_loop_step_us'][name]:.1f}", f"{res['loop_ratio'][name]:.2f}",
+    rows = [[name, f"{res['closed_loop_step_us'][name]:.2f}", f"{res['loop_ratio'][name]:.2f}",
              f"{res['controller_call_us'][name]:.1f}", res["adaptive_parameters"][name],
              res["fuzzy_rules"][name]] for name in res["closed_loop_step_us"]]
     table = markdown_table(["controller", "closed-loop step (µs)", "loop_ratio",
-                            "control law (µs/call)", "adaptive parameters", "fuzzy rules"], rows)
-    met = {
-        "loop_ratio": res["loop_ratio"].get(LOGGED_CONTROLLER, float("nan"))
-        <= TARGETS["loop_ratio"],
-        "logged_ratio": res["logged_ratio"] <= TARGETS["logged_ratio"],
-        "solve_ivp_speedup": res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"],
-    }
-
-    def mark(key: str) -> str:
-        return "met" if met[key] else "NOT met"
-
+                            "readable law (µs/call)", "adaptive parameters", "fuzzy rules"],
+                           rows)
     lines = [
-        f"bare mj_step (RK4): {res['bare_mj_step_us']:.2f} µs",
+        f"bare mj_step (RK4): {res['bare_mj_step_us']:.2f} µs "
+        f"(load average {res['machine'].get('load_average')})",
         "",
         table,
         "",
+        f"batch of {res['batch_size']} AFSMC (80) runs: {res['batch_step_us']:.2f} µs per "
+        f"arm-step, batch_ratio {res['batch_ratio']:.2f}",
+        f"sweep ({res['sweep_runs']} runs, {res['sweep_workers']} workers): "
+        f"{res['sweep_wall_s']:.1f} s, {res['sweep_arm_steps_per_s']:,.0f} arm-steps/s",
         f"logged run ({res['logged_controller']}, every topic at full rate): "
-        f"{res['logged_step_us']:.1f} µs/step, logged_ratio {res['logged_ratio']:.2f} "
-        f"(target <= {TARGETS['logged_ratio']}: {mark('logged_ratio')})",
+        f"{res['logged_step_us']:.1f} µs/step, logged_ratio {res['logged_ratio']:.2f}",
         f"MCAP: {res['mcap_messages']} messages in {res['mcap_write_s']:.2f} s = "
         f"{res['mcap_messages_per_s']:,.0f} messages/s",
         ivp_line(res),
@@ -328,25 +323,23 @@ def format_table(res: dict[str, Any]) -> str:
         f"RK4): {res['solve_ivp_per_period_s']:.2f} s "
         f"({res['solve_ivp_per_period_rhs_evaluations']} rhs calls): simulate() is "
         f"{res['solve_ivp_per_period_speedup']:.1f} times faster",
-        f"loop_ratio of {LOGGED_CONTROLLER}: target <= {TARGETS['loop_ratio']}: "
-        f"{mark('loop_ratio')}",
+        "",
+        *(f"{'met    ' if ok else 'NOT met'}  {name}" for name, ok in res["met"].items()),
     ]
     return "\n".join(lines)
 
 
 def ivp_line(res: dict[str, Any]) -> str:
     """The solve_ivp comparison in one line (finished, or stopped at its time budget)."""
-    ok = res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"]
-    verdict = f"target >= {TARGETS['solve_ivp_speedup']}: {'met' if ok else 'NOT met'}"
     if res["solve_ivp_finished"]:
         return (f"solve_ivp (RK45, rtol 1e-6): {res['solve_ivp_s']:.2f} s "
                 f"({res['solve_ivp_rhs_evaluations']} rhs calls) vs simulate() "
-                f"{res['simulate_s']:.2f} s: speedup {res['solve_ivp_speedup']:.1f} ({verdict})")
+                f"{res['simulate_s']:.2f} s: speedup {res['solve_ivp_speedup']:.1f}")
     return (f"solve_ivp (RK45, rtol 1e-6) reached t = {res['solve_ivp_t_reached']:.3f} s of the "
             f"run in {res['solve_ivp_s']:.1f} s ({res['solve_ivp_rhs_evaluations']} rhs calls; "
             f"sgn(s) makes the ODE discontinuous) vs simulate() {res['simulate_s']:.2f} s for all "
             f"of it: speedup >= {res['solve_ivp_speedup']:.0f}, about "
-            f"{res['solve_ivp_speedup_extrapolated']:.0f} at its pace ({verdict})")
+            f"{res['solve_ivp_speedup_extrapolated']:.0f} at its pace")
 
 
 def write_json(res: dict[str, Any], path: Path | str) -> Path:
