@@ -49,13 +49,14 @@ CODES: dict[type[TaskSpaceController], int] = {
 NOMINAL = 16  # par[0:16]: L1, m1, g, masses, (m, r, phi) x 2, r, phi, lambda (2), dt, singular
 LAW0 = NOMINAL
 MAX_RULES = 128  # numpy's pairwise sum is reproduced for up to 128 terms
+PATCHABLE = ("step", "force", "rate", "model", "sliding", "rho", "robust")
 
 
 def supports(controller: TaskSpaceController) -> bool:
     """Has this controller a kernel (a built-in law, not a subclass that may differ)?"""
     code = CODES.get(type(controller))
-    if code is None:
-        return False
+    if code is None or any(name in vars(controller) for name in PATCHABLE):
+        return False  # another class, or a method replaced on this object: not the kernel's law
     rules = getattr(controller, "rules", None) or getattr(controller, "M", 0)
     size = rules if isinstance(rules, int) else rules.size
     return size <= MAX_RULES

@@ -65,17 +65,41 @@ class MujocoPlant:
     ) -> None:
         self.true_params = true_params
         self.timestep = float(timestep)
-        spec = build_spec(true_params, payload=payload, timestep=timestep)
-        self.model = spec.compile()
-        self.model_xml = spec.to_xml()
-        self.data = mujoco.MjData(self.model)
-        self.ids = ModelIds.of(self.model)
         self.payload = payload
-        self._jacp = np.zeros((3, self.model.nv))
-        p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
-        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic slice:
-        # a third of the cost of a fancy index)
-        self._vel = slice(v, v + 3, 2)
+        self._spec: mujoco.MjSpec | None = None
+        self._model: mujoco.MjModel | None = None
+
+    # the model is compiled on first use: a run stepped in a batch model never needs its own
+    @property
+    def spec(self) -> mujoco.MjSpec:
+        if self._spec is None:
+            self._spec = build_spec(self.true_params, payload=self.payload,
+                                    timestep=self.timestep)
+        return self._spec
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        if self._model is None:
+            self._model = self.spec.compile()
+            self.data = mujoco.MjData(self._model)
+            self.ids = ModelIds.of(self._model)
+            self._jacp = np.zeros((3, self._model.nv))
+            p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
+            self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic
+            # slice: a third of the cost of a fancy index)
+            self._vel = slice(v, v + 3, 2)
+        return self._model
+
+    @property
+    def model_xml(self) -> str:
+        """The model as compiled at the start (before any grasp), for the log."""
+        return self.spec.to_xml()
+
+    def __getattr__(self, name: str):
+        if name in ("data", "ids", "_jacp", "_pos", "_vel"):  # compiled with the model
+            _ = self.model
+            return self.__dict__[name]
+        raise AttributeError(name)
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)

@@ -258,7 +258,9 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
             continue
         for (sample, scn, setup), result in zip(group, results, strict=True):
             try:
-                logged = log_result(scn, annotate(result, setup), _log_path(log_dir, scn))
+                if log_dir is not None:  # what the log records about the setup
+                    annotate(result, setup)
+                logged = log_result(scn, result, _log_path(log_dir, scn))
                 rows[sample.run_id] = _row(sample, logged)
             except Exception as exc:
                 rows[sample.run_id] = _error_row(sample, "error",
@@ -282,6 +284,17 @@ def _row(sample: Sample, logged) -> dict[str, Any]:
     for key in METRIC_COLUMNS:
         row[key] = float(logged.metrics.get(key, float("nan")))
     return row
+
+
+def _warm_engine() -> None:
+    """Load the compiled engine (numba's cached machine code) in this process."""
+    from afsmc.scenario.build import build
+    from afsmc.scenario.files import load_scenario
+    from afsmc.scenario.shipped import scenario_path
+    from afsmc.sim.batch import simulate_batch
+
+    scn = load_scenario(scenario_path("paper/step3_2_afsmc80.yaml"), [("duration", 0.002)])
+    simulate_batch([build(scn).simulate_kwargs()], full=False)
 
 
 def default_batch(total: int, workers: int) -> int:
@@ -324,6 +337,7 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
             interrupted = True
         return sorted(rows, key=lambda r: r["run_id"]), interrupted
 
+    import dask
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -333,8 +347,13 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
         # the tasks and closes the cluster, and no worker dies printing a traceback
         handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=40)
+            # workers are forked from this process once it has loaded the compiled engine:
+            # a spawned worker would import everything and load the kernels again (~2 s each)
+            _warm_engine()
+            with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                                       processes=True, dashboard_address=None,
+                                       silence_logs=40)
         finally:
             signal.signal(signal.SIGINT, handler)
         client = Client(cluster)
