@@ -22,6 +22,7 @@ gains from ``LAW0`` on (see each packer).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -57,7 +58,7 @@ def supports(controller: TaskSpaceController) -> bool:
     code = CODES.get(type(controller))
     if code is None or any(name in vars(controller) for name in PATCHABLE):
         return False  # another class, or a method replaced on this object: not the kernel's law
-    rules = getattr(controller, "rules", None) or getattr(controller, "M", 0)
+    rules: Any = getattr(controller, "rules", None) or getattr(controller, "M", 0)
     size = rules if isinstance(rules, int) else rules.size
     return size <= MAX_RULES
 
@@ -78,9 +79,10 @@ def pack_nominal(par: np.ndarray, nominal: ArmParams, payload: Payload | None, l
     par[14], par[15] = dt, SINGULAR_SIN_Q2
 
 
-def pack(c: TaskSpaceController) -> tuple[int, np.ndarray, np.ndarray]:
+def pack(controller: TaskSpaceController) -> tuple[int, np.ndarray, np.ndarray]:
     """(law code, par, state copy) of a built-in controller; KeyError for any other."""
-    code = CODES[type(c)]
+    code = CODES[type(controller)]
+    c: Any = controller  # the gains of the law class that ``code`` names
     law: list[float] = []
     beta = list(np.ravel(getattr(c, "beta", np.zeros((2, 2)))))
     if code == SMC19_:

@@ -176,7 +176,8 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
 def _unique(arrays: list[np.ndarray | None], shape: tuple[int, ...]):
     """Stack the distinct arrays once: (stack, index per member, -1 for None)."""
     seen: dict[bytes, int] = {}
-    stack, index = [], []
+    stack: list[np.ndarray] = []
+    index: list[int] = []
     for a in arrays:
         if a is None:
             index.append(-1)
