@@ -95,7 +95,8 @@ def simulate(
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}")
-    args: dict[str, Any] = dict(plant=plant, controller=controller, trajectory=trajectory, duration=duration,
+    args: dict[str, Any] = dict(
+                plant=plant, controller=controller, trajectory=trajectory, duration=duration,
                 dt=dt, q0=q0, qd0=qd0, T_dX=T_dX, sensor_noise=sensor_noise, substeps=substeps,
                 torque_limit=torque_limit, feedback=feedback, events=events,
                 max_error=max_error, max_torque=max_torque, name=name, progress=progress)
