@@ -2,10 +2,16 @@
 
 Both plants hold the torque tau (N m) and the external generalized force tau_ext (N m) constant
 over a step (zero-order hold), integrate with RK4 at the same time step, and measure the tool
-point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor. The plant is
-the only place that touches ``MjData``. ``effects`` (``PlantEffects``: rod links, armature,
-viscous damping, friction loss) are what the true arm has beyond eq. (1); the analytic plant
-includes all but friction loss, which it refuses (a constraint force with no closed form).
+point (the link-2 tip, or the contact point of a grasped payload) with a tip sensor. ``effects``
+(``PlantEffects``: rod links, armature, viscous damping, friction loss) are what the true arm has
+beyond eq. (1); the analytic plant includes all but friction loss, which it refuses (a
+constraint force with no closed form).
+
+Who touches MuJoCo's data: an ``MjData`` is stepped only in ``afsmc/sim``, by this plant (the
+readable loop) or by the compiled engine (``engine``, ``batch``: on this plant's model and data
+for one run, on a batch model of its own for many). ``afsmc/arm/mjcf`` builds and edits models
+(a payload's grasp); ``afsmc/check`` owns its own ``MjData`` to compare MuJoCo's dynamics with
+the analytic model; ``afsmc bench`` times a bare ``mj_step`` on a plant's model.
 """
 
 from __future__ import annotations
@@ -64,17 +70,42 @@ class MujocoPlant:
         self.true_params = true_params
         self.timestep = float(timestep)
         self.effects = effects
-        spec = build_spec(true_params, payload=payload, timestep=timestep, effects=effects)
-        self.model = spec.compile()
-        self.model_xml = exact_xml(spec)
-        self.data = mujoco.MjData(self.model)
-        self.ids = ModelIds.of(self.model)
         self.payload = payload
-        self._jacp = np.zeros((3, self.model.nv))
-        p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
-        self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic slice:
-        # a third of the cost of a fancy index)
-        self._vel = slice(v, v + 3, 2)
+        self._spec: mujoco.MjSpec | None = None
+        self._model: mujoco.MjModel | None = None
+
+    # the model is compiled on first use: a run stepped in a batch model never needs its own
+    @property
+    def spec(self) -> mujoco.MjSpec:
+        if self._spec is None:
+            self._spec = build_spec(self.true_params, payload=self.payload,
+                                    timestep=self.timestep, effects=self.effects)
+        return self._spec
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        if self._model is None:
+            self._model = self.spec.compile()
+            self.data = mujoco.MjData(self._model)
+            self.ids = ModelIds.of(self._model)
+            self._jacp = np.zeros((3, self._model.nv))
+            p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
+            self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic
+            # slice: a third of the cost of a fancy index)
+            self._vel = slice(v, v + 3, 2)
+        return self._model
+
+    @property
+    def model_xml(self) -> str:
+        """The model as compiled at the start (before any grasp), for the log, at full
+        precision (``exact_xml``)."""
+        return exact_xml(self.spec)
+
+    def __getattr__(self, name: str):
+        if name in ("data", "ids", "_jacp", "_pos", "_vel"):  # compiled with the model
+            _ = self.model
+            return self.__dict__[name]
+        raise AttributeError(name)
 
     def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)

@@ -12,7 +12,7 @@ from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 from afsmc.study import metrics
 
-__all__ = ["LoggedRun", "default_log_path", "run_and_log", "versions"]
+__all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log", "versions"]
 
 
 def versions() -> dict[str, str]:
@@ -39,15 +39,21 @@ def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
     a failed or interrupted run, so what happened can be inspected. ``write``: what writes it
     (default ``afsmc.log.write``; ``afsmc run --live`` passes a server's publish_and_write)."""
+    return log_result(scn, run(scn, progress=progress, backend=backend), out, write=write)
+
+
+def log_result(scn: Scenario, result: RunResult, out: Path | str | None, *,
+               write=None) -> LoggedRun:
+    """The metrics row of a finished run of ``scn``, and its log written to ``out`` (None: no
+    log): what ``run_and_log`` does after the run, also for the runs of a batch."""
     import time
 
-    result = run(scn, progress=progress, backend=backend)
     row = metrics.summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
     if out is None:
         return LoggedRun(result, row, None)
     t0 = time.perf_counter()
     path = (write or log.write)(out, result, scenario_yaml=to_yaml(scn),
-                         model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
-                         metrics=row, every=scn.log.every, viewer_rate=scn.log.viewer_rate,
-                         versions=versions())
+                                model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
+                                metrics=row, every=scn.log.every,
+                                viewer_rate=scn.log.viewer_rate, versions=versions())
     return LoggedRun(result, row, path, time.perf_counter() - t0)
