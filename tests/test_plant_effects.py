@@ -157,3 +157,24 @@ def test_the_controller_sees_quantized_positions_within_half_a_step_of_the_truth
     assert np.abs(q_seen - r.q).max() <= 0.5 * q_step + 1e-12
     assert np.abs(x_seen - r.x).max() <= 0.5 * x_step + 1e-12
     assert np.abs(x_seen - r.x).max() > 0.1 * x_step  # it did quantize
+
+
+def test_a_sweep_with_plant_effects_gives_the_rows_each_run_gives_alone():
+    """The batch model carries no damping, armature or rods: such samples run alone (on the
+    compiled single-run path, with the plant's own model), never silently without the effect."""
+    from afsmc.scenario.files import read_yaml
+    from afsmc.scenario.shipped import scenario_path
+    from afsmc.study.sweep import Sample, run_sample, run_samples
+
+    raw = read_yaml(scenario_path("paper/step1_smc.yaml"))
+    samples = []
+    for i, extra in enumerate([{}, {"joint_damping": [2.0, 2.0]}, {"armature": [0.5, 0.5]},
+                               {"links": "rod"}]):
+        scn = dict(raw, name=f"fx{i}", duration=0.3, plant=dict(raw.get("plant", {}), **extra))
+        samples.append(Sample(i, "fx", {}, scn))
+    together = run_samples(samples)
+    alone = [run_sample(s) for s in samples]
+    for a, b in zip(together, alone, strict=True):
+        assert a["status"] == b["status"] == "ok"
+        assert a["rms_e"] == b["rms_e"] and a["max_abs_tau"] == b["max_abs_tau"]
+    assert len({r["rms_e"] for r in together}) == 4  # each effect changed the run

@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from afsmc.arm.mjcf import ModelIds, build_spec
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import ArmParams, Payload, PlantEffects
 from afsmc.sim import engine
 from afsmc.sim.result import RunResult
 from afsmc.sim.runner import engine_support
@@ -39,6 +39,9 @@ VISUAL_ONLY = {"geom": ("base", "link1_geom", "link2_geom"), "site": ("elbow", "
 def batch_key(run: Mapping[str, Any]) -> tuple | None:
     """Runs with the same key can share a batch; None: this run needs the readable loop."""
     if engine_support(**run) is not None:
+        return None
+    effects = getattr(run["plant"], "effects", None)
+    if effects is not None and effects != PlantEffects():  # the batch model has none: alone
         return None
     n = round(run["duration"] / run["dt"]) + 1
     return (n, float(run["dt"]), int(run.get("substeps", 1)),
