@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["fmt", "markdown_table", "text_table"]
+__all__ = ["SCIENTIFIC", "fmt", "markdown_table", "sci", "text_table"]
+
+#: one number format for measured values in a table: three significant digits, scientific
+SCIENTIFIC = ".2e"
 
 
 def fmt(value: object, spec: str = ".3g") -> str:
@@ -13,6 +16,13 @@ def fmt(value: object, spec: str = ".3g") -> str:
             return "-"
         return format(value, spec)
     return str(value)
+
+
+def sci(value: object, *more: object, sep: str = " / ") -> str:
+    """``value`` (and any ``more``) in the table format SCIENTIFIC, e.g. "1.70e+02 / 1.50e+02";
+    NaN or None is "-"."""
+    return sep.join("-" if v is None else fmt(float(v), SCIENTIFIC)  # type: ignore[arg-type]
+                    for v in (value, *more))
 
 
 def text_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
@@ -25,6 +35,12 @@ def text_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(fmt(c) for c in row) + " |" for row in rows]
+    """A GitHub Markdown table; a "|" inside a cell is escaped so it cannot split the cell."""
+
+    def cell(c: object) -> str:
+        return fmt(c).replace("|", "\\|")
+
+    out = ["| " + " | ".join(cell(h) for h in header) + " |",
+           "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
     return "\n".join(out)

@@ -2,12 +2,12 @@
 
 Runs the five paper scenarios, the baselines and the payload experiments; logs each run to
 ``DIR/logs``; validates every log against the analytic model; times every control law; draws the
-counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.report).
+counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.study.report).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from afsmc.check.validate import validate_log
@@ -22,19 +22,23 @@ from afsmc.study.paper_results import STEP_SCENARIOS
 from afsmc.study.report import write_report
 from afsmc.study.reproduction import Reproduction
 
-__all__ = ["RUNS", "Reproduction", "reproduce"]
+__all__ = ["GROUP_RUNS", "RUNS", "Reproduction", "reproduce", "run_scenario"]
 
-#: every run of the reproduction: name -> shipped scenario
-RUNS = {
-    **{f"step{step}": rel for step, rel in STEP_SCENARIOS.items()},
-    **{name: f"baselines/{name}.yaml" for name in BASELINES},
-    "payload_grasp": "payload_grasp.yaml",
-    "tool_change": "tool_change.yaml",
+#: the runs of the reproduction by role: name -> shipped scenario
+GROUP_RUNS = {
+    "paper": {f"step{step}": rel for step, rel in STEP_SCENARIOS.items()},
+    "baselines": {name: f"baselines/{name}.yaml" for name in BASELINES},
+    "payload": {"payload_grasp": "payload_grasp.yaml", "tool_change": "tool_change.yaml"},
 }
+#: every run of the reproduction: name -> shipped scenario
+RUNS = {name: rel for runs in GROUP_RUNS.values() for name, rel in runs.items()}
 
 
-def _scenario(relative: str, duration: float | None) -> Scenario:
-    raw = read_yaml(scenario_path(relative))
+def run_scenario(relative: str, *, duration: float | None = None,
+                 overrides: Sequence[tuple[str, object]] = ()) -> Scenario:
+    """A shipped scenario as the reproduction runs it: ``overrides`` (dotted keys, as --set)
+    applied, and with ``duration`` shortened and the events after it dropped."""
+    raw = apply_overrides(read_yaml(scenario_path(relative)), list(overrides))
     if duration is not None:
         raw = apply_overrides(raw, [("duration", duration)])
         events = raw.get("plant", {}).get("events", [])
@@ -49,10 +53,10 @@ def reproduce(out: Path | str, *, duration: float | None = None, validate: bool 
     import time
 
     t0 = time.perf_counter()
-    rep = Reproduction(Path(out))
+    rep = Reproduction(Path(out), groups={g: list(runs) for g, runs in GROUP_RUNS.items()})
     (rep.out / "logs").mkdir(parents=True, exist_ok=True)
     for name, relative in RUNS.items():
-        scn = _scenario(relative, duration)
+        scn = run_scenario(relative, duration=duration)
         rep.scenarios[name] = scn
         logged = run_and_log(scn, rep.out / "logs" / f"{scn.name}.mcap")
         rep.runs[name] = logged
