@@ -13,6 +13,7 @@ def test_reproduce_writes_the_report_figures_and_valid_logs(tmp_path, capsys):
     for pr in PAPER_RESULTS:  # the paper's numbers stand beside ours
         assert f"| {pr.step} | {pr.controller} |" in report
     assert "reconstruction" in report.lower()
+    assert "docs/paper.md" in report and "NOTES" not in report
     assert "## Validation against the analytic model" in report and "FAIL" not in report
     assert "us per call" in report
     figures = {p.name for p in (out / "figures").iterdir()}

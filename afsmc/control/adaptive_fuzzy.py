@@ -36,7 +36,7 @@ class AFSMC61(TaskSpaceController):
 
     One SISO rule base per axis on s_i ("if s is A^m then rho is B^m", eq. 56/58), Gaussian
     terms (eq. 57) with fixed centres/widths on s (m/s), shape (2, M). The paper gives no law
-    for (61); as NOTES.md reads it, eta adapts with eq. (77): d eta_i/dt = delta_i s_i Psi(s_i).
+    for (61); docs/paper.md reads it: eta adapts with eq. (77): d eta_i/dt = delta_i s_i Psi(s_i).
 
     beta (N s/m) (2, 2); delta (N/m) (2,); eta0 (N) (2, M). Adaptive state: eta, (2 M,).
     """

@@ -26,7 +26,7 @@ class FSMC(TaskSpaceController):
 
         F = (f1 F_p + f2 F_n) / (f1 + f2) = zmf(s) F_p + smf(s) F_n,
 
-    a smooth saturation of the switching term (NOTES.md). K (N) shape (2,); beta (N s/m)
+    a smooth saturation of the switching term (docs/paper.md). K (N) shape (2,); beta (N s/m)
     (2, 2); ``half_width`` (m/s) of the Z/S functions, 0.5 in eq. (49)-(50).
     """
 

@@ -1,7 +1,7 @@
 """Task-space disturbances T_dX(t) (N) of eq. (12)-(13), and seeded sensor noise.
 
 In M_x Xdd + V_x + G_x + T_dX = F the disturbance enters on the model side, so the plant
-receives the external tip force F_ext = -T_dX (NOTES.md). Each term is evaluated on the whole
+receives the external tip force F_ext = -T_dX (docs/paper.md). Each term is evaluated on the whole
 time grid before the run (``T_dX(ts, rng)``, shape (N, 2)), so a run is deterministic given
 its seed and the loop does no random draws.
 """

@@ -146,11 +146,11 @@ def render_report(rep: Reproduction) -> str:
     add(tables.cost_table(timed, rep.cost_us, res))
     add("")
     if all(n in rep.cost_us for n in (SMC, AFSMC61, AFSMC80, SHAHNAZI)):
-        info = {n: res[n].info for n in (AFSMC61, AFSMC80, SHAHNAZI)}
+        adaptive = (AFSMC61, AFSMC80, SHAHNAZI)
         add(say.cost_paragraph(
             cost=rep.cost_us,
-            params={n: int(i.get("adaptive_parameters", 0)) for n, i in info.items()},
-            rules={n: int(i.get("fuzzy_rules", 0)) for n, i in info.items()},
+            params={n: tables.count(res[n], "adaptive_parameters") for n in adaptive},
+            rules={n: tables.count(res[n], "fuzzy_rules") for n in adaptive},
             smc=SMC, afsmc61=AFSMC61, afsmc80=AFSMC80, shahnazi=SHAHNAZI))
         add("")
 
@@ -201,6 +201,6 @@ def _differences(rep: Reproduction, ratio_summary: str) -> list[str]:
 
     out.append(say.shahnazi_paragraph(
         err_shahnazi=tables.accuracy(m[SHAHNAZI]), err_80=tables.accuracy(m[AFSMC80]),
-        params_shahnazi=int(res[SHAHNAZI].info.get("adaptive_parameters", 0)),  # type: ignore[call-overload]
-        params_80=int(res[AFSMC80].info.get("adaptive_parameters", 0))))  # type: ignore[call-overload]
+        params_shahnazi=tables.count(res[SHAHNAZI], "adaptive_parameters"),
+        params_80=tables.count(res[AFSMC80], "adaptive_parameters")))
     return out

@@ -169,18 +169,22 @@ def _feedback(scn: Scenario) -> str:
     return "X, Xdot from the joint state through the nominal kinematics (no tip sensor)"
 
 
+def _as_lists(value):
+    """Tuples (nested) as the lists a validated scenario holds."""
+    return [_as_lists(v) for v in value] if isinstance(value, (list, tuple)) else value
+
+
 def _table2(scenarios: Mapping[str, Scenario]) -> str:
     """Which runs use Table 2's K, lambda, beta, and where a run differs."""
-    uses, differs = [], []
+    uses: list[str] = []
+    differs: list[str] = []
     for name, scn in scenarios.items():
         spec = scn.controller
         diff = []
-        for field, paper in (("K", TABLE2["K"]), ("lam", TABLE2["lam"]),
-                             ("beta", TABLE2["beta"])):
+        for field in ("K", "lam", "beta"):
             if hasattr(spec, field):
                 value = getattr(spec, field)
-                paper_value = [list(r) for r in paper] if field == "beta" else list(paper)
-                if value != paper_value:
+                if value != _as_lists(TABLE2[field]):
                     diff.append(_setting(field, value))
         (differs if diff else uses).append(name if not diff else f"{name} ({', '.join(diff)})")
     text = f"Table 2's gains (K, lambda, beta, where the law has them) in: {', '.join(uses)}"

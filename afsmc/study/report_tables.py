@@ -24,6 +24,7 @@ __all__ = [
     "accuracy",
     "baseline_table",
     "cost_table",
+    "count",
     "error_ratios",
     "paper_error_table",
     "paper_torque_table",
@@ -101,12 +102,19 @@ def baseline_table(names: Sequence[str], m: Mapping[str, Mapping[str, float]],
                           rows)
 
 
-def _event_specs(scn: Scenario) -> list[tuple[str, float | None, tuple[float, float] | None,
-                                              bool]]:
+EventSpec = tuple[str, float | None, tuple[float, ...] | None, bool]
+
+
+def count(result: RunResult, key: str) -> int:
+    """An integer the run recorded in its info (adapted parameters, fuzzy rules); 0 if none."""
+    return int(np.asarray(result.info.get(key, 0)))
+
+
+def _event_specs(scn: Scenario) -> list[EventSpec]:
     """(kind, mass kg, offset m, update_nominal) of each scenario event, in time order; a
     release names the payload it lets go."""
     held = scn.plant.payload
-    out = []
+    out: list[EventSpec] = []
     for ev in sorted(scn.plant.events, key=lambda e: e.t):
         if ev.grasp is not None:
             held = ev.grasp
@@ -171,11 +179,11 @@ def validation_table(validations: Mapping[str, ValidationReport]) -> tuple[str, 
         by = {c.name: c for c in v.checks}
         cells = []
         for n in names:
-            c = by.get(n)
-            if c is None:
+            check = by.get(n)
+            if check is None:
                 cells.append("not run")
             else:
-                cells.append(sci(c.p99, c.value) if has_p99[n] else sci(c.value))
+                cells.append(sci(check.p99, check.value) if has_p99[n] else sci(check.value))
         rows.append([run, *cells, "; ".join(v.notes) or "-", "ok" if v.ok else "FAIL"])
     header = ["run", *(f"{n}{' p99 / max' if has_p99[n] else ''}{_unit(detail[n])}"
                        for n in names), "notes", "verdict"]
@@ -185,8 +193,7 @@ def validation_table(validations: Mapping[str, ValidationReport]) -> tuple[str, 
 
 def cost_table(names: Sequence[str], cost: Mapping[str, float],
                res: Mapping[str, RunResult]) -> str:
-    rows = [[n, res[n].controller, sci(cost[n]),
-             int(np.asarray(res[n].info.get("adaptive_parameters", 0))),
-             int(np.asarray(res[n].info.get("fuzzy_rules", 0)))] for n in names]
+    rows = [[n, res[n].controller, sci(cost[n]), count(res[n], "adaptive_parameters"),
+             count(res[n], "fuzzy_rules")] for n in names]
     return markdown_table(["run", "law", "us per call (Python)", "adapted parameters",
                            "fuzzy rules per axis"], rows)
