@@ -161,3 +161,29 @@ def test_a_grasp_moves_the_error_by_the_payload_offset(base, base_text):
     assert release.jump == pytest.approx(0.1, rel=0.02)
     assert tool.jump == pytest.approx(0.15, rel=0.02)
     assert "At all 3 events the error jumps by the payload's offset" in base_text
+
+
+def test_the_validation_table_has_a_column_for_every_check_any_log_ran():
+    from afsmc.check.validate import Check, ValidationReport
+    from afsmc.study.report_tables import validation_table
+
+    full = ValidationReport("a", [Check("model", 1e-10, None, 1e-8, "model vs analytic (rel.)"),
+                                  Check("replay_q", 2e-15, 1e-15, 1e-9, "one step (rad)")], [])
+    thinned = ValidationReport("b", [Check("model", 3e-10, None, 1e-8, "model vs analytic "
+                                           "(rel.)")], ["replay skipped: every 10th step"])
+    table, legend = validation_table({"a": full, "b": thinned})
+    header, _, row_a, row_b = table.splitlines()
+    assert "replay_q p99 / max (rad)" in header and "model (rel.)" in header
+    assert "1.00e-15 / 2.00e-15" in row_a and "not run" in row_b
+    assert "replay skipped" in row_b and row_a.endswith("| ok |")
+    assert legend == ["- model: model vs analytic (rel.)", "- replay_q: one step (rad)"]
+
+
+def test_law_timings_are_the_fastest_of_interleaved_rounds(base):
+    from afsmc.study.reproduce import time_laws
+
+    names = ["step1", "step3-3"]
+    cost, spread = time_laws({n: base.scenarios[n] for n in names},
+                             {n: base.runs[n].result for n in names}, rounds=3, calls=50)
+    assert set(cost) == set(names) and all(c > 0 for c in cost.values())
+    assert all(s >= 0 for s in spread.values())

@@ -71,9 +71,13 @@ def test_the_torque_is_called_model_compensation_only_when_the_robust_share_is_s
 
 
 def test_a_torque_claim_holds_when_smaller_most_of_the_time_on_both_joints():
-    assert "**holds**" in v.torque_claim_line("A smaller", (0.7, 0.6), 0.9)
-    assert "**does not hold**" in v.torque_claim_line("A smaller", (0.7, 0.4), 0.9)
-    assert "**undecided**" in v.torque_claim_line("A smaller", (NAN, NAN), 0.9)
+    def line(share):
+        return v.torque_claim_line("A smaller", share, 0.9, (2.0, 0.5), (100.0, 20.0))
+
+    assert "**holds**" in line((0.7, 0.6))
+    assert "**does not hold**" in line((0.7, 0.4))
+    assert "**undecided**" in line((NAN, NAN))
+    assert "differ by at most 2 / 0.5 N m, 2 % / 2.5 % of the peak" in line((0.7, 0.6))
 
 
 def test_the_shahnazi_sentence_follows_which_law_tracks_better():
@@ -88,22 +92,29 @@ def test_the_shahnazi_sentence_follows_which_law_tracks_better():
 
 def test_each_baseline_is_compared_with_the_reference_by_its_own_ratio():
     lines = v.baseline_lines("AFSMC (80)", 2e-5, [("st", "super_twisting", 1e-7),
-                                                  ("ct", "computed_torque", 2e-4)])
+                                                  ("computed_torque", "computed_torque", 2e-4)])
     assert "st (super_twisting) tracks more precisely than AFSMC (80)" in lines[0]
-    assert "ct (computed_torque) tracks less precisely than AFSMC (80)" in lines[1]
+    assert "- computed_torque tracks less precisely than AFSMC (80)" in lines[1]
     assert "10 times" in lines[1]
 
 
-def _cost(c80):
+def _cost(c80, noise=0.02):
     return v.cost_paragraph(cost={"s": 10.0, "a61": 30.0, "a80": c80, "sh": 40.0},
+                            spread={"s": 0.01, "a61": noise, "a80": 0.01, "sh": 0.01},
                             params={"a61": 14, "a80": 10, "sh": 34},
                             rules={"a61": 7, "a80": 5, "sh": 5},
                             smc="s", afsmc61="a61", afsmc80="a80", shahnazi="sh")
 
 
 def test_the_cost_claim_holds_only_when_80_is_the_cheapest_adaptive_law():
-    assert "**holds**" in _cost(20.0) and "50 % of AFSMC (80)'s 20 us" in _cost(20.0)
+    assert "**holds**" in _cost(20.0) and "against AFSMC (80)'s 20 us" in _cost(20.0)
     assert "**does not hold**" in _cost(35.0)
+
+
+def test_the_cost_claim_is_undecided_when_the_difference_is_within_the_timing_noise():
+    assert "**undecided** (a difference lies within the timing spread of 10 %)" in \
+        _cost(29.0, noise=0.1)
+    assert "**holds**" in _cost(29.0, noise=0.01)
 
 
 def test_the_payload_sentence_checks_the_jump_against_the_offset_and_the_recovery():

@@ -98,8 +98,11 @@ def render_report(rep: Reproduction) -> str:
     for text, small, large in PAPER_TORQUE_CLAIMS:
         effort = [m[r].get("effort_1", math.nan) + m[r].get("effort_2", math.nan)
                   for r in (small, large)]
+        peak = (m[large].get("max_abs_tau_1_late", math.nan),
+                m[large].get("max_abs_tau_2_late", math.nan))
         add(say.torque_claim_line(text, an.smaller_share(res[small], res[large]),
-                                  effort[0] / effort[1]))
+                                  effort[0] / effort[1],
+                                  an.largest_difference(res[small], res[large]), peak))
     add("")
 
     add("## Differences from the paper")
@@ -148,7 +151,7 @@ def render_report(rep: Reproduction) -> str:
     if all(n in rep.cost_us for n in (SMC, AFSMC61, AFSMC80, SHAHNAZI)):
         adaptive = (AFSMC61, AFSMC80, SHAHNAZI)
         add(say.cost_paragraph(
-            cost=rep.cost_us,
+            cost=rep.cost_us, spread=rep.cost_spread,
             params={n: tables.count(res[n], "adaptive_parameters") for n in adaptive},
             rules={n: tables.count(res[n], "fuzzy_rules") for n in adaptive},
             smc=SMC, afsmc61=AFSMC61, afsmc80=AFSMC80, shahnazi=SHAHNAZI))

@@ -19,6 +19,7 @@ from afsmc.study import metrics
 __all__ = [
     "EventResponse",
     "event_responses",
+    "largest_difference",
     "model_force",
     "robust_share",
     "smaller_share",
@@ -101,6 +102,15 @@ def smaller_share(a: RunResult, b: RunResult) -> np.ndarray:
     if not late.any():
         return np.full(2, np.nan)
     return (np.abs(a.tau[:n][late]) < np.abs(b.tau[:n][late])).mean(axis=0)
+
+
+def largest_difference(a: RunResult, b: RunResult) -> np.ndarray:
+    """max |tau_a - tau_b| after convergence, per joint (N m), shape (2,) (same time grid)."""
+    n = min(a.steps, b.steps)
+    late = _late(a)[:n]
+    if not late.any():
+        return np.full(2, np.nan)
+    return np.abs(a.tau[:n][late] - b.tau[:n][late]).max(axis=0)
 
 
 @dataclass(frozen=True)

@@ -133,7 +133,7 @@ def _initial(scn: Scenario) -> str:
     if ini.q is not None:
         return f"q = {vec(ini.q)} rad, {speed}"
     return (f"tip at X_d(0) + {vec(ini.tip_offset)} m ({math.hypot(*ini.tip_offset):.3g} m "
-            f"off the path; elbow sign {ini.elbow:+d}), {speed}")
+            f"off the path; elbow with sin q2 {'>' if ini.elbow > 0 else '<'} 0), {speed}")
 
 
 def _disturbance(scn: Scenario) -> str:

@@ -158,18 +158,23 @@ def fsmc_torque_paragraph(*, paper_max, ours_max, robust_share) -> str:
     return text
 
 
-def torque_claim_line(text: str, share, effort_ratio: float) -> str:
+def torque_claim_line(text: str, share, effort_ratio: float, difference, peak) -> str:
     """The paper's "A's torques are smaller than B's (most of the time)", checked on our runs.
 
     share (2,): the share of samples after convergence at which |tau_A| < |tau_B|, per joint;
-    effort_ratio: A's control effort over B's (integral of tau^2 over the whole run).
+    effort_ratio: A's control effort over B's (integral of tau^2 over the whole run);
+    difference (2,): max |tau_A - tau_B| after convergence (N m); peak (2,): B's max |tau|
+    after convergence (N m), to say how large that difference is.
     """
     if not _finite(*share, effort_ratio):
         return f"- {text}: {_verdict(None)}"
     holds = min(share) > MOST_OF_THE_TIME
     return (f"- {text}: {_verdict(holds)} (smaller at {100 * share[0]:.3g} % / "
             f"{100 * share[1]:.3g} % of the samples after convergence, joint 1 / 2; holds above "
-            f"{100 * MOST_OF_THE_TIME:g} % on both; control effort ratio {num(effort_ratio)})")
+            f"{100 * MOST_OF_THE_TIME:g} % on both. The two torques differ by at most "
+            f"{num(difference[0])} / {num(difference[1])} N m, {100 * difference[0] / peak[0]:.2g}"
+            f" % / {100 * difference[1] / peak[1]:.2g} % of the peak; control effort ratio "
+            f"{num(effort_ratio)})")
 
 
 def shahnazi_paragraph(*, err_shahnazi: float, err_80: float, params_shahnazi: int,
@@ -188,32 +193,51 @@ def shahnazi_paragraph(*, err_shahnazi: float, err_80: float, params_shahnazi: i
 
 def baseline_lines(reference: str, reference_err: float,
                    others: Sequence[tuple[str, str, float]]) -> list[str]:
-    """Each baseline (run, description, max error in m) against the reference law's max error."""
+    """Each baseline (run, law, max error in m) against the reference law's max error."""
     out = []
-    for run, what, err in others:
+    for run, law, err in others:
+        name = run if run == law else f"{run} ({law})"
         if not _finite(err, reference_err):
-            out.append(f"- {run} ({what}): {_verdict(None)}")
+            out.append(f"- {name}: {_verdict(None)}")
             continue
         ratio = err / reference_err
         word = "more precisely than" if ratio < 1 else "less precisely than"
-        out.append(f"- {run} ({what}) tracks {word} {reference}: max error {num(err)} m, "
+        out.append(f"- {name} tracks {word} {reference}: max error {num(err)} m, "
                    f"{num(ratio)} times {reference}'s {num(reference_err)} m.")
     return out
 
 
-def cost_paragraph(*, cost: dict[str, float], params: dict[str, int], rules: dict[str, int],
-                   smc: str, afsmc61: str, afsmc80: str, shahnazi: str) -> str:
+def _cheaper(a: float, b: float, noise: float) -> bool | None:
+    """a < b, or None when the two differ by less than the timing noise (relative)."""
+    if abs(a - b) <= noise * min(a, b):
+        return None
+    return a < b
+
+
+def cost_paragraph(*, cost: dict[str, float], spread: dict[str, float], params: dict[str, int],
+                   rules: dict[str, int], smc: str, afsmc61: str, afsmc80: str,
+                   shahnazi: str) -> str:
     """The cost of the laws (us per call) as measured, and the paper's cost claim checked:
-    (80) is cheaper than (61) and than [38]. Keys of the dicts are run names."""
+    (80) is cheaper than (61) and than [38]. ``spread``: each run's relative timing noise;
+    a difference below the larger noise of the two decides nothing. Keys are run names."""
     c80, c61, csh, csmc = cost[afsmc80], cost[afsmc61], cost[shahnazi], cost[smc]
-    holds = c80 < c61 and c80 < csh
+    noise = max(spread.get(n, 0.0) for n in (afsmc80, afsmc61, shahnazi))
+    against = [_cheaper(c80, c61, noise), _cheaper(c80, csh, noise)]
+    if False in against:
+        verdict = _verdict(False)
+    elif None in against:
+        verdict = ("**undecided** (a difference lies within the timing spread of "
+                   f"{100 * noise:.2g} %)")
+    else:
+        verdict = _verdict(True)
     return (f"SMC (36), whose law adds only K sgn(s) + beta s to the nominal model (J, M_x, "
-            f"H_x) that every law evaluates, costs {num(csmc)} us per call, "
-            f"{100 * csmc / c80:.3g} % of AFSMC (80)'s {num(c80)} us. The paper's claim that "
-            f"(80) with {rules[afsmc80]} rules is cheaper than (61) with {rules[afsmc61]} rules "
-            f"({num(c61)} us) and than [38] ({num(csh)} us, {params[shahnazi]} adapted "
-            f"parameters against {params[afsmc80]}): {_verdict(holds)}. Python timings on a "
-            "possibly shared machine: compare the rows of this table with each other only.")
+            f"H_x) that every law evaluates, costs {num(csmc)} us per call against AFSMC (80)'s "
+            f"{num(c80)} us. The paper's claim that (80) with {rules[afsmc80]} rules is cheaper "
+            f"than (61) with {rules[afsmc61]} rules ({num(c61)} us) and than [38] "
+            f"({num(csh)} us, {params[shahnazi]} adapted parameters against "
+            f"{params[afsmc80]}): {verdict}. Python timings: the fastest of interleaved rounds "
+            f"(spread between rounds up to {100 * max(spread.values(), default=0.0):.2g} %); "
+            "compare the rows of this table with each other only.")
 
 
 #: a jump of the error "is the offset" when it lies within this fraction of |offset|

@@ -7,6 +7,7 @@ counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.stud
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from afsmc.scenario.build import make_controller
 from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
 from afsmc.scenario.schema import Scenario
 from afsmc.scenario.shipped import BASELINES, scenario_path
+from afsmc.sim.result import RunResult
 from afsmc.study import plots
 from afsmc.study.cost import controller_call_us
 from afsmc.study.logged_run import run_and_log
@@ -22,7 +24,7 @@ from afsmc.study.paper_results import STEP_SCENARIOS
 from afsmc.study.report import write_report
 from afsmc.study.reproduction import Reproduction
 
-__all__ = ["GROUP_RUNS", "RUNS", "Reproduction", "reproduce", "run_scenario"]
+__all__ = ["GROUP_RUNS", "RUNS", "Reproduction", "reproduce", "run_scenario", "time_laws"]
 
 #: the runs of the reproduction by role: name -> shipped scenario
 GROUP_RUNS = {
@@ -69,13 +71,30 @@ def reproduce(out: Path | str, *, duration: float | None = None, validate: bool 
             rep.validations[name] = validate_log(logged.path)
             verdict = "ok" if rep.validations[name].ok else "FAIL"
             say(f"  {'':<16} validation against the analytic model: {verdict}")
-        controller = make_controller(scn)
-        rep.cost_us[name] = controller_call_us(controller, logged.result)
+    say("  timing the control laws ...")
+    rep.cost_us, rep.cost_spread = time_laws(rep.scenarios,
+                                             {n: r.result for n, r in rep.runs.items()})
     say("  figures ...")
     rep.figures = draw_figures(rep)
     write_report(rep)
     rep.seconds = time.perf_counter() - t0
     return rep
+
+
+def time_laws(scenarios: dict[str, Scenario], results: dict[str, RunResult], *,
+              rounds: int = 5, calls: int = 1000) -> tuple[dict[str, float], dict[str, float]]:
+    """us per control-law call for every run, replaying its recorded inputs: the minimum over
+    ``rounds`` rounds that visit every law in turn (so a burst of load on a shared machine
+    hits them all alike), and the spread (median - min) / min of those rounds."""
+    controllers = {n: make_controller(scn) for n, scn in scenarios.items()}
+    samples: dict[str, list[float]] = {n: [] for n in controllers}
+    for _ in range(rounds):
+        for n, controller in controllers.items():
+            samples[n].append(controller_call_us(controller, results[n], calls=calls,
+                                                 repeats=1))
+    best = {n: min(v) for n, v in samples.items()}
+    spread = {n: (statistics.median(v) - best[n]) / best[n] for n, v in samples.items()}
+    return best, spread
 
 
 def draw_figures(rep: Reproduction) -> dict[str, Path]:

@@ -29,6 +29,8 @@ class Reproduction:
     runs: dict[str, LoggedRun] = field(default_factory=dict)
     validations: dict[str, ValidationReport] = field(default_factory=dict)
     cost_us: dict[str, float] = field(default_factory=dict)
+    #: per run, (median - min) / min of the timing rounds behind ``cost_us`` (the noise)
+    cost_spread: dict[str, float] = field(default_factory=dict)
     figures: dict[str, Path] = field(default_factory=dict)
     groups: dict[str, list[str]] = field(default_factory=dict)
     seconds: float = 0.0
