@@ -80,6 +80,12 @@ def test_a_torque_claim_holds_when_smaller_most_of_the_time_on_both_joints():
     assert "differ by at most 2 / 0.5 N m, 2 % / 2.5 % of the peak" in line((0.7, 0.6))
 
 
+def test_torques_closer_than_a_percent_of_the_peak_cannot_be_told_apart():
+    line = v.torque_claim_line("A smaller", (0.3, 0.9), 1.0, (0.006, 0.006), (99.0, 15.0))
+    assert "**cannot be told apart**" in line
+    assert "**holds**" not in line and "**does not hold**" not in line
+
+
 def test_the_shahnazi_sentence_follows_which_law_tracks_better():
     better = v.shahnazi_paragraph(err_shahnazi=1e-5, err_80=4e-5, params_shahnazi=34,
                                   params_80=10)

@@ -16,6 +16,7 @@ __all__ = [
     "JUMP_TOLERANCE",
     "MODEL_DOMINATED",
     "MOST_OF_THE_TIME",
+    "SAME_TORQUE",
     "baseline_lines",
     "claim_line",
     "cost_paragraph",
@@ -36,6 +37,8 @@ FACTOR_SAME_ORDER = 2.0
 MODEL_DOMINATED = 0.1
 #: "smaller in most of the time": smaller at more than this share of the samples, per joint
 MOST_OF_THE_TIME = 0.5
+#: two torques "cannot be told apart" when they differ by less than this share of the peak
+SAME_TORQUE = 0.01
 
 
 def num(value: float) -> str:
@@ -166,14 +169,19 @@ def torque_claim_line(text: str, share, effort_ratio: float, difference, peak) -
     difference (2,): max |tau_A - tau_B| after convergence (N m); peak (2,): B's max |tau|
     after convergence (N m), to say how large that difference is.
     """
-    if not _finite(*share, effort_ratio):
+    if not _finite(*share, effort_ratio, *difference, *peak):
         return f"- {text}: {_verdict(None)}"
-    holds = min(share) > MOST_OF_THE_TIME
-    return (f"- {text}: {_verdict(holds)} (smaller at {100 * share[0]:.3g} % / "
+    relative = [d / p for d, p in zip(difference, peak, strict=True)]
+    if max(relative) < SAME_TORQUE:
+        verdict = (f"**cannot be told apart** (the torques agree to within "
+                   f"{100 * SAME_TORQUE:g} % of the peak on both joints)")
+    else:
+        verdict = _verdict(min(share) > MOST_OF_THE_TIME)
+    return (f"- {text}: {verdict} (smaller at {100 * share[0]:.3g} % / "
             f"{100 * share[1]:.3g} % of the samples after convergence, joint 1 / 2; holds above "
             f"{100 * MOST_OF_THE_TIME:g} % on both. The two torques differ by at most "
-            f"{num(difference[0])} / {num(difference[1])} N m, {100 * difference[0] / peak[0]:.2g}"
-            f" % / {100 * difference[1] / peak[1]:.2g} % of the peak; control effort ratio "
+            f"{num(difference[0])} / {num(difference[1])} N m, {100 * relative[0]:.2g} % / "
+            f"{100 * relative[1]:.2g} % of the peak; control effort ratio "
             f"{num(effort_ratio)})")
 
 
