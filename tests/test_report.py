@@ -53,7 +53,9 @@ def changed_text() -> str:
     return render_report(_reproduction({
         "step1": [("controller.K", [200.0, 120.0]), ("trajectory.radius", 0.25)],
         "step3-2": [("controller.rules.count", 7), ("controller.rules.half_range", 0.3),
-                    ("controller.Gamma", [3.0, 3.0])],
+                    ("controller.Gamma", [3.0, 3.0]), ("controller.delta", [1000.0, 1000.0])],
+        "tool_change": [("plant.events.0.grasp.mass", 0.8),
+                        ("plant.events.0.grasp.offset", [0.12, 0.0])],
     }))
 
 
@@ -95,6 +97,20 @@ def test_the_rule_base_and_gamma_in_the_report_are_the_scenarios(base_text, chan
     row = _row(changed_text, "step3-2")
     assert "7 Gaussians (NB, NM, NS, ZE, PS, PM, PB) on s in [-0.3, 0.3] m/s, 0.1 m/s apart" in row
     assert "Gamma = (3, 3) N" in row and "Gamma = (2, 2) N" in _row(base_text, "step3-2")
+    assert "delta = (1000, 1000) N/m" in row and "delta = (2000, 2000) N/m" in \
+        _row(base_text, "step3-2")
+
+
+def test_the_payload_events_in_the_report_are_the_scenarios(base_text, changed_text):
+    rows = _table_after(base_text, "## Payload experiments")
+    assert [(r[0], r[2], r[3]) for r in rows] == [
+        ("payload_grasp", "1.00e-01", "grasp 2 kg at offset (0.1, 0) m"),
+        ("payload_grasp", "2.50e-01", "release 2 kg at offset (0.1, 0) m"),
+        ("tool_change", "1.50e-01", "grasp 0.5 kg at offset (0.15, 0) m")]
+    changed = _table_after(changed_text, "## Payload experiments")[2]
+    assert changed[3] == "grasp 0.8 kg at offset (0.12, 0) m"
+    assert float(changed[5]) == pytest.approx(0.12) and float(changed[6]) == \
+        pytest.approx(0.12, rel=0.02)
 
 
 def test_the_timing_and_convergence_window_in_the_report_are_the_runs(base_text):

@@ -77,7 +77,7 @@ def test_a_torque_claim_holds_when_smaller_most_of_the_time_on_both_joints():
     assert "**holds**" in line((0.7, 0.6))
     assert "**does not hold**" in line((0.7, 0.4))
     assert "**undecided**" in line((NAN, NAN))
-    assert "differ by at most 2 / 0.5 N m, 2 % / 2.5 % of the peak" in line((0.7, 0.6))
+    assert "largest difference 2 / 0.5 N m, 2 % / 2.5 % of the peak" in line((0.7, 0.6))
 
 
 def test_torques_closer_than_a_percent_of_the_peak_cannot_be_told_apart():

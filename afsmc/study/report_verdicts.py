@@ -173,16 +173,16 @@ def torque_claim_line(text: str, share, effort_ratio: float, difference, peak) -
         return f"- {text}: {_verdict(None)}"
     relative = [d / p for d, p in zip(difference, peak, strict=True)]
     if max(relative) < SAME_TORQUE:
-        verdict = (f"**cannot be told apart** (the torques agree to within "
-                   f"{100 * SAME_TORQUE:g} % of the peak on both joints)")
+        verdict = "**cannot be told apart**"
     else:
         verdict = _verdict(min(share) > MOST_OF_THE_TIME)
-    return (f"- {text}: {verdict} (smaller at {100 * share[0]:.3g} % / "
-            f"{100 * share[1]:.3g} % of the samples after convergence, joint 1 / 2; holds above "
-            f"{100 * MOST_OF_THE_TIME:g} % on both. The two torques differ by at most "
-            f"{num(difference[0])} / {num(difference[1])} N m, {100 * relative[0]:.2g} % / "
-            f"{100 * relative[1]:.2g} % of the peak; control effort ratio "
-            f"{num(effort_ratio)})")
+    return (f"- {text}: {verdict} (criterion: smaller at more than {100 * MOST_OF_THE_TIME:g} % "
+            f"of the samples after convergence on both joints, unless the torques agree to "
+            f"within {100 * SAME_TORQUE:g} % of the peak. Measured: smaller at "
+            f"{100 * share[0]:.3g} % / {100 * share[1]:.3g} % of the samples, joint 1 / 2; "
+            f"largest difference {num(difference[0])} / {num(difference[1])} N m, "
+            f"{100 * relative[0]:.2g} % / {100 * relative[1]:.2g} % of the peak; control effort "
+            f"ratio {num(effort_ratio)})")
 
 
 def shahnazi_paragraph(*, err_shahnazi: float, err_80: float, params_shahnazi: int,
