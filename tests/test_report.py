@@ -183,15 +183,22 @@ def test_the_validation_table_has_a_column_for_every_check_any_log_ran():
     from afsmc.check.validate import Check, ValidationReport
     from afsmc.study.report_tables import validation_table
 
-    full = ValidationReport("a", [Check("model", 1e-10, None, 1e-8, "model vs analytic (rel.)"),
-                                  Check("replay_q", 2e-15, 1e-15, 1e-9, "one step (rad)")], [])
-    thinned = ValidationReport("b", [Check("model", 3e-10, None, 1e-8, "model vs analytic "
-                                           "(rel.)")], ["replay skipped: every 10th step"])
+    model = dict(name="model", kind="model", p99=None, tolerance=1e-8,
+                 detail="model vs analytic (rel.)")
+    full = ValidationReport("a", [
+        Check(value=1e-10, **model),
+        Check(name="replay_q", kind="dynamic", value=2e-15, p99=1e-15, tolerance=1e-9,
+              detail="one step (rad)")], [])
+    thinned = ValidationReport("b", [
+        Check(value=3e-10, **model),
+        Check.not_applicable("replay_q", "dynamic", 1e-9, "the log keeps every 10th step")],
+        [])
     table, legend = validation_table({"a": full, "b": thinned})
     header, _, row_a, row_b = table.splitlines()
     assert "replay_q p99 / max (rad)" in header and "model (rel.)" in header
-    assert "1.00e-15 / 2.00e-15" in row_a and "not run" in row_b
-    assert "replay skipped" in row_b and row_a.endswith("| ok |")
+    assert "1.00e-15 / 2.00e-15" in row_a and "| n/a |" in row_b
+    assert "replay_q n/a: the log keeps every 10th step" in row_b
+    assert row_a.endswith("| ok |") and row_b.endswith("| incomplete |")
     assert legend == ["- model: model vs analytic (rel.)", "- replay_q: one step (rad)"]
 
 

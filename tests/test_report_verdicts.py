@@ -16,11 +16,14 @@ def test_an_accuracy_claim_holds_only_when_the_first_run_tracks_more_precisely()
     assert "**undecided**" in v.claim_line("A beats B", "accuracy", NAN, 2e-5)
 
 
-def test_a_chattering_claim_needs_the_index_a_factor_below_smcs():
-    smc = 500.0
-    below = smc / v.CHATTER_FACTOR
-    assert "**holds**" in v.claim_line("no chatter", "chattering", 0.9 * below, smc)
-    assert "**does not hold**" in v.claim_line("no chatter", "chattering", 1.1 * below, smc)
+def test_a_chattering_claim_needs_the_index_a_factor_below_smcs_on_each_joint():
+    smc = (500.0, 300.0)
+    below = [c / v.CHATTER_FACTOR for c in smc]
+    ok = (0.9 * below[0], 0.9 * below[1])
+    assert "**holds**" in v.claim_line("no chatter", "chattering", ok, smc)
+    one_joint = (0.9 * below[0], 1.1 * below[1])
+    assert "**does not hold**" in v.claim_line("no chatter", "chattering", one_joint, smc)
+    assert "**undecided**" in v.claim_line("no chatter", "chattering", (NAN, 1.0), smc)
 
 
 def test_the_error_summary_counts_the_cells_and_names_the_smaller_ones():
@@ -40,7 +43,7 @@ def test_the_error_summary_says_none_is_smaller_when_every_cell_is_larger():
 def _smc(paper_band, swing):
     return v.smc_torque_paragraph(paper_band=paper_band, our_band=((-100, 300), (-200, 200)),
                                   swing=swing, K=(170, 150), K_source="Table 2's",
-                                  chattering_smc=500.0, chattering_fsmc=0.01)
+                                  chattering_smc=(500.0, 300.0), chattering_fsmc=(0.01, 0.02))
 
 
 def test_a_paper_band_wider_than_the_switching_swing_implies_a_larger_gain():

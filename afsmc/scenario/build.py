@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from afsmc.arm import kinematics as kin
-from afsmc.arm.params import ArmParams, InvalidParameter, Payload
-from afsmc.control import REGISTRY, TaskSpaceController, linear_prior
-from afsmc.control.fuzzy import RuleBase
+from afsmc.arm.params import ArmParams, InvalidParameter, Payload, PlantEffects
+from afsmc.control import TaskSpaceController
+from afsmc.control.registry import resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario
 from afsmc.sim.disturbances import (
@@ -47,6 +47,7 @@ __all__ = [
     "make_trajectory",
     "nominal_params",
     "payload_of",
+    "plant_effects",
     "run",
     "true_params",
 ]
@@ -72,6 +73,8 @@ class Setup:
     max_error: float
     name: str
     info: dict[str, Any] = field(default_factory=dict)
+    control_delay: int = 0
+    quantization: tuple[float, float] = (0.0, 0.0)
 
     def simulate_kwargs(self) -> dict[str, Any]:
         return {
@@ -92,6 +95,8 @@ class Setup:
                 "events",
                 "max_error",
                 "name",
+                "control_delay",
+                "quantization",
             )
         }
 
@@ -99,6 +104,15 @@ class Setup:
 def true_params(scn: Scenario) -> ArmParams:
     p = scn.plant
     return ArmParams(L1=p.L1, L2=p.L2, m1=p.m1, m2=p.m2, g=p.g)
+
+
+def plant_effects(scn: Scenario) -> PlantEffects | None:
+    """The true arm's effects beyond eq. (1), or None when it has none (the paper's arm)."""
+    p = scn.plant
+    effects = PlantEffects(joint_damping=_pair(p.joint_damping),
+                           joint_friction=_pair(p.joint_friction),
+                           armature=_pair(p.armature), links=p.links)
+    return None if effects == PlantEffects() else effects
 
 
 def nominal_params(scn: Scenario) -> ArmParams:
@@ -117,46 +131,13 @@ def payload_events(scn: Scenario) -> tuple[PayloadEvent, ...]:
     )
 
 
-def make_rules(spec) -> RuleBase:
-    if spec.centres is not None:
-        widths = (
-            spec.widths
-            if spec.widths is not None
-            else [float(np.min(np.diff(sorted(spec.centres))))]
-        )
-        try:
-            return RuleBase.of(spec.centres, widths)
-        except ValueError as exc:
-            raise UserError(f"controller.rules: {exc}") from None
-    return RuleBase.uniform(2, _terms(spec.count), spec.half_range)
-
-
-def _terms(count: int) -> tuple[str, ...]:
-    from afsmc.control.fuzzy import TERMS_5, TERMS_7
-
-    return {5: TERMS_5, 7: TERMS_7}.get(count, tuple(f"R{i}" for i in range(count)))
-
-
 def make_controller(scn: Scenario) -> TaskSpaceController:
-    """The controller named by ``controller.type`` with the scenario's gains (nominal model)."""
-    spec = scn.controller
-    kw = spec.model_dump(exclude={"type", "lam", "feedback"})
-    kw.pop("eta0_gain", None)
-    if "rules" in kw:
-        rules = make_rules(spec.rules)  # type: ignore[union-attr]
-        kw["rules"] = rules
-        if getattr(spec, "eta0", None) is not None:
-            kw["eta0"] = np.asarray(spec.eta0, dtype=float)  # type: ignore[union-attr]
-        else:
-            kw["eta0"] = linear_prior(rules, spec.eta0_gain)  # type: ignore[union-attr]
-    common = {
-        "nominal": nominal_params(scn),
-        "lam": spec.lam,
-        "dt": scn.dt,
-        "nominal_payload": payload_of(scn.nominal.payload),
-    }
+    """The law that ``controller.type`` names, built from its validated ``Spec`` with the
+    nominal model of the scenario."""
+    law = resolve_law(scn.controller.type)
     try:
-        return REGISTRY[spec.type](**common, **kw)  # type: ignore[arg-type]
+        return law.from_spec(scn.controller, nominal=nominal_params(scn), dt=scn.dt,
+                             nominal_payload=payload_of(scn.nominal.payload))
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
 
@@ -250,13 +231,17 @@ def build(scn: Scenario) -> Setup:
     arm = true_params(scn)
     payload0 = payload_of(scn.plant.payload)
     events = payload_events(scn)
+    effects = plant_effects(scn)
+    if effects is not None and effects.has_friction and scn.plant.backend == "analytic":
+        raise UserError("plant.joint_friction: the analytic backend cannot model friction loss "
+                        "(a constraint force in MuJoCo); use backend mujoco")
     plant = make_plant(scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps,
-                       payload=payload0)
+                       payload=payload0, effects=effects)
     n = round(scn.duration / scn.dt) + 1
     ts = np.arange(n) * scn.dt
     rng = np.random.default_rng(scn.seed)
     T_dX = total_disturbance(make_disturbances(scn), ts, rng)
-    noise = SensorNoise(**scn.noise.model_dump())
+    noise = SensorNoise(**scn.noise.model_dump(exclude={"quantization"}))
     sensor_noise = noise.draw(n, rng) if noise.active else None
     limit = None if scn.plant.torque_limit is None else np.asarray(scn.plant.torque_limit)
     return Setup(
@@ -275,6 +260,9 @@ def build(scn: Scenario) -> Setup:
         events=events,
         max_error=scn.max_error,
         name=scn.name,
+        control_delay=scn.plant.control_delay,
+        quantization=(scn.noise.quantization.joint_position,
+                      scn.noise.quantization.tip_position),
         info={
             "seed": scn.seed,
             "backend": scn.plant.backend,

@@ -91,10 +91,8 @@ def render_report(rep: Reproduction) -> str:
         "|e_x|, max |e_y| after convergence):")
     add("")
     for c in PAPER_CLAIMS:
-        key = "chattering" if c.kind == "chattering" else None
-        a = m[c.better].get(key, math.nan) if key else tables.accuracy(m[c.better])
-        b = m[c.worse].get(key, math.nan) if key else tables.accuracy(m[c.worse])
-        add(say.claim_line(c.text, c.kind, a, b))
+        measure = tables.chattering if c.kind == "chattering" else tables.accuracy
+        add(say.claim_line(c.text, c.kind, measure(m[c.better]), measure(m[c.worse])))
     for text, small, large in PAPER_TORQUE_CLAIMS:
         effort = [m[r].get("effort_1", math.nan) + m[r].get("effort_2", math.nan)
                   for r in (small, large)]
@@ -188,8 +186,8 @@ def _differences(rep: Reproduction, ratio_summary: str) -> list[str]:
         out.append(say.smc_torque_paragraph(
             paper_band=band, our_band=an.torque_band(res[SMC]), swing=swing, K=K,
             K_source="Table 2's" if tuple(K) == TABLE2["K"] else "the scenario's",
-            chattering_smc=m[SMC].get("chattering", math.nan),
-            chattering_fsmc=m[FSMC].get("chattering", math.nan)))
+            chattering_smc=tables.chattering(m[SMC]),
+            chattering_fsmc=tables.chattering(m[FSMC])))
 
     fsmc = scn[FSMC]
     tau_max = paper[FSMC].tau_max

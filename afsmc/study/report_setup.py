@@ -11,7 +11,7 @@ import re
 from collections.abc import Mapping
 
 from afsmc.arm.params import ArmParams
-from afsmc.scenario.build import make_rules
+from afsmc.control.fuzzy import RuleBase
 from afsmc.scenario.schema import Scenario
 from afsmc.study import metrics
 from afsmc.study.paper_results import PAPER_DISTURBANCE, TABLE1_NOMINAL, TABLE1_TRUE, TABLE2
@@ -20,13 +20,6 @@ from afsmc.tables import markdown_table
 __all__ = ["controller_table", "describe_rules", "describe_trajectory", "setup_lines",
            "vec"]
 
-#: unit of each controller field, as the schema documents it
-UNITS = {
-    "K": "N", "lam": "1/s", "beta": "N s/m", "delta": "N/m", "Gamma": "N", "eta0_gain": "N",
-    "eta0": "N", "phi": "m/s", "half_width": "m/s", "gamma_width": "m/s", "zeta_min": "m/s",
-    "kP0": "N s/m", "kI0": "N/m", "Kp": "1/s^2", "Kd": "1/s", "k1": "N (m/s)^-1/2",
-    "k2": "N/s", "delta_c": "", "delta_w": "", "gamma_p": "", "gamma_i": "",
-}
 ARM_UNITS = {"L1": "m", "L2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
 
 
@@ -43,17 +36,23 @@ def _is_diagonal_scalar(m) -> bool:
     return m[0][1] == 0 and m[1][0] == 0 and m[0][0] == m[1][1]
 
 
-def _setting(name: str, value) -> str:
-    unit = UNITS.get(name, "")
-    label = {"lam": "lambda"}.get(name, name)
+def _field(spec, name: str) -> tuple[str, str]:
+    """(name as written in a scenario, SI unit) of a law parameter, from the law's Spec."""
+    field = type(spec).model_fields[name]
+    extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+    return field.alias or name, str(extra.get("unit", ""))
+
+
+def _setting(spec, name: str, value) -> str:
+    label, unit = _field(spec, name)
     if name == "beta" and _is_diagonal_scalar(value):
-        return f"beta = {value[0][0]:g} I N s/m"
+        return f"beta = {value[0][0]:g} I" + (f" {unit}" if unit else "")
     return f"{label} = {vec(value)}" + (f" {unit}" if unit else "")
 
 
 def describe_rules(spec) -> str:
     """A rule base as built for the controller: count, centres, spacing and width (m/s)."""
-    rules = make_rules(spec)
+    rules = RuleBase.from_spec(spec)
     c, w = rules.centres[0], rules.widths[0]
     steps = sorted({round(float(d), 12) for d in (c[1:] - c[:-1])})
     spacing = f"{steps[0]:g} m/s apart" if len(steps) == 1 else "unevenly spaced"
@@ -69,7 +68,7 @@ def _controller_settings(scn: Scenario) -> str:
     parts = []
     for name, value in data.items():
         if name == "rules":
-            parts.append("rules: " + describe_rules(spec.rules))  # type: ignore[union-attr]
+            parts.append("rules: " + describe_rules(spec.rules))  # type: ignore[attr-defined]
         elif name == "eta0" and value is None:
             continue
         elif name == "eta0_gain" and data.get("eta0") is None:
@@ -80,7 +79,7 @@ def _controller_settings(scn: Scenario) -> str:
             parts.append("Gamma term: " + ("Gamma sgn(s)" if value == "sign"
                                            else "Gamma tanh(s / gamma_width)"))
         else:
-            parts.append(_setting(name, value))
+            parts.append(_setting(spec, name, value))
     return "; ".join(parts)
 
 
@@ -156,10 +155,36 @@ def _disturbance(scn: Scenario) -> str:
     return " + ".join(parts) if parts else "none"
 
 
+def _nonzero(model) -> dict[str, object]:
+    """The fields of a pydantic model that are not zero (nested models flattened)."""
+    out: dict[str, object] = {}
+    for key, value in model.model_dump().items():
+        if isinstance(value, dict):
+            out.update({f"{key}.{k}": v for k, v in value.items() if v})
+        elif value:
+            out[key] = value
+    return out
+
+
 def _noise(scn: Scenario) -> str:
-    n = scn.noise.model_dump()
-    active = {k: v for k, v in n.items() if v}
-    return "none" if not active else ", ".join(f"{k} sigma {v:g}" for k, v in active.items())
+    active = _nonzero(scn.noise)
+    return "none" if not active else ", ".join(
+        f"{k} {'step' if k.startswith('quantization') else 'sigma'} {v:g}"
+        for k, v in active.items())
+
+
+#: plant fields that add effects beyond eq. (1) (the controllers' model never has them)
+PLANT_EFFECTS = ("joint_damping", "joint_friction", "armature", "links", "control_delay",
+                 "torque_limit")
+
+
+def _plant_effects(scn: Scenario) -> str:
+    """The plant's settings beyond eq. (1) that differ from the schema's defaults."""
+    plant = scn.plant
+    defaults = type(plant).model_fields
+    changed = [f"{k} = {vec(getattr(plant, k))}" for k in PLANT_EFFECTS
+               if k in defaults and getattr(plant, k) != defaults[k].default]
+    return "none (the plant is eq. (1))" if not changed else "; ".join(changed)
 
 
 def _feedback(scn: Scenario) -> str:
@@ -185,7 +210,7 @@ def _table2(scenarios: Mapping[str, Scenario]) -> str:
             if hasattr(spec, field):
                 value = getattr(spec, field)
                 if value != _as_lists(TABLE2[field]):
-                    diff.append(_setting(field, value))
+                    diff.append(_setting(spec, field, value))
         (differs if diff else uses).append(name if not diff else f"{name} ({', '.join(diff)})")
     text = f"Table 2's gains (K, lambda, beta, where the law has them) in: {', '.join(uses)}"
     if differs:
@@ -230,10 +255,12 @@ def setup_lines(scenarios: Mapping[str, Scenario], t_transient: Mapping[str, flo
         f"- Time: {_grouped(timing)}.",
         f"- Desired path: {each(lambda s: describe_trajectory(s.trajectory))}.",
         f"- Start: {each(_initial)}.",
-        f"- Measurement noise: {each(_noise)}.",
+        f"- Measurement noise and quantization: {each(_noise)}.",
+        f"- Plant effects beyond eq. (1): {each(_plant_effects)}.",
         f"- {_table2(scenarios)}",
         f"- \"After convergence\": {_grouped(late)} (the second half of each run). Chattering "
-        "index = mean |tau_{k+1} - tau_k| per control step over that window; HF power = share of "
-        f"the torque's power above {metrics.CHATTER_CUTOFF_HZ:g} Hz (afsmc/study/metrics.py).",
+        "index, per joint, C_j = mean |tau_j[k+1] - tau_j[k]| per control step over that window; "
+        f"HF power = share of the torque's power above {metrics.CHATTER_CUTOFF_HZ:g} Hz "
+        "(afsmc/study/metrics.py).",
     ]
 

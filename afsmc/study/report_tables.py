@@ -23,6 +23,7 @@ from afsmc.tables import markdown_table, sci
 __all__ = [
     "accuracy",
     "baseline_table",
+    "chattering",
     "cost_table",
     "count",
     "error_ratios",
@@ -38,6 +39,11 @@ def accuracy(m: Mapping[str, float]) -> float:
     """The larger of max |e_x|, max |e_y| after convergence (m); NaN when not computed."""
     x, y = m.get("max_abs_e_x", math.nan), m.get("max_abs_e_y", math.nan)
     return max(x, y) if math.isfinite(x) and math.isfinite(y) else math.nan
+
+
+def chattering(m: Mapping[str, float]) -> tuple[float, float]:
+    """The chattering index (C_1, C_2) per joint after convergence (N m/step)."""
+    return m.get("chattering_1", math.nan), m.get("chattering_2", math.nan)
 
 
 def _ratio(ours: float, paper: float) -> float:
@@ -87,7 +93,7 @@ def paper_torque_table(m: Mapping[str, Mapping[str, float]],
                            "ours: max abs tau after conv. (N m), joint 1 / 2",
                            "ours: tau range after conv. (N m), joint 1 / 2",
                            "ours: max abs tau whole run (N m)",
-                           "ours: chattering (N m/step)", "ours: HF power share"], rows)
+                           "ours: chattering C_1 / C_2 (N m/step)", "ours: HF power share"], rows)
 
 
 def baseline_table(names: Sequence[str], m: Mapping[str, Mapping[str, float]],
@@ -95,10 +101,10 @@ def baseline_table(names: Sequence[str], m: Mapping[str, Mapping[str, float]],
     rows = [[n, res[n].controller, scenarios[n].description,
              sci(m[n].get("max_abs_e_x"), m[n].get("max_abs_e_y")), sci(m[n].get("rms_e")),
              sci(m[n].get("max_abs_tau_1_late"), m[n].get("max_abs_tau_2_late")),
-             sci(m[n].get("chattering"))] for n in names]
+             sci(*chattering(m[n]))] for n in names]
     return markdown_table(["run", "law", "what it is (scenario description)",
                            "max e_x / e_y after conv. (m)", "rms e after conv. (m)",
-                           "max abs tau after conv. (N m)", "chattering, summed (N m/step)"],
+                           "max abs tau after conv. (N m)", "chattering C_1 / C_2 (N m/step)"],
                           rows)
 
 
@@ -163,14 +169,15 @@ def _unit(detail: str) -> str:
 
 
 def validation_table(validations: Mapping[str, ValidationReport]) -> tuple[str, list[str]]:
-    """The table (one column per check, "p99 / max" where the check has a p99) and a legend
-    from the checks' own descriptions."""
+    """The table (one column per check, "p99 / max" where the check has a p99; a check that did
+    not run shows "n/a" or "skipped") and a legend from the checks' own descriptions."""
     names: list[str] = []
     detail: dict[str, str] = {}
     for v in validations.values():
         for c in v.checks:
-            if c.name not in detail:
+            if c.name not in names:
                 names.append(c.name)
+            if c.detail and not detail.get(c.name):
                 detail[c.name] = c.detail
     has_p99 = {n: any(c.p99 is not None for v in validations.values() for c in v.checks
                       if c.name == n) for n in names}
@@ -181,13 +188,16 @@ def validation_table(validations: Mapping[str, ValidationReport]) -> tuple[str, 
         for n in names:
             check = by.get(n)
             if check is None:
-                cells.append("not run")
+                cells.append("absent")
+            elif not check.ran:
+                cells.append(check.not_run)
             else:
                 cells.append(sci(check.p99, check.value) if has_p99[n] else sci(check.value))
-        rows.append([run, *cells, "; ".join(v.notes) or "-", "ok" if v.ok else "FAIL"])
-    header = ["run", *(f"{n}{' p99 / max' if has_p99[n] else ''}{_unit(detail[n])}"
+        why = [f"{c.name} {c.not_run}: {c.why}" for c in v.checks if not c.ran]
+        rows.append([run, *cells, "; ".join([*v.notes, *why]) or "-", v.verdict])
+    header = ["run", *(f"{n}{' p99 / max' if has_p99[n] else ''}{_unit(detail.get(n, ''))}"
                        for n in names), "notes", "verdict"]
-    legend = [f"- {n}: {detail[n] or '(no description)'}" for n in names]
+    legend = [f"- {n}: {detail.get(n) or '(no description)'}" for n in names]
     return markdown_table(header, rows), legend
 
 

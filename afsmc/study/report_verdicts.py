@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from afsmc.study.claims import CHATTER_RATIO
+
 __all__ = [
     "CHATTER_FACTOR",
     "FACTOR_SAME_ORDER",
@@ -29,8 +31,9 @@ __all__ = [
     "torque_claim_line",
 ]
 
-#: "does not chatter": a chattering index at least this many times below SMC's
-CHATTER_FACTOR = 20.0
+#: "does not chatter": a chattering index at least this many times below SMC's (the studies'
+#: threshold, one home: afsmc.study.claims)
+CHATTER_FACTOR = CHATTER_RATIO
 #: two torques are "of the same order" when their ratio lies within [1/F, F]
 FACTOR_SAME_ORDER = 2.0
 #: the torque "is mostly model compensation" when the robust part's rms share is below this
@@ -61,22 +64,26 @@ def _verdict(holds: bool | None) -> str:
     return "**holds**" if holds else "**does not hold**"
 
 
-def claim_line(text: str, kind: str, better: float, worse: float) -> str:
+def claim_line(text: str, kind: str, better, worse) -> str:
     """One claim of the paper that run A beats run B, checked on our numbers.
 
     ``kind`` "accuracy": ``better``/``worse`` are the max tracking errors (m) and the claim
-    holds when A's is smaller; "chattering": they are chattering indices (N m/step), and the
-    claim holds when A's is at least CHATTER_FACTOR times below B's (SMC's).
+    holds when A's is smaller; "chattering": they are the chattering indices (C_1, C_2) per
+    joint (N m/step), and the claim holds when A's is at least CHATTER_FACTOR times below B's
+    (SMC's) on each joint.
     """
-    if not _finite(better, worse):
-        return f"- {text}: {_verdict(None)}"
     if kind == "accuracy":
+        if not _finite(better, worse):
+            return f"- {text}: {_verdict(None)}"
         holds = better < worse
         detail = f"max error {num(better)} m against {num(worse)} m"
     else:
-        holds = better * CHATTER_FACTOR < worse
-        detail = (f"chattering index {num(better)} against SMC's {num(worse)} N m/step; "
-                  f"holds when at least {CHATTER_FACTOR:g}x lower")
+        if not _finite(*better, *worse):
+            return f"- {text}: {_verdict(None)}"
+        holds = all(b * CHATTER_FACTOR < w for b, w in zip(better, worse, strict=True))
+        detail = (f"C_1 / C_2 = {num(better[0])} / {num(better[1])} against SMC's "
+                  f"{num(worse[0])} / {num(worse[1])} N m/step; holds when at least "
+                  f"{CHATTER_FACTOR:g}x lower on each joint")
     return f"- {text}: {_verdict(holds)} ({detail})"
 
 
@@ -103,11 +110,12 @@ def error_ratio_summary(cells: Sequence[tuple[str, float]]) -> str:
 
 
 def smc_torque_paragraph(*, paper_band, our_band, swing, K, K_source: str,
-                         chattering_smc: float, chattering_fsmc: float) -> str:
+                         chattering_smc, chattering_fsmc) -> str:
     """SMC's chattering band against the paper's and against what K sgn(s) can swing.
 
     paper_band, our_band: ((lo, hi) joint 1, (lo, hi) joint 2) in N m; swing (2,) N m: the
-    largest peak-to-peak of J_hat^T K sgn(s) on our path; K (2,) N; K_source: e.g. "Table 2's".
+    largest peak-to-peak of J_hat^T K sgn(s) on our path; K (2,) N; K_source: e.g. "Table 2's";
+    chattering_smc, chattering_fsmc: (C_1, C_2) in N m per step.
     """
     paper_width = [hi - lo for lo, hi in paper_band]
     ours = " and ".join(f"{num(lo)}..{num(hi)} N m (joint {j + 1})"
@@ -127,8 +135,9 @@ def smc_torque_paragraph(*, paper_band, our_band, swing, K, K_source: str,
             f"spans {ours}. With {K_source} K = ({num(K[0])}, {num(K[1])}) N the switching term "
             f"J_hat^T K sgn(s) can swing the torques by at most {num(swing[0])} / "
             f"{num(swing[1])} N m peak to peak on this path (2 sum_i |J_hat,ij| K_i): {verdict}. "
-            f"The chattering index (summed over the joints) is {num(chattering_smc)} N m per step "
-            f"for SMC against {num(chattering_fsmc)} for FSMC.")
+            f"The chattering index C_1 / C_2 is {num(chattering_smc[0])} / "
+            f"{num(chattering_smc[1])} N m per step for SMC against {num(chattering_fsmc[0])} / "
+            f"{num(chattering_fsmc[1])} for FSMC.")
 
 
 def fsmc_torque_paragraph(*, paper_max, ours_max, robust_share) -> str:
