@@ -56,7 +56,7 @@ def read_summary(path: Path | str) -> tuple[dict[str, str], dict[str, dict[str, 
     p = Path(path)
     try:
         with _open(p) as f:
-            reader = make_reader(f)
+            reader = make_reader(f, validate_crcs=True)
             summary = reader.get_summary()
             if summary is None:
                 raise UserError(f"{p}: not a complete MCAP log (no summary: truncated?)")
@@ -112,7 +112,7 @@ def _read(p: Path) -> LogData:
     counts = dict.fromkeys(topics, 0)
     task_keys = [f.name for f in S.task_fields()[1:]]
     with _open(p) as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, msg in reader.iter_decoded_messages(topics=list(S.TOPICS)):
             topic = channel.topic
             counts[topic] += 1
