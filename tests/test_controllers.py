@@ -69,7 +69,7 @@ def test_smc_is_eq_36():
 
 
 def test_fsmc_output_is_the_smooth_saturation_identity():
-    """zmf F_p + smf F_n = F_hat - beta s - K (smf - zmf) (NOTES.md)."""
+    """zmf F_p + smf F_n = F_hat - beta s - K (smf - zmf) (docs/paper.md)."""
     ctrl = controller("fsmc")
     rng = np.random.default_rng(3)
     for _ in range(50):
