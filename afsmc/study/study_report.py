@@ -85,7 +85,8 @@ def write_report(res: StudyResults, out: Path) -> Path:
     add("")
     add("Each claim is judged on the laws' numbers in each condition: error = the larger of "
         "max |e_x|, max |e_y| after convergence (the second half of each run); chattering = "
-        "mean |Delta tau| per control step after convergence, the larger of the two joints (C_j, afsmc.study.metrics); peak "
+        "mean |Delta tau| per control step after convergence, the larger of the two joints' "
+        "C_j; peak "
         "torque = max |tau_i| after convergence. \"SMC chatters\" means SMC's chattering index "
         f"is at least {CHATTER_RATIO:g} times that of each of FSMC, AFSMC (61), AFSMC (80). "
         "\"Smaller torques\": the peak torques of both AFSMC laws below those of SMC and FSMC. "

@@ -54,7 +54,7 @@ __all__ = [
     "search_space",
 ]
 
-CHATTER_LIMIT = 50.0  # N m per control step, the larger of the two joints (C_j, afsmc.study.metrics), after convergence
+CHATTER_LIMIT = 50.0  # N m per control step after convergence, the larger joint's C_j
 TORQUE_LIMIT = 2000.0  # N m, peak |tau_i| over the whole run (the transient included)
 
 
