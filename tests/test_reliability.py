@@ -79,14 +79,15 @@ def _interrupt(cmd: list[str], sig: int, wait_for: Path | None, tmp_path: Path):
 #: call, k = 0), so the signal lands inside the run, never during the imports or the build
 RUN_WITH_MARKER = """
 import pathlib, sys
-import afsmc.cli as cli
+import afsmc.cli.commands as commands
+from afsmc.cli import main
 marker = pathlib.Path(sys.argv[1])
-original = cli._Progress.__call__
+original = commands._Progress.__call__
 def progress(self, k, n):
     marker.touch()
     return original(self, k, n)
-cli._Progress.__call__ = progress
-sys.exit(cli.main(sys.argv[2:]))
+commands._Progress.__call__ = progress
+sys.exit(main(sys.argv[2:]))
 """
 
 

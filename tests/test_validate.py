@@ -11,10 +11,11 @@ from afsmc import log as mcaplog
 from afsmc.arm import kinematics as kin
 from afsmc.check.checks import Check, ValidationReport
 from afsmc.check.tolerances import TOLERANCES
-from afsmc.check.validate import held_payloads, validate_data, validate_log
+from afsmc.check.validate import validate_data, validate_log
 from afsmc.cli import main
 from afsmc.scenario.build import payload_events, payload_of, run, true_params
 from afsmc.scenario.shipped import scenarios_dir
+from afsmc.sim.events import payload_per_row
 from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
@@ -113,7 +114,7 @@ def test_tau_ext_from_the_bare_tip_jacobian_during_a_grasp_fails_the_tau_ext_che
     scn = scenario_from_dict(yaml.safe_load(fresh.scenario_yaml), source="grasp")
     doctored = copy.deepcopy(fresh)
     r = doctored.result
-    held = held_payloads(r.t, payload_events(scn), payload_of(scn.plant.payload))
+    held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
     grasped = [k for k, p in enumerate(held) if p is not None]
     assert len(grasped) > 100
     for k in grasped:

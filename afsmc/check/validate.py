@@ -44,27 +44,12 @@ from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
+from afsmc.sim.events import payload_per_row
 from afsmc.sim.result import RunResult
 
 __all__ = ["TOLERANCES", "Check", "ValidationReport", "validate_data", "validate_log"]
 
 MODEL_STATES = 400  # logged states at which the attached model is compared (evenly spread)
-
-
-def held_payloads(t: np.ndarray, events: Sequence, payload0: Payload | None
-                  ) -> list[Payload | None]:
-    """Per logged time t[k] (s), the payload the plant held over [t_k, t_k+1] (events apply
-    at the first control step at or after their time)."""
-    held: list[Payload | None] = []
-    current = payload0
-    changes = sorted(events, key=lambda ev: ev.t)
-    i = 0
-    for tk in t:
-        while i < len(changes) and changes[i].t <= tk + 1e-12:
-            current = changes[i].payload
-            i += 1
-        held.append(current)
-    return held
 
 
 def validate_log(path: Path | str, *, trajectory: bool = True) -> ValidationReport:
@@ -93,7 +78,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
         analytic = AnalyticModel.of_scenario(scn)
     except UserError as exc:
         raise UserError(f"{name}:scenario.yaml: {exc}") from None
-    held = held_payloads(r.t, payload_events(scn), payload_of(scn.plant.payload))
+    held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
     checks = _model_checks(data, analytic, r, held, name)
     checks += log_kinematics_checks(r, analytic, held)
     checks += replay_checks(r, analytic, held, substeps=scn.plant.substeps, every=every)

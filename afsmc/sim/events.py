@@ -13,7 +13,8 @@ import numpy as np
 
 from afsmc.arm.params import Payload
 
-__all__ = ["EVENT_TIME_TOLERANCE", "PayloadChange", "changes_from_records", "payload_held",
+__all__ = ["EVENT_TIME_TOLERANCE", "PayloadChange", "changes_from_records", "is_due",
+           "payload_held",
            "payload_per_row"]
 
 EVENT_TIME_TOLERANCE = 1e-12
@@ -37,12 +38,19 @@ class _Change:
         self.t, self.payload = t, payload
 
 
+def is_due(t_event: float, t_k: float) -> bool:
+    """Does an event at ``t_event`` (s) apply at the control step at ``t_k`` (s), before that
+    step's observation? The rule the runner, the compiled engine, the log and the validator
+    share."""
+    return t_event <= t_k + EVENT_TIME_TOLERANCE
+
+
 def payload_held(t: float, payload0: Payload | None,
                  events: Iterable[PayloadChange]) -> Payload | None:
     """The payload held at time ``t`` (s): ``payload0`` changed by every event due by then."""
     held = payload0
     for ev in sorted(events, key=lambda e: e.t):
-        if ev.t <= t + EVENT_TIME_TOLERANCE:
+        if is_due(ev.t, t):
             held = ev.payload
     return held
 
@@ -53,7 +61,7 @@ def payload_per_row(times: np.ndarray, payload0: Payload | None,
     changes = sorted(events, key=lambda e: e.t)
     held, current, i = [], payload0, 0
     for t in np.asarray(times, dtype=float).tolist():
-        while i < len(changes) and changes[i].t <= t + EVENT_TIME_TOLERANCE:
+        while i < len(changes) and is_due(changes[i].t, t):
             current = changes[i].payload
             i += 1
         held.append(current)

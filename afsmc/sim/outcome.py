@@ -8,11 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from afsmc.arm.params import Payload
+from afsmc.sim.events import is_due
 from afsmc.sim.result import EventRecord, RunResult
 
 __all__ = ["PayloadEvent", "assemble_result", "due", "event_record", "failure_message"]
 
-EVENT_SLACK = 1e-12  # s: an event at t applies at the first control step with t_k >= t - slack
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class PayloadEvent:
 
 def due(ev: PayloadEvent, t_k: float) -> bool:
     """Is the event applied at (before the observation of) the control step at t_k?"""
-    return ev.t <= t_k + EVENT_SLACK
+    return is_due(ev.t, t_k)
 
 
 def event_record(ev: PayloadEvent, t_k: float, k: int) -> EventRecord:
