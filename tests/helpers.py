@@ -18,7 +18,7 @@ def shipped(relative: str, **overrides: Any) -> Scenario:
 
 ALL_CONTROLLER_SCENARIOS = {
     "smc19": "baselines/smc19.yaml",
-    "smc": "paper/step1_smc.yaml",
+    "smc36": "paper/step1_smc.yaml",
     "fsmc": "paper/step2_fsmc.yaml",
     "afsmc61": "paper/step3_1_afsmc61.yaml",
     "afsmc80": "paper/step3_2_afsmc80.yaml",

@@ -21,12 +21,12 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     assert main(["bench", "--quick", "--quiet", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     assert set(KEYS) <= set(res)
-    assert set(res["loop_ratio"]) == {"smc19", "smc", "fsmc", "afsmc61", "afsmc80", "shahnazi",
+    assert set(res["loop_ratio"]) == {"smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi",
                                       "smc_boundary", "computed_torque", "super_twisting"}
     assert set(res["engine"].values()) == {"compiled"}
     assert res["batch_ratio"] > 0 and res["sweep_arm_steps_per_s"] > 0
     assert all(v > 0 for v in res["closed_loop_step_us"].values())
-    assert res["adaptive_parameters"]["smc"] == 0
+    assert res["adaptive_parameters"]["smc36"] == 0
     assert res["adaptive_parameters"]["afsmc80"] == 10  # 2 axes x 5 rules
     assert res["fuzzy_rules"]["afsmc61"] == 7
     assert res["mcap_messages"] > 0 and res["solve_ivp_finished"]

@@ -50,7 +50,7 @@ def logs(tmp_path_factory):
     def get(name: str) -> mcaplog.LogData:
         if name not in cache:
             keys = FRICTION if name == "joint_friction" else EXACT[name]
-            scn = scenario_from_dict(paper_raw("smc", duration=DURATION, **keys), source=name)
+            scn = scenario_from_dict(paper_raw("smc36", duration=DURATION, **keys), source=name)
             logged = run_and_log(scn, root / f"{name}.mcap")
             assert logged.result.status == "ok"
             cache[name] = mcaplog.read(logged.path)

@@ -49,7 +49,7 @@ def test_a_shipped_sweep_is_found_by_name(spelling, tmp_path, monkeypatch):
 def test_run_by_name_in_an_empty_folder_writes_the_default_log(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["run", "step1_smc", "--set", "duration=0.1", "--quiet"]) == 0
-    assert mcaplog.read(tmp_path / "logs" / "step1_smc.mcap").result.controller == "smc"
+    assert mcaplog.read(tmp_path / "logs" / "step1_smc.mcap").result.controller == "smc36"
 
 
 def test_an_unknown_name_is_one_line_exit_2_and_nothing_written(tmp_path, monkeypatch, capsys):
@@ -188,7 +188,7 @@ def test_the_torque_figure_has_a_row_where_single_switching_steps_show(smc_run, 
 
 
 def test_the_sweep_plot_names_the_varied_field_and_its_unit(figures, tmp_path):
-    rows = [{"run_id": i, "controller": "smc", "status": "ok", "nominal.m1": m,
+    rows = [{"run_id": i, "controller": "smc36", "status": "ok", "nominal.m1": m,
              "max_abs_e_x": 1e-4 * (i + 1), "max_abs_e_y": 1e-4} for i, m in enumerate([4, 5])]
     write_outputs(tmp_path, rows, ["run_id", "nominal.m1"], ["nominal.m1"], "summary")
     assert figures[0].axes[0].get_xlabel() == "nominal.m1 (kg)"

@@ -61,7 +61,7 @@ def f_hat(ctrl, kw) -> np.ndarray:
 
 
 def test_smc_is_eq_36():
-    ctrl = controller("smc")
+    ctrl = controller("smc36")
     kw = inputs(np.random.default_rng(2))
     out = ctrl.step(**kw)
     expected = f_hat(ctrl, kw) - ctrl.K * np.sign(out.s) - ctrl.beta @ out.s

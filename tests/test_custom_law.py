@@ -110,3 +110,13 @@ def test_every_builtin_law_declares_each_parameter_with_a_unit_and_a_default():
             if "tune" in extra:
                 low, high = extra["tune"]
                 assert 0 < low < high, (name, key)
+
+
+def test_a_renamed_law_is_still_accepted_under_its_old_name():
+    from afsmc.control.registry import ALIASES
+
+    assert ALIASES["smc"] == "smc36" and resolve_law("smc") is REGISTRY["smc36"]
+    from afsmc.scenario.files import scenario_from_dict
+
+    scn = scenario_from_dict({"name": "old", "controller": {"type": "smc", "K": [100, 90]}})
+    assert scn.controller.type == "smc" and scn.controller.K == [100.0, 90.0]

@@ -88,7 +88,7 @@ name: rows
 base: paper/step3_2_afsmc80.yaml
 set: {duration: 0.3}
 grid:
-  controller.type: [smc, afsmc80, shahnazi, super_twisting]
+  controller.type: [smc36, afsmc80, shahnazi, super_twisting]
   max_error: [0.5, 0.0284]
 random:
   nominal.m1: {uniform: [4.0, 6.0]}

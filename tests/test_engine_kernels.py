@@ -74,7 +74,7 @@ def test_a_subclass_of_a_built_in_law_has_no_kernel():
             F, terms = super().force(sl, model)
             return 2.0 * F, terms
 
-    c = _controller("smc")
+    c = _controller("smc36")
     louder = Louder(nominal=c.nominal, lam=c.lam, dt=c.dt, K=c.K, beta=c.beta)
     assert K.supports(c) and not K.supports(louder)
 

@@ -77,7 +77,7 @@ def test_every_message_path_of_a_laws_layout_resolves_in_its_log(law, law_logs):
 
 def test_the_adaptive_laws_get_their_state_plotted_and_the_others_no_empty_plot(law_logs):
     afsmc80 = message_paths(layout_for_log(law_logs["afsmc80"]))
-    smc = message_paths(layout_for_log(law_logs["smc"]))
+    smc = message_paths(layout_for_log(law_logs["smc36"]))
     assert any(p.startswith("/adaptation.state.eta_") for p in afsmc80)
     assert not any(p.startswith(("/adaptation", "/control.rho")) for p in smc)
 

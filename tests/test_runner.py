@@ -18,7 +18,7 @@ from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 TRUE_AS_NOMINAL = {"nominal.L1": 1.0, "nominal.L2": 0.8, "nominal.m1": 5.0, "nominal.m2": 4.0}
 
 
-@pytest.mark.parametrize("name", ["smc", "afsmc80"])
+@pytest.mark.parametrize("name", ["smc36", "afsmc80"])
 def test_with_a_perfect_model_and_no_disturbance_the_error_converges_to_zero(name):
     result = run(
         shipped(ALL_CONTROLLER_SCENARIOS[name], duration=4.0, disturbance=[], **TRUE_AS_NOMINAL)
@@ -50,7 +50,7 @@ def test_smooth_afsmc80_with_a_perfect_model_keeps_converging_below_a_micrometre
 #: smc19 2.35e-4, computed_torque 2.26e-4, fsmc 1.60e-4, afsmc61 1.19e-4, afsmc80 6.71e-5,
 #: smc_boundary 3.48e-5, shahnazi 1.74e-5, super_twisting 1.10e-7.
 LATE_ERROR_BOUND = {
-    "smc": 6e-4, "smc19": 5e-4, "computed_torque": 5e-4, "fsmc": 3.5e-4, "afsmc61": 2.5e-4,
+    "smc36": 6e-4, "smc19": 5e-4, "computed_torque": 5e-4, "fsmc": 3.5e-4, "afsmc61": 2.5e-4,
     "afsmc80": 1.5e-4, "smc_boundary": 7e-5, "shahnazi": 3.5e-5, "super_twisting": 2.5e-7,
 }
 
@@ -65,11 +65,11 @@ def test_every_controller_keeps_its_measured_late_error_under_table1_uncertainty
 
 def test_sgn_switching_chatters_and_the_fuzzy_laws_do_not():
     tv = {}
-    for name in ("smc", "fsmc", "afsmc61", "afsmc80"):
+    for name in ("smc36", "fsmc", "afsmc61", "afsmc80"):
         result = run(shipped(ALL_CONTROLLER_SCENARIOS[name], duration=4.0))
         tv[name] = total_variation(result.tau[result.t >= 2.0]).sum()
     for smooth in ("fsmc", "afsmc61", "afsmc80"):
-        assert tv["smc"] > 50 * tv[smooth], tv
+        assert tv["smc36"] > 50 * tv[smooth], tv
 
 
 def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
@@ -106,7 +106,7 @@ def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
 
 
 def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
-    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=1.0)
+    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=1.0)
     result = run(scn)
     t = result.t
     np.testing.assert_allclose(result.F_ext, -5.0 * np.sin(t)[:, None] * np.ones(2))
@@ -119,7 +119,7 @@ def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
 def test_torque_limits_clip_the_applied_torque():
     result = run(
         shipped(
-            ALL_CONTROLLER_SCENARIOS["smc"], duration=0.5, **{"plant.torque_limit": [150.0, 60.0]}
+            ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.5, **{"plant.torque_limit": [150.0, 60.0]}
         )
     )
     assert np.all(np.abs(result.tau) <= [150.0, 60.0])
@@ -199,7 +199,7 @@ def test_nominal_kinematics_feedback_reads_the_controllers_nominal_model_not_the
     from afsmc.scenario.build import build
     from afsmc.sim.runner import simulate
 
-    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=0.01,
+    scn = shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.01,
                   **{"controller.feedback": "nominal_fk"})
     setup = build(scn)
     seen = []
@@ -222,7 +222,7 @@ def test_a_programming_error_in_a_law_is_raised_not_recorded_as_a_failed_run():
     from afsmc.scenario.build import build
     from afsmc.sim.runner import simulate
 
-    setup = build(shipped(ALL_CONTROLLER_SCENARIOS["smc"], duration=0.01))
+    setup = build(shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.01))
 
     def broken(**kw):
         raise ValueError("shapes (2,) and (3,) not aligned")

@@ -19,7 +19,7 @@ from afsmc.study.study_tune import TuneConfig
 TINY = {
     "QUICK_DT": DtConfig(periods=(1e-3, 5e-4), duration=0.3),
     "QUICK_TUNE": TuneConfig(trials=2, batch=2, train_arms=1, heldout_arms=1, duration=0.3),
-    "QUICK_BATTERY": BatteryConfig(duration=0.3, laws=("smc", "afsmc80"), levels="ends"),
+    "QUICK_BATTERY": BatteryConfig(duration=0.3, laws=("smc36", "afsmc80"), levels="ends"),
 }
 
 
@@ -50,7 +50,7 @@ def test_the_dt_study_has_one_row_per_law_and_period_and_a_figure(study_dir):
 
 def test_smc_error_shrinks_with_the_control_period(study_dir):
     rows = {float(r["control_period"]): r for r in _rows(study_dir / "dt" / "dt.csv")
-            if r["law"] == "smc"}
+            if r["law"] == "smc36"}
     assert float(rows[5e-4]["max_abs_e_x"]) < float(rows[1e-3]["max_abs_e_x"])
 
 
@@ -71,7 +71,7 @@ def test_the_tune_study_writes_every_trial_and_runnable_tuned_scenarios(study_di
 
 def test_the_battery_scorecard_covers_every_effect_at_its_levels_and_the_baseline(study_dir):
     rows = _rows(study_dir / "battery" / "scorecard.csv")
-    for law in ("smc", "afsmc80"):
+    for law in ("smc36", "afsmc80"):
         mine = [r for r in rows if r["law"] == law]
         assert sum(r["effect"] == "none" for r in mine) == 1
         for e in EFFECTS:

@@ -13,9 +13,9 @@ CLAIM = {c.key: c for c in CLAIMS}
 def _laws(errors=None, chattering=None, torque=None) -> dict[str, LawMetrics | None]:
     """The paper's story by default: errors falling along the chain, only SMC chattering,
     the adaptive laws with the smallest torques, AFSMC (80) better than Shahnazi."""
-    e = {"smc": 5e-4, "fsmc": 1e-4, "afsmc61": 5e-5, "afsmc80": 2e-5, "shahnazi": 3e-5}
-    c = {"smc": 500.0, "fsmc": 0.1, "afsmc61": 0.1, "afsmc80": 0.2, "shahnazi": 0.1}
-    t = {"smc": 400.0, "fsmc": 100.0, "afsmc61": 90.0, "afsmc80": 80.0, "shahnazi": 95.0}
+    e = {"smc36": 5e-4, "fsmc": 1e-4, "afsmc61": 5e-5, "afsmc80": 2e-5, "shahnazi": 3e-5}
+    c = {"smc36": 500.0, "fsmc": 0.1, "afsmc61": 0.1, "afsmc80": 0.2, "shahnazi": 0.1}
+    t = {"smc36": 400.0, "fsmc": 100.0, "afsmc61": 90.0, "afsmc80": 80.0, "shahnazi": 95.0}
     e.update(errors or {})
     c.update(chattering or {})
     t.update(torque or {})
@@ -31,7 +31,7 @@ def test_every_claim_holds_on_the_papers_story():
                for c in CLAIMS)
 
 
-@pytest.mark.parametrize("swap", [("smc", "fsmc"), ("fsmc", "afsmc61"), ("afsmc61", "afsmc80")])
+@pytest.mark.parametrize("swap", [("smc36", "fsmc"), ("fsmc", "afsmc61"), ("afsmc61", "afsmc80")])
 def test_the_error_order_fails_when_any_neighbouring_pair_is_swapped(swap):
     a, b = swap
     base = _laws()
@@ -56,7 +56,7 @@ def test_smc_chatters_needs_the_ratio_against_the_most_chattering_fuzzy_law():
 
 def test_smaller_torques_fails_when_either_afsmc_law_reaches_fsmc_or_smc():
     assert _verdict("afsmc_smaller_torques", torque={"afsmc61": 100.0}) == "does not hold"
-    assert _verdict("afsmc_smaller_torques", torque={"smc": 85.0}) == "does not hold"
+    assert _verdict("afsmc_smaller_torques", torque={"smc36": 85.0}) == "does not hold"
     assert _verdict("afsmc_smaller_torques", torque={"fsmc": 90.5}) == "holds"
 
 
@@ -70,9 +70,9 @@ def test_a_failed_law_makes_only_the_claims_that_compare_it_not_applicable():
 
 
 def test_the_count_says_holds_in_n_of_m_judged_and_how_many_were_not_judged():
-    swapped = _laws(errors={"smc": 1e-6})
+    swapped = _laws(errors={"smc36": 1e-6})
     failed = _laws()
-    failed["smc"] = None
+    failed["smc36"] = None
     conds = [Condition("control period", "1 ms", _laws()),
              Condition("control period", "0.5 ms", swapped),
              Condition("battery", "x", failed)]

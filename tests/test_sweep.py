@@ -21,7 +21,7 @@ name: tiny
 base: paper/step3_2_afsmc80.yaml
 set: {duration: 0.3}
 grid:
-  controller.type: [smc, afsmc80]
+  controller.type: [smc36, afsmc80]
 random:
   nominal.m1: {uniform: [4.0, 6.0]}
   controller.lambda: {choice: [[35.0, 70.0], [20.0, 40.0]]}
@@ -49,14 +49,14 @@ def test_a_two_worker_local_cluster_gives_the_same_rows_as_a_serial_run(tmp_path
     assert not interrupted
     assert _comparable(serial) == _comparable(dask)
     assert [r["run_id"] for r in dask] == list(range(6))
-    assert {r["controller"] for r in dask} == {"smc", "afsmc80"}
+    assert {r["controller"] for r in dask} == {"smc36", "afsmc80"}
     assert all(r["status"] == "ok" for r in dask)
 
 
 def test_every_grid_point_meets_the_same_random_draws(tmp_path):
     spec, bases = load_sweep(_sweep_file(tmp_path))
     samples = list(expand(spec, bases))
-    smc = [s.values["nominal.m1"] for s in samples if s.values["controller.type"] == "smc"]
+    smc = [s.values["nominal.m1"] for s in samples if s.values["controller.type"] == "smc36"]
     afsmc = [s.values["nominal.m1"] for s in samples if s.values["controller.type"] == "afsmc80"]
     assert smc == afsmc and len(set(smc)) == 3
     again = [s.values for s in expand(*load_sweep(_sweep_file(tmp_path)))]
@@ -105,7 +105,7 @@ def test_the_shipped_robustness_sweep_has_at_least_200_runs():
     spec, bases = load_sweep(scenario_path("sweeps/robustness.yaml"))
     samples = list(expand(spec, bases))
     assert len(samples) >= 200
-    assert {s.values["controller.type"] for s in samples} == {"smc", "fsmc", "afsmc61",
+    assert {s.values["controller.type"] for s in samples} == {"smc36", "fsmc", "afsmc61",
                                                              "afsmc80", "shahnazi"}
     m1 = [s.values["nominal.m1"] for s in samples]
     assert min(m1) >= 4.0 and max(m1) <= 6.0  # +-20 % of the true 5 kg

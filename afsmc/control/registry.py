@@ -34,7 +34,7 @@ REGISTRY: dict[str, type[TaskSpaceController]] = {
 }
 
 #: names accepted in scenario files for laws that were renamed
-ALIASES: dict[str, str] = {}
+ALIASES: dict[str, str] = {"smc": "smc36"}  # SMC (36) was "smc" before it was named beside smc19
 
 
 class UnknownLaw(LookupError):

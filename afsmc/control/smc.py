@@ -52,7 +52,7 @@ class SMC36(TaskSpaceController):
     K (N), shape (2,); beta (N s/m), shape (2, 2), positive definite, eq. (45).
     """
 
-    name = "smc"
+    name = "smc36"
     Spec = SMC36Spec
     term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 

@@ -52,7 +52,7 @@ TARGETS = {"loop_ratio": 2.0, "loop_ratio_afsmc80": 1.5, "logged_ratio": 3.0,
            "batch_ratio": 0.5, "sweep_wall_s": 15.0, "solve_ivp_speedup": 10.0}
 BATCH_SIZE = 256
 SWEEP_FILE = "sweeps/robustness.yaml"
-LAWS = {"smc19": "baselines/smc19", "smc": "paper/step1_smc", "fsmc": "paper/step2_fsmc",
+LAWS = {"smc19": "baselines/smc19", "smc36": "paper/step1_smc", "fsmc": "paper/step2_fsmc",
         "afsmc61": "paper/step3_1_afsmc61", "afsmc80": "paper/step3_2_afsmc80",
         "shahnazi": "paper/step3_3_shahnazi", "smc_boundary": "baselines/smc_boundary",
         "computed_torque": "baselines/computed_torque",

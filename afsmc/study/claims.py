@@ -74,7 +74,7 @@ def _fmt(v: float) -> str:
 
 
 def _error_order(m: dict[str, LawMetrics]) -> Verdict:
-    chain = ("smc", "fsmc", "afsmc61", "afsmc80")
+    chain = ("smc36", "fsmc", "afsmc61", "afsmc80")
     ok = all(m[a].error > m[b].error for a, b in pairwise(chain))
     return Verdict("holds" if ok else "does not hold",
                    ", ".join(f"{law} {_fmt(m[law].error)}" for law in chain) + " m")
@@ -88,7 +88,7 @@ def _beats_shahnazi(m: dict[str, LawMetrics]) -> Verdict:
 
 def _smc_chatters(m: dict[str, LawMetrics]) -> Verdict:
     worst = max(m[law].chattering for law in FUZZY_LAWS)
-    smc = m["smc"].chattering
+    smc = m["smc36"].chattering
     ok = smc >= CHATTER_RATIO * worst
     ratio = smc / worst if worst > 0 else float("inf")
     return Verdict("holds" if ok else "does not hold",
@@ -97,7 +97,7 @@ def _smc_chatters(m: dict[str, LawMetrics]) -> Verdict:
 
 def _smaller_torques(m: dict[str, LawMetrics]) -> Verdict:
     adaptive = max(m["afsmc61"].peak_torque, m["afsmc80"].peak_torque)
-    others = min(m["smc"].peak_torque, m["fsmc"].peak_torque)
+    others = min(m["smc36"].peak_torque, m["fsmc"].peak_torque)
     return Verdict("holds" if adaptive < others else "does not hold",
                    f"AFSMC peak {_fmt(adaptive)} N m vs SMC/FSMC {_fmt(others)} N m")
 
@@ -112,13 +112,13 @@ class Claim:
 
 CLAIMS = (
     Claim("error_order", "error SMC > FSMC > AFSMC (61) > AFSMC (80)",
-          ("smc", "fsmc", "afsmc61", "afsmc80"), _error_order),
+          ("smc36", "fsmc", "afsmc61", "afsmc80"), _error_order),
     Claim("afsmc80_beats_shahnazi", "AFSMC (80) tracks better than Shahnazi [38]",
           ("afsmc80", "shahnazi"), _beats_shahnazi),
     Claim("smc_chatters", "SMC chatters, the fuzzy laws do not",
-          ("smc", *FUZZY_LAWS), _smc_chatters),
+          ("smc36", *FUZZY_LAWS), _smc_chatters),
     Claim("afsmc_smaller_torques", "AFSMC needs smaller torques than SMC and FSMC",
-          ("smc", "fsmc", "afsmc61", "afsmc80"), _smaller_torques),
+          ("smc36", "fsmc", "afsmc61", "afsmc80"), _smaller_torques),
 )
 
 

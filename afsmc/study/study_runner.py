@@ -36,7 +36,7 @@ __all__ = [
 ]
 
 #: The paper's five laws (controller.type), in the order of its section 7.
-PAPER_LAWS = ("smc", "fsmc", "afsmc61", "afsmc80", "shahnazi")
+PAPER_LAWS = ("smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi")
 PAPER_STEP = dict(zip(PAPER_LAWS, ("1", "2", "3-1", "3-2", "3-3"), strict=True))
 
 

@@ -331,15 +331,19 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
         raise UserError("--batch: must be >= 1")
     chunks = [samples[i:i + size] for i in range(0, total, size)]
     interrupted = False
+
+    def take(batch_rows: list[dict[str, Any]]) -> None:
+        for row in batch_rows:
+            if row["status"] == "interrupted":  # a Ctrl-C inside a run: not a finished row
+                raise KeyboardInterrupt
+            rows.append(row)
+            if on_row:
+                on_row(row, len(rows), total)
+
     if workers == 0 and scheduler is None:
         try:
             for chunk in chunks:
-                for row in run_samples(chunk, log_dir):
-                    if row["status"] == "interrupted":  # Ctrl-C inside a run: not finished
-                        raise KeyboardInterrupt
-                    rows.append(row)
-                    if on_row:
-                        on_row(row, len(rows), total)
+                take(run_samples(chunk, log_dir))
         except KeyboardInterrupt:
             interrupted = True
         return sorted(rows, key=lambda r: r["run_id"]), interrupted
@@ -379,12 +383,7 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
             except Exception as exc:  # the worker died under it (KilledWorker, ...): rows
                 batch_rows = [_error_row(s, "error", f"{type(exc).__name__}: {exc}")
                               for s in chunk_of[future.key]]
-            for row in batch_rows:
-                if row["status"] == "interrupted":  # a worker got a Ctrl-C of its own
-                    raise KeyboardInterrupt
-                rows.append(row)
-                if on_row:
-                    on_row(row, len(rows), total)
+            take(batch_rows)
     except KeyboardInterrupt:
         interrupted = True
     finally:

@@ -14,7 +14,7 @@ description: Step 1 of section 7 - sliding mode control, eq. (36), Table 2 gains
 duration: 10.0
 dt: 0.0005
 controller:
-  type: smc
+  type: smc36
   K: [170.0, 150.0]        # N, Table 2
   lambda: [35.0, 70.0]     # 1/s, Table 2
   beta: [[80.0, 0.0], [0.0, 80.0]]   # N s/m, Table 2

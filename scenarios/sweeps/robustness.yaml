@@ -10,7 +10,7 @@ base: ../paper/step3_2_afsmc80.yaml
 set:
   duration: 5.0
 grid:
-  controller.type: [smc, fsmc, afsmc61, afsmc80, shahnazi]
+  controller.type: [smc36, fsmc, afsmc61, afsmc80, shahnazi]
 random:
   nominal.L1: {uniform: [0.8, 1.2]}
   nominal.L2: {uniform: [0.64, 0.96]}
