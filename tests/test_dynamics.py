@@ -301,3 +301,13 @@ def test_inverse_kinematics_defaults_to_the_positive_elbow_and_reaches_the_bound
                                atol=1e-12)
     np.testing.assert_allclose(kin.inverse_kinematics(np.array([0.5, 0.0]), arm), [0.0, np.pi],
                                atol=1e-12)
+
+
+def test_the_drawn_elbow_and_tip_are_the_kinematics_of_link_one_and_of_the_bare_tip(arm, states):
+    q = np.array([s[0] for s in states])
+    elbow, tip = kin.link_points(q, arm)
+    for k, qk in enumerate(q):
+        np.testing.assert_allclose(tip[k], kin.tip_position(qk, arm), atol=1e-14)
+        np.testing.assert_allclose(elbow[k], arm.L1 * np.array([np.cos(qk[0]), np.sin(qk[0])]),
+                                   atol=1e-14)
+    assert elbow.shape == tip.shape == (len(q), 2)

@@ -569,3 +569,74 @@ def test_on_the_surface_exactly_every_switching_term_is_zero():
     st.state = np.array([4.0, -2.0])
     close(st.step(**kw).F, F_hat + np.array([4.0, -2.0]))
     close(st.state, [4.0, -2.0])
+
+
+def test_the_paper_laws_default_to_the_gains_of_table_2():
+    from afsmc.control.registry import REGISTRY
+    from afsmc.study.paper_results import TABLE2
+
+    for name in ("smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi"):
+        spec = REGISTRY[name].Spec.model_construct()
+        assert tuple(spec.lam) == TABLE2["lam"], name
+        if "K" in REGISTRY[name].Spec.model_fields:
+            assert tuple(spec.K) == TABLE2["K"], name
+        if "beta" in REGISTRY[name].Spec.model_fields:
+            assert tuple(map(tuple, spec.beta)) == TABLE2["beta"], name
+    for name in ("afsmc61", "afsmc80", "shahnazi"):  # rho starts as the SMC's K sgn(s)
+        assert tuple(REGISTRY[name].Spec.model_construct().eta0_gain) == TABLE2["K"], name
+
+
+@pytest.mark.parametrize("name", ["afsmc61", "afsmc80", "shahnazi"])
+def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_declares(name):
+    from afsmc.arm.params import TABLE1_NOMINAL, Payload
+    from afsmc.control.fuzzy import RuleBase
+    from afsmc.control.registry import REGISTRY
+
+    law = REGISTRY[name]
+    spec = law.Spec(type=name, rules={"count": 5, "half_range": 0.4}, eta0_gain=[30.0, 20.0])
+    held = Payload(0.5, (0.05, 0.0))
+    ctrl = law.from_spec(spec, nominal=TABLE1_NOMINAL, dt=1e-3, nominal_payload=held)
+    assert ctrl.nominal_payload == held
+    rules = RuleBase.uniform(2, ("NB", "NS", "ZE", "PS", "PB"), 0.4)
+    c = rules.centres
+    np.testing.assert_array_equal(c, [np.linspace(-0.4, 0.4, 5)] * 2)
+    eta0 = np.array([30.0, 20.0])[:, None] * c / 0.4
+    np.testing.assert_allclose(ctrl.state[:10], eta0.ravel(), rtol=0, atol=1e-15)
+    assert ctrl.dt == 1e-3 and ctrl.nominal is TABLE1_NOMINAL
+    np.testing.assert_array_equal(ctrl.lam, [35.0, 70.0])
+    if name == "shahnazi":  # the premise it adapts starts at the declared rule base
+        np.testing.assert_array_equal(ctrl.state[10:20], c.ravel())
+        np.testing.assert_allclose(ctrl.state[20:30], np.full(10, 0.2), atol=1e-15)
+        return
+    np.testing.assert_array_equal(ctrl.rules.centres, c)
+    np.testing.assert_allclose(ctrl.rules.widths, np.full((2, 5), 0.2), atol=1e-15)
+    assert ctrl.rules.terms == ("NB", "NS", "ZE", "PS", "PB")
+    # explicit centres: widths default to the smallest spacing; explicit eta0 wins over the gain
+    spec = law.Spec(type=name, rules={"centres": [-0.3, 0.0, 0.1]},
+                    eta0=[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    ctrl = law.from_spec(spec, nominal=TABLE1_NOMINAL, dt=1e-3)
+    np.testing.assert_array_equal(ctrl.rules.centres, [[-0.3, 0.0, 0.1]] * 2)
+    np.testing.assert_allclose(ctrl.rules.widths, np.full((2, 3), 0.1), atol=1e-15)
+    np.testing.assert_array_equal(ctrl.state, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    bad = spec.rules.model_copy(update={"centres": [0.0, 0.1], "widths": [0.1, -0.1]})
+    with pytest.raises(ValueError, match=r"^rules: widths must be > 0"):  # named for the user
+        law.from_spec(spec.model_copy(update={"rules": bad}), nominal=TABLE1_NOMINAL, dt=1e-3)
+
+
+@pytest.mark.parametrize("name", ["smc19", "smc36", "fsmc", "smc_boundary", "computed_torque",
+                                  "super_twisting"])
+def test_a_crisp_law_built_from_its_spec_takes_each_declared_gain(name):
+    from afsmc.arm.params import TABLE1_NOMINAL, Payload
+    from afsmc.control.registry import REGISTRY
+
+    law = REGISTRY[name]
+    spec = law.Spec.model_construct()
+    payload = Payload(1.0, (0.1, 0.0))
+    ctrl = law.from_spec(law.Spec(type=name, **{"lambda": [3.0, 4.0]}), nominal=TABLE1_NOMINAL,
+                         dt=2e-3, nominal_payload=payload)
+    np.testing.assert_array_equal(ctrl.lam, [3.0, 4.0])
+    assert ctrl.dt == 2e-3 and ctrl.nominal_payload == payload
+    for key in law.Spec.model_fields:
+        if key in ("type", "lam", "feedback"):
+            continue
+        np.testing.assert_array_equal(getattr(ctrl, key), getattr(spec, key), err_msg=key)

@@ -178,3 +178,44 @@ def test_a_sweep_with_plant_effects_gives_the_rows_each_run_gives_alone():
         assert a["status"] == b["status"] == "ok"
         assert a["rms_e"] == b["rms_e"] and a["max_abs_tau"] == b["max_abs_tau"]
     assert len({r["rms_e"] for r in together}) == 4  # each effect changed the run
+
+
+ODD_ARM = TABLE1_TRUE.replace(L1=1.3, L2=0.7, m1=2.5, m2=6.0)  # no unit length hides a factor
+
+
+def test_a_rod_link_one_has_the_inertia_of_a_rod_about_the_shoulder():
+    """With q2 = 0 and link 2 massless in effect (m2 -> tiny), M11 = m1 L1^2 / 3 for a rod."""
+    arm = ODD_ARM.replace(m2=1e-12)
+    M = dyn.mass_matrix(np.array([0.3, 0.0]), arm, effects=RODS)
+    assert M[0, 0] == pytest.approx(arm.m1 * arm.L1**2 / 3.0, rel=1e-9)
+    G = dyn.gravity(np.array([0.0, 0.0]), arm, effects=RODS)
+    assert G[0] == pytest.approx(arm.m1 * arm.g * arm.L1 / 2.0, rel=1e-9)  # mass at L1 / 2
+
+
+@pytest.mark.parametrize("payload", [None, Payload(1.5, (0.1, -0.05))], ids=["bare", "payload"])
+def test_forward_dynamics_is_eq_1_with_the_effects_and_the_payload(payload):
+    rng = np.random.default_rng(3)
+    for q, qd in random_states(20, seed=4):
+        tau = rng.uniform(-50, 50, 2)
+        for effects in (None, ALL_ANALYTIC):
+            M = dyn.mass_matrix(q, ODD_ARM, payload, effects=effects)
+            h = dyn.bias(q, qd, ODD_ARM, payload, effects=effects)
+            d = np.zeros(2) if effects is None else np.array(effects.joint_damping)
+            expected = np.linalg.solve(M, tau - h - d * qd)
+            got = dyn.forward_dynamics(q, qd, tau, ODD_ARM, payload, effects=effects)
+            np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+        assert dyn.passive_force(qd).shape == (2,) and not dyn.passive_force(qd).any()
+    with pytest.raises(ValueError, match=r"^joint_friction: "):
+        dyn.forward_dynamics(q, qd, tau, ODD_ARM, effects=PlantEffects(joint_friction=(0.1, 0)))
+
+
+def test_the_coriolis_matrix_of_rods_gives_their_velocity_terms_and_a_skew_mdot_minus_2v():
+    h = 1e-7
+    for q, qd in random_states(20, seed=5):
+        V = dyn.coriolis_matrix(q, qd, ODD_ARM, effects=ALL_ANALYTIC)
+        np.testing.assert_allclose(V @ qd, dyn.velocity_terms(q, qd, ODD_ARM,
+                                                              effects=ALL_ANALYTIC), atol=1e-10)
+        Mdot = (dyn.mass_matrix(q + h * qd, ODD_ARM, effects=ALL_ANALYTIC)
+                - dyn.mass_matrix(q - h * qd, ODD_ARM, effects=ALL_ANALYTIC)) / (2 * h)
+        S = Mdot - 2 * V
+        np.testing.assert_allclose(S, -S.T, atol=1e-6)
