@@ -79,3 +79,15 @@ def test_there_is_no_import_cycle():
 def test_no_module_is_longer_than_about_400_lines():
     for module, path in _modules().items():
         assert len(path.read_text().splitlines()) <= 420, module
+
+
+def test_each_shipped_paper_step_and_baseline_runs_the_law_its_table_names():
+    from afsmc.control.registry import ALIASES, REGISTRY
+    from afsmc.scenario.files import read_yaml
+    from afsmc.scenario.shipped import law_scenarios, scenario_path
+
+    table = law_scenarios()
+    assert set(table) == set(REGISTRY)  # every built-in law has a shipped scenario
+    for law, relative in table.items():
+        kind = read_yaml(scenario_path(relative))["controller"]["type"]
+        assert ALIASES.get(kind, kind) == law, relative

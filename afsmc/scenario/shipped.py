@@ -23,6 +23,7 @@ from afsmc.errors import UserError
 __all__ = [
     "ShippedFile",
     "baseline_scenarios",
+    "law_scenarios",
     "paper_scenarios",
     "resolve",
     "scenario_path",
@@ -30,8 +31,19 @@ __all__ = [
     "shipped_files",
 ]
 
-PAPER_STEPS = ("step1_smc", "step2_fsmc", "step3_1_afsmc61", "step3_2_afsmc80", "step3_3_shahnazi")
-BASELINES = ("smc19", "smc_boundary", "computed_torque", "super_twisting")
+#: The one table of the shipped runs of the paper's section 7: paper step -> (law, scenario).
+#: Everything that lists the paper steps or their laws derives from it (a test holds each file's
+#: controller.type equal to its law).
+PAPER_STEPS: dict[str, tuple[str, str]] = {
+    "1": ("smc36", "paper/step1_smc.yaml"),
+    "2": ("fsmc", "paper/step2_fsmc.yaml"),
+    "3-1": ("afsmc61", "paper/step3_1_afsmc61.yaml"),
+    "3-2": ("afsmc80", "paper/step3_2_afsmc80.yaml"),
+    "3-3": ("shahnazi", "paper/step3_3_shahnazi.yaml"),
+}
+#: The shipped baselines: law -> scenario (each file is named after its law).
+BASELINES: dict[str, str] = {law: f"baselines/{law}.yaml" for law in
+                             ("smc19", "smc_boundary", "computed_torque", "super_twisting")}
 SWEEPS_FOLDER = "sweeps"
 
 Kind = Literal["scenario", "sweep"]
@@ -48,11 +60,17 @@ def scenario_path(relative: str) -> Path:
 
 def paper_scenarios() -> list[Path]:
     """The five paper steps, in the paper's order."""
-    return [scenario_path(f"paper/{name}.yaml") for name in PAPER_STEPS]
+    return [scenario_path(relative) for _, relative in PAPER_STEPS.values()]
 
 
 def baseline_scenarios() -> list[Path]:
-    return [scenario_path(f"baselines/{name}.yaml") for name in BASELINES]
+    return [scenario_path(relative) for relative in BASELINES.values()]
+
+
+def law_scenarios() -> dict[str, str]:
+    """Every built-in law's shipped scenario: law -> scenario (the paper's steps and the
+    baselines)."""
+    return {**{law: relative for law, relative in PAPER_STEPS.values()}, **BASELINES}
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
-from afsmc.scenario.shipped import scenario_path
+from afsmc.scenario.shipped import law_scenarios, scenario_path
 from afsmc.study.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 
 __all__ = ["LAWS", "LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench",
@@ -52,11 +52,7 @@ TARGETS = {"loop_ratio": 2.0, "loop_ratio_afsmc80": 1.5, "logged_ratio": 3.0,
            "batch_ratio": 0.5, "sweep_wall_s": 15.0, "solve_ivp_speedup": 10.0}
 BATCH_SIZE = 256
 SWEEP_FILE = "sweeps/robustness.yaml"
-LAWS = {"smc19": "baselines/smc19", "smc36": "paper/step1_smc", "fsmc": "paper/step2_fsmc",
-        "afsmc61": "paper/step3_1_afsmc61", "afsmc80": "paper/step3_2_afsmc80",
-        "shahnazi": "paper/step3_3_shahnazi", "smc_boundary": "baselines/smc_boundary",
-        "computed_torque": "baselines/computed_torque",
-        "super_twisting": "baselines/super_twisting"}
+LAWS = {law: relative.removesuffix(".yaml") for law, relative in law_scenarios().items()}
 
 
 def _median_time(fn: Callable[[], Any], repeats: int) -> float:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from afsmc.arm.params import TABLE1_NOMINAL, TABLE1_TRUE
+from afsmc.scenario.shipped import PAPER_STEPS
 
 __all__ = [
     "PAPER_CLAIMS",
@@ -95,11 +96,5 @@ PAPER_TORQUE_CLAIMS = (
      "step3-2", "step3-3"),
 )
 
-#: paper step -> shipped scenario
-STEP_SCENARIOS = {
-    "1": "paper/step1_smc.yaml",
-    "2": "paper/step2_fsmc.yaml",
-    "3-1": "paper/step3_1_afsmc61.yaml",
-    "3-2": "paper/step3_2_afsmc80.yaml",
-    "3-3": "paper/step3_3_shahnazi.yaml",
-}
+#: paper step -> shipped scenario (from the one table, afsmc.scenario.shipped.PAPER_STEPS)
+STEP_SCENARIOS = {step: relative for step, (_, relative) in PAPER_STEPS.items()}

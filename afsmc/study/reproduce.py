@@ -29,7 +29,7 @@ __all__ = ["GROUP_RUNS", "RUNS", "Reproduction", "reproduce", "run_scenario", "t
 #: the runs of the reproduction by role: name -> shipped scenario
 GROUP_RUNS = {
     "paper": {f"step{step}": rel for step, rel in STEP_SCENARIOS.items()},
-    "baselines": {name: f"baselines/{name}.yaml" for name in BASELINES},
+    "baselines": dict(BASELINES),
     "payload": {"payload_grasp": "payload_grasp.yaml", "tool_change": "tool_change.yaml"},
 }
 #: every run of the reproduction: name -> shipped scenario

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from afsmc.scenario.files import apply_overrides, read_yaml
-from afsmc.scenario.shipped import scenario_path
+from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
 from afsmc.study.claims import LawMetrics
 from afsmc.study.paper_results import PAPER_RESULTS, STEP_SCENARIOS
 from afsmc.study.sweep import Sample, run_sweep
@@ -36,8 +36,8 @@ __all__ = [
 ]
 
 #: The paper's five laws (controller.type), in the order of its section 7.
-PAPER_LAWS = ("smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi")
-PAPER_STEP = dict(zip(PAPER_LAWS, ("1", "2", "3-1", "3-2", "3-3"), strict=True))
+PAPER_STEP = {law: step for step, (law, _) in PAPER_STEPS.items()}  # law -> paper step
+PAPER_LAWS = tuple(PAPER_STEP)
 
 
 class StudyInterrupted(Exception):
