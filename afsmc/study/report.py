@@ -17,6 +17,7 @@ import mujoco
 
 from afsmc import __version__
 from afsmc.scenario.build import make_trajectory, nominal_params, payload_of
+from afsmc.scenario.shipped import PAPER_STEPS
 from afsmc.study import report_analysis as an
 from afsmc.study import report_tables as tables
 from afsmc.study import report_verdicts as say
@@ -28,8 +29,9 @@ if TYPE_CHECKING:
 
 __all__ = ["render_report", "write_report"]
 
-#: the roles of the runs the report needs (names in the Reproduction record)
-SMC, FSMC, AFSMC61, AFSMC80, SHAHNAZI = "step1", "step2", "step3-1", "step3-2", "step3-3"
+#: the roles of the runs the report needs: the Reproduction record's names of the paper steps
+#: (``step<step>``, in the paper's order of afsmc.scenario.shipped.PAPER_STEPS)
+SMC, FSMC, AFSMC61, AFSMC80, SHAHNAZI = (f"step{step}" for step in PAPER_STEPS)
 
 
 def write_report(rep: Reproduction) -> None:
