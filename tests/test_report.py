@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afsmc.scenario.build import make_trajectory, nominal_params
+from afsmc.scenario.objects import make_trajectory, nominal_params
 from afsmc.study.logged_run import run_and_log
 from afsmc.study.paper_results import PAPER_RESULTS
 from afsmc.study.report import render_report

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
-from afsmc.scenario.build import load_checked
+from afsmc.scenario.preflight import load_checked
 from afsmc.study import study_all
 from afsmc.study.battery import EFFECTS, BatteryConfig
 from afsmc.study.claims import CLAIMS

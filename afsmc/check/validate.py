@@ -61,8 +61,8 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     """Every check on a log read by ``afsmc.log.read``; ``trajectory=False``: no rerun."""
     import yaml
 
-    from afsmc.scenario.build import payload_events, payload_of
     from afsmc.scenario.files import scenario_from_dict
+    from afsmc.scenario.objects import payload_events, payload_of
 
     if not data.scenario_yaml:
         raise UserError(f"{name}: the log has no scenario.yaml attachment")

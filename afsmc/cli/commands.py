@@ -78,8 +78,8 @@ def _install_sigterm() -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.log import serve_run
-    from afsmc.scenario.build import load_checked
     from afsmc.scenario.files import parse_overrides
+    from afsmc.scenario.preflight import load_checked
     from afsmc.scenario.shipped import resolve
     from afsmc.study.logged_run import default_log_path, run_and_log
 

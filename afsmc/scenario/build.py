@@ -1,8 +1,9 @@
-"""From a validated scenario to plain objects, and the one call that runs it.
+"""A scenario as a ``Setup`` of plain values for ``runner.simulate``, and the one call that
+runs it.
 
-``build`` turns a ``Scenario`` (afsmc.schema) into a ``Setup`` of plain values: a plant, a
-controller, a trajectory, the disturbance and noise arrays, the payload events. ``run`` is
-``build`` then ``runner.simulate``. Nothing below this layer sees the scenario object.
+``build`` turns a ``Scenario`` (afsmc.scenario.schema), once ``preflight`` has checked it, into a
+``Setup``: a plant, a controller, a trajectory, the disturbance and noise arrays, the payload
+events. ``run`` is ``build`` then ``simulate``.
 """
 
 from __future__ import annotations
@@ -12,46 +13,29 @@ from typing import Any
 
 import numpy as np
 
-from afsmc.arm import kinematics as kin
-from afsmc.arm.params import ArmParams, InvalidParameter, Payload, PlantEffects
 from afsmc.control import TaskSpaceController
-from afsmc.control.registry import resolve_law
 from afsmc.errors import UserError
+from afsmc.scenario.objects import (
+    make_disturbances,
+    payload_events,
+    payload_of,
+    plant_effects,
+    true_params,
+)
+from afsmc.scenario.preflight import preflight
 from afsmc.scenario.schema import Scenario
 from afsmc.sim.disturbances import (
-    Constant,
-    Disturbance,
     SensorNoise,
-    Sine,
-    Step,
-    WhiteNoise,
     total_disturbance,
 )
 from afsmc.sim.plant import make_plant
 from afsmc.sim.result import RunResult
 from afsmc.sim.runner import PayloadEvent, simulate
 from afsmc.sim.trajectories import (
-    Circle,
-    FigureEight,
-    Hold,
-    MinimumJerk,
-    PathError,
     Trajectory,
-    check_path,
 )
 
-__all__ = [
-    "Setup",
-    "annotate",
-    "build",
-    "make_controller",
-    "make_trajectory",
-    "nominal_params",
-    "payload_of",
-    "plant_effects",
-    "run",
-    "true_params",
-]
+__all__ = ["Setup", "annotate", "build", "run"]
 
 
 @dataclass
@@ -100,130 +84,6 @@ class Setup:
                 "quantization",
             )
         }
-
-
-def true_params(scn: Scenario) -> ArmParams:
-    p = scn.plant
-    return ArmParams(L1=p.L1, L2=p.L2, m1=p.m1, m2=p.m2, g=p.g)
-
-
-def plant_effects(scn: Scenario) -> PlantEffects | None:
-    """The true arm's effects beyond eq. (1), or None when it has none (the paper's arm)."""
-    p = scn.plant
-    effects = PlantEffects(joint_damping=_pair(p.joint_damping),
-                           joint_friction=_pair(p.joint_friction),
-                           armature=_pair(p.armature), links=p.links)
-    return None if effects == PlantEffects() else effects
-
-
-def nominal_params(scn: Scenario) -> ArmParams:
-    p = scn.nominal
-    return ArmParams(L1=p.L1, L2=p.L2, m1=p.m1, m2=p.m2, g=p.g)
-
-
-def payload_of(spec) -> Payload | None:
-    return None if spec is None else Payload(spec.mass, tuple(spec.offset))
-
-
-def payload_events(scn: Scenario) -> tuple[PayloadEvent, ...]:
-    return tuple(
-        PayloadEvent(ev.t, None if ev.release else payload_of(ev.grasp), ev.update_nominal)
-        for ev in scn.plant.events
-    )
-
-
-def make_controller(scn: Scenario) -> TaskSpaceController:
-    """The law that ``controller.type`` names, built from its validated ``Spec`` with the
-    nominal model of the scenario."""
-    law = resolve_law(scn.controller.type)
-    try:
-        return law.from_spec(scn.controller, nominal=nominal_params(scn), dt=scn.dt,
-                             nominal_payload=payload_of(scn.nominal.payload))
-    except ValueError as exc:
-        raise UserError(f"controller.{exc}") from None
-
-
-def _pair(values) -> tuple[float, float]:
-    """A validated two-item list of the schema as the (x, y) tuple the math layer takes."""
-    a, b = values
-    return float(a), float(b)
-
-
-def make_trajectory(scn: Scenario) -> Trajectory:
-    t = scn.trajectory
-    if t.type == "circle":
-        return Circle(_pair(t.centre), t.radius, t.period, t.phase)
-    if t.type == "figure_eight":
-        return FigureEight(_pair(t.centre), _pair(t.amplitude), t.period)
-    if t.type == "minimum_jerk":
-        return MinimumJerk(_pair(t.start), _pair(t.goal), t.move_time, t.t0)
-    return Hold(_pair(t.point))
-
-
-def make_disturbances(scn: Scenario) -> list[Disturbance]:
-    out: list[Disturbance] = []
-    for d in scn.disturbance:
-        if d.type == "sine":
-            out.append(Sine(_pair(d.amplitude), d.omega, d.phase))
-        elif d.type == "step":
-            out.append(Step(_pair(d.value), d.t0))
-        elif d.type == "constant":
-            out.append(Constant(_pair(d.value)))
-        else:
-            out.append(WhiteNoise(_pair(d.sigma)))
-    return out
-
-
-def initial_state(
-    scn: Scenario, trajectory: Trajectory, arm: ArmParams, payload: Payload | None
-) -> tuple[np.ndarray, np.ndarray]:
-    ini = scn.initial
-    if ini.q is not None:
-        q0 = np.asarray(ini.q, dtype=float)
-    else:
-        x0, _, _ = trajectory.at(0.0)
-        try:
-            q0 = kin.inverse_kinematics(
-                x0 + np.asarray(ini.tip_offset), arm, payload, elbow=ini.elbow
-            )
-        except kin.Unreachable as exc:
-            raise UserError(f"initial.tip_offset: {exc}") from None
-    return q0, np.asarray(ini.qd, dtype=float)
-
-
-def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarray, np.ndarray]:
-    """The checks that need physics, before anything runs: the path is reachable and clear of
-    the singularity for every payload held, the gains make a controller, the start is
-    reachable. Raises ``UserError`` naming the field."""
-    try:
-        arm = true_params(scn)
-    except InvalidParameter as exc:
-        raise UserError(f"plant.{exc}") from None
-    payload0 = payload_of(scn.plant.payload)
-    trajectory = make_trajectory(scn)
-    held = (payload0, *(ev.payload for ev in payload_events(scn)))
-    try:
-        check_path(trajectory, arm, duration=scn.duration,
-                   min_sin_q2=scn.trajectory.singularity_margin, payloads=held)
-    except PathError as exc:
-        raise UserError(f"trajectory: {exc}") from None
-    controller = make_controller(scn)
-    q0, qd0 = initial_state(scn, trajectory, arm, payload0)
-    return trajectory, controller, q0, qd0
-
-
-def load_checked(path, overrides=None) -> Scenario:
-    """``scenario_file.load_scenario`` plus ``preflight``; errors name the file and the field."""
-    from pathlib import Path
-
-    from afsmc.scenario.files import load_scenario
-
-    scn = load_scenario(path, overrides)
-    try:
-        preflight(scn)
-    except UserError as exc:
-        raise UserError(f"{Path(path).name}: {exc}") from None
-    return scn
 
 
 def build(scn: Scenario) -> Setup:

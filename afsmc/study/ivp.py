@@ -20,7 +20,7 @@ class _OverBudget(Exception):
 
 def _deterministic_disturbance(scn):
     """T_dX(t) at any t from the scenario's own disturbance terms (no noise terms)."""
-    from afsmc.scenario.build import make_disturbances
+    from afsmc.scenario.objects import make_disturbances
     from afsmc.sim.disturbances import WhiteNoise
 
     terms = make_disturbances(scn)

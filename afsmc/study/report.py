@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import mujoco
 
 from afsmc import __version__
-from afsmc.scenario.build import make_trajectory, nominal_params, payload_of
+from afsmc.scenario.objects import make_trajectory, nominal_params, payload_of
 from afsmc.scenario.shipped import PAPER_STEPS
 from afsmc.study import report_analysis as an
 from afsmc.study import report_tables as tables
