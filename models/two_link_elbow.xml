@@ -1,7 +1,7 @@
 <!--
   Two-link elbow arm of the paper (Table 1, true column), in the world x-z plane with z up.
 
-  Convention (shared/paper/NOTES.md): q1 is measured from the horizontal x axis, q2 is relative
+  Convention (docs/paper.md): q1 is measured from the horizontal x axis, q2 is relative
   to link 1, gravity acts along -z. The paper's task-space coordinates (x, y) are world (x, z).
   The hinge axes point along -y so that a positive angle raises the arm (x toward +z).
 
