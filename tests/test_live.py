@@ -20,6 +20,7 @@ from afsmc.scenario.shipped import scenario_path
 from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
+from .test_reliability import _default_sigint
 
 websockets = pytest.importorskip("websockets")
 
@@ -167,7 +168,8 @@ def test_ctrl_c_while_serving_exits_130_with_the_whole_run_in_a_finalized_file(t
     proc = subprocess.Popen(
         [sys.executable, "-m", "afsmc.cli", "run", str(scenario_path("paper/step1_smc.yaml")),
          "--set", "duration=20", "--out", str(out), "--live", "--port", str(free_port())],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_default_sigint)
     assert proc.stdout is not None and proc.stdout.readline().startswith("live: ws://")
     deadline = time.monotonic() + 120
     while not list(tmp_path.glob(".cut.mcap.tmp-*")) and time.monotonic() < deadline:

@@ -57,12 +57,18 @@ def test_torque_limits_too_tight_diverge_cleanly():
     assert r.status == "failed" and "tracking error" in r.message
 
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C acts as at a terminal, even when the test runner was started
+    where SIGINT is ignored (a background job of a non-interactive shell passes that on)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupt(cmd: list[str], sig: int, wait_for: Path | None, tmp_path: Path):
     """Run ``cmd``, signal it once ``wait_for`` holds a finished row (or after 4 s), and return
     (exit code, stdout, stderr). The sweep test uses it (tests/test_sweep.py)."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env=env)
+                            env=env, preexec_fn=_default_sigint)
     deadline = time.monotonic() + 60
     if wait_for is not None:  # wait until the sweep has written a finished row
         while time.monotonic() < deadline and not (
@@ -101,7 +107,8 @@ def test_an_interrupted_run_finalizes_a_readable_log_and_exits_130(sig, tmp_path
            str(scenario_path("paper/step1_smc.yaml")), "--set", "duration=600", "--out", str(out),
            "--quiet"]
     proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env=dict(os.environ, PYTHONUNBUFFERED="1"))
+                            env=dict(os.environ, PYTHONUNBUFFERED="1"),
+                            preexec_fn=_default_sigint)
     deadline = time.monotonic() + 120
     while not marker.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)

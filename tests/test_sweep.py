@@ -12,7 +12,7 @@ import pytest
 from afsmc.cli import main
 from afsmc.study.sweep import expand, load_sweep, run_sweep
 
-from .test_reliability import _interrupt
+from .test_reliability import _default_sigint, _interrupt
 
 BAD = sorted((Path(__file__).parent / "bad_sweeps").glob("*.yaml"))
 
@@ -112,10 +112,13 @@ def test_the_shipped_robustness_sweep_has_at_least_200_runs():
 
 
 def test_an_interrupted_sweep_keeps_its_finished_rows(tmp_path):
-    sweep = _sweep_file(tmp_path, TINY.replace("samples: 3", "samples: 200"))
+    # long enough (400 runs of 2 s, about 10 s on the batch engine) and in small batches, so
+    # the signal lands while the sweep runs, after its first rows
+    sweep = _sweep_file(tmp_path, TINY.replace("samples: 3", "samples: 200")
+                        .replace("duration: 0.3", "duration: 2.0"))
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "afsmc.cli", "sweep", str(sweep), "--workers", "0",
-           "--out", str(out), "--quiet"]
+           "--batch", "4", "--out", str(out), "--quiet"]
     code, _, err = _interrupt(cmd, signal.SIGINT, out / "results.csv", tmp_path)
     assert code == 130, err
     with (out / "results.csv").open() as f:
@@ -146,7 +149,7 @@ def test_a_ctrl_c_to_the_whole_process_group_stops_a_dask_sweep_cleanly(tmp_path
     proc = subprocess.Popen(
         [sys.executable, "-m", "afsmc.cli", "sweep", str(sweep), "--workers", "2", "--out",
          str(out), "--quiet"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        start_new_session=True)
+        start_new_session=True, preexec_fn=_default_sigint)
     csv_path = out / "results.csv"
     deadline = time.monotonic() + 90
     while time.monotonic() < deadline and not (
@@ -159,3 +162,27 @@ def test_a_ctrl_c_to_the_whole_process_group_stops_a_dask_sweep_cleanly(tmp_path
     with csv_path.open() as f:
         assert 2 <= len(list(csv.DictReader(f))) < 400
     assert "(interrupted)" in (out / "summary.md").read_text()
+
+
+def test_a_ctrl_c_that_lands_as_a_batch_finishes_still_stops_the_sweep(tmp_path, monkeypatch):
+    """Python raises a Ctrl-C only when a compiled chunk returns: if every run of the batch had
+    finished by then, the engine flags its results, and the sweep must stop, not go on."""
+    import afsmc.sim.batch as batch
+    from afsmc.sim.engine import LATE_INTERRUPT
+    from afsmc.study.sweep import run_samples
+
+    spec, bases = load_sweep(_sweep_file(tmp_path))
+    samples = list(expand(spec, bases))[:4]
+    real = batch.simulate_batch
+
+    def finished_then_interrupted(runs, **kw):
+        results = real(runs, **kw)
+        for r in results:
+            r.info[LATE_INTERRUPT] = True
+        return results
+
+    monkeypatch.setattr(batch, "simulate_batch", finished_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_samples(samples)
+    rows, interrupted = run_sweep(samples, workers=0)
+    assert interrupted and rows == []

@@ -41,7 +41,7 @@ from afsmc.sim.outcome import (
 )
 from afsmc.sim.result import SERIES, RunResult
 
-__all__ = ["CHUNK", "Member", "run_members"]
+__all__ = ["CHUNK", "LATE_INTERRUPT", "Member", "run_members"]
 
 CHUNK = 4096  # control steps per compiled call (Ctrl-C, progress and events between calls)
 RUNNING, OK = -1, 0
@@ -269,9 +269,20 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
                 progress(min(k, n), n)
     except KeyboardInterrupt:
         interrupted = True
-    return [_result(b, members[b], packs[b], t, dt, n, k, interrupted, status, kept, value,
-                    full, rec, terms, rstate, light, ref[ri[b]], fext[fi[b]], logs[b],
-                    state[b, :nst[b]], dict(info or {})) for b in range(B)]
+    results = [_result(b, members[b], packs[b], t, dt, n, k, interrupted, status, kept, value,
+                       full, rec, terms, rstate, light, ref[ri[b]], fext[fi[b]], logs[b],
+                       state[b, :nst[b]], dict(info or {})) for b in range(B)]
+    if interrupted and not any(r.status == "interrupted" for r in results):
+        # the Ctrl-C landed after the last member had finished (Python raises it only once
+        # the compiled chunk returns): every run is complete, but the caller must still learn
+        # of it, or a sweep would go on as if nothing had been pressed
+        for r in results:
+            r.info[LATE_INTERRUPT] = True
+    return results
+
+
+#: ``result.info`` key: a Ctrl-C arrived after the run had finished (see ``run_members``)
+LATE_INTERRUPT = "interrupted_after_finish"
 
 
 def _step_of(t_ev: float, t: np.ndarray) -> int:

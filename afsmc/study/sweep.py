@@ -37,6 +37,7 @@ from afsmc.scenario.files import (
     read_yaml,
     refuse_other_kind,
 )
+from afsmc.sim.engine import LATE_INTERRUPT
 
 __all__ = [
     "METRIC_COLUMNS",
@@ -216,7 +217,10 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
         # run_and_log builds the run; its preflight refuses a bad path or gain (UserError)
-        row = _row(sample, run_and_log(scn, _log_path(log_dir, scn)))
+        logged = run_and_log(scn, _log_path(log_dir, scn))
+        if logged.result.info.get(LATE_INTERRUPT):  # Ctrl-C as the run ended: stop the sweep
+            raise KeyboardInterrupt
+        row = _row(sample, logged)
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
@@ -263,6 +267,8 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
             for sample, _, _ in group:
                 rows[sample.run_id] = run_sample(sample, log_dir)
             continue
+        if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
+            raise KeyboardInterrupt
         for (sample, scn, setup), result in zip(group, results, strict=True):
             try:
                 if log_dir is not None:  # what the log records about the setup
