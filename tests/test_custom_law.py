@@ -120,3 +120,16 @@ def test_a_renamed_law_is_still_accepted_under_its_old_name():
 
     scn = scenario_from_dict({"name": "old", "controller": {"type": "smc", "K": [100, 90]}})
     assert scn.controller.type == "smc" and scn.controller.K == [100.0, 90.0]
+
+
+def test_afsmc_laws_lists_each_parameter_from_the_laws_own_declaration(law_dir, capsys):
+    from afsmc.cli import main
+
+    assert main(["laws", "afsmc80", "my_law:AdaptiveGainSMC"]) == 0
+    out = capsys.readouterr().out
+    assert "Gamma" in out and "robust gain of eq. (80)" in out and "0.1 .. 100" in out
+    assert "gain adaptation rate" in out and "N s/m" in out
+    assert main(["laws"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"{name} (" in out for name in REGISTRY)
+    assert main(["laws", "pid"]) == 2

@@ -4,6 +4,7 @@ plain values and prints. ``afsmc.cli.parser`` maps the command line to them."""
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -268,6 +269,27 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
                   + "  " + row[3])
         print()
     print(f"in {scenarios_dir()}; a file of the same path in the current folder wins")
+    return EXIT_OK
+
+
+def _cmd_laws(args: argparse.Namespace) -> int:
+    from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
+    from afsmc.control.spec import describe
+    from afsmc.tables import text_table
+
+    names = args.names or list(REGISTRY)
+    for name in names:
+        try:
+            law = resolve_law(name)
+        except UnknownLaw as exc:
+            raise UserError(f"{name}: {exc}") from None
+        doc = (law.__doc__ or "").strip().splitlines()[0]
+        print(f"{name} ({law.__module__}.{law.__name__}): {doc}")
+        rows = [[r["name"], r["unit"] or "-", json.dumps(r["default"]),
+                 "-" if r["tune"] is None else f"{r['tune'][0]:g} .. {r['tune'][1]:g}",
+                 r["doc"]] for r in describe(law.Spec)]
+        print(text_table(["parameter", "unit", "default", "tuning range", "meaning"], rows))
+        print()
     return EXIT_OK
 
 

@@ -11,6 +11,7 @@ from afsmc.cli.commands import (
     _cmd_bench,
     _cmd_check_model,
     _cmd_compare,
+    _cmd_laws,
     _cmd_layout,
     _cmd_reproduce,
     _cmd_run,
@@ -121,6 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_animate)
     p = sub.add_parser("scenarios", help="list the shipped scenarios and sweeps")
     p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("laws", help="the control laws and their parameters (unit, default, "
+                       "tuning range)")
+    p.add_argument("names", nargs="*", help="law names or package.module:Class (default: all "
+                   "built-in laws)")
+    p.set_defaults(func=_cmd_laws)
 
     p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies")
     p.add_argument("which", choices=["dt", "tune", "battery", "all"])
