@@ -168,7 +168,7 @@ def test_a_ctrl_c_that_lands_as_a_batch_finishes_still_stops_the_sweep(tmp_path,
     """Python raises a Ctrl-C only when a compiled chunk returns: if every run of the batch had
     finished by then, the engine flags its results, and the sweep must stop, not go on."""
     import afsmc.sim.batch as batch
-    from afsmc.sim.engine import LATE_INTERRUPT
+    from afsmc.sim.outcome import LATE_INTERRUPT
     from afsmc.study.sweep import run_samples
 
     spec, bases = load_sweep(_sweep_file(tmp_path))

@@ -33,6 +33,7 @@ from afsmc.control import kernels as K
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.outcome import (
+    LATE_INTERRUPT,
     PayloadEvent,
     assemble_result,
     due,
@@ -41,7 +42,7 @@ from afsmc.sim.outcome import (
 )
 from afsmc.sim.result import SERIES, RunResult
 
-__all__ = ["CHUNK", "LATE_INTERRUPT", "Member", "run_members"]
+__all__ = ["CHUNK", "Member", "run_members"]
 
 CHUNK = 4096  # control steps per compiled call (Ctrl-C, progress and events between calls)
 RUNNING, OK = -1, 0
@@ -280,9 +281,6 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
             r.info[LATE_INTERRUPT] = True
     return results
 
-
-#: ``result.info`` key: a Ctrl-C arrived after the run had finished (see ``run_members``)
-LATE_INTERRUPT = "interrupted_after_finish"
 
 
 def _step_of(t_ev: float, t: np.ndarray) -> int:

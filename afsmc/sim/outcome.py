@@ -11,7 +11,12 @@ from afsmc.arm.params import Payload
 from afsmc.sim.events import is_due
 from afsmc.sim.result import EventRecord, RunResult
 
-__all__ = ["PayloadEvent", "assemble_result", "due", "event_record", "failure_message"]
+#: ``result.info`` key: a Ctrl-C arrived after the run had finished (a compiled chunk returns
+#: before Python raises it; see ``afsmc.sim.engine.run_members``)
+LATE_INTERRUPT = "interrupted_after_finish"
+
+__all__ = ["LATE_INTERRUPT", "PayloadEvent", "assemble_result", "due", "event_record",
+           "failure_message"]
 
 
 

@@ -37,7 +37,7 @@ from afsmc.scenario.files import (
     read_yaml,
     refuse_other_kind,
 )
-from afsmc.sim.engine import LATE_INTERRUPT
+from afsmc.sim.outcome import LATE_INTERRUPT
 
 __all__ = [
     "METRIC_COLUMNS",
