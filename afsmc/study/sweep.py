@@ -210,23 +210,40 @@ def expand(spec: SweepSpec, bases: dict[str, dict[str, Any]]) -> Iterator[Sample
 
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     """Run one sample (in a worker or in-process); always returns a row, never raises."""
+    from afsmc.scenario.build import build
     from afsmc.scenario.files import scenario_from_dict
-    from afsmc.study.logged_run import run_and_log
 
     t0 = time.perf_counter()
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
-        # run_and_log builds the run; its preflight refuses a bad path or gain (UserError)
-        logged = run_and_log(scn, _log_path(log_dir, scn))
-        if logged.result.info.get(LATE_INTERRUPT):  # Ctrl-C as the run ended: stop the sweep
-            raise KeyboardInterrupt
-        row = _row(sample, logged)
+        setup = build(scn)  # its preflight refuses a bad path or gain (UserError)
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
         row = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+    else:
+        row = _run_alone(sample, scn, setup, log_dir)
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
+    """The row of one built sample run on its own (what ``run_and_log`` does), never raising
+    but for a Ctrl-C."""
+    from afsmc.scenario.build import annotate
+    from afsmc.sim.runner import simulate
+    from afsmc.study.logged_run import log_result
+
+    try:
+        result = annotate(simulate(**setup.simulate_kwargs()), setup)
+        logged = log_result(scn, result, _log_path(log_dir, scn))
+        if logged.result.info.get(LATE_INTERRUPT):  # Ctrl-C as the run ended: stop the sweep
+            raise KeyboardInterrupt
+        return _row(sample, logged)
+    except UserError as exc:
+        return _error_row(sample, "invalid", str(exc))
+    except Exception as exc:  # a bug in one sample must not stop the sweep
+        return _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
 
 
 def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[str, Any]]:
@@ -252,11 +269,11 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         except Exception as exc:
             rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
         else:
-            if key is None:
-                rows[sample.run_id] = run_sample(sample, log_dir)
-            else:
+            if key is not None:
                 groups.setdefault(key, []).append((sample, scn, setup))
-            continue
+                continue
+            # run alone, from what was built (not validated and built a second time)
+            rows[sample.run_id] = _run_alone(sample, scn, setup, log_dir)
         rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
     for group in groups.values():
         t0 = time.perf_counter()
