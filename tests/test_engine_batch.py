@@ -11,7 +11,8 @@ from afsmc.scenario.build import build
 from afsmc.sim.batch import batch_key, simulate_batch
 from afsmc.sim.runner import simulate
 from afsmc.study import metrics
-from afsmc.study.sweep import expand, load_sweep, run_sample, run_sweep
+from afsmc.study.sweep import run_sample, run_sweep
+from afsmc.study.sweep_file import expand, load_sweep
 
 from .helpers import shipped
 

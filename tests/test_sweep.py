@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
-from afsmc.study.sweep import expand, load_sweep, run_sweep
+from afsmc.study.sweep import run_sweep
+from afsmc.study.sweep_file import expand, load_sweep
 
 from .test_reliability import _default_sigint, _interrupt
 

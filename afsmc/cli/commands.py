@@ -174,7 +174,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import time
 
     from afsmc.scenario.shipped import resolve
-    from afsmc.study.sweep import expand, load_sweep, run_sweep
+    from afsmc.study.sweep import run_sweep
+    from afsmc.study.sweep_file import expand, load_sweep
     from afsmc.study.sweep_output import CsvRows, columns_for, summarize, write_outputs
 
     spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))

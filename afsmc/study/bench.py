@@ -150,7 +150,8 @@ def batch_step_us(scn, size: int) -> float:
 
 def sweep_throughput(*, workers: int, quick: bool) -> dict[str, float]:
     """Wall time and arm-steps per second of ``run_sweep`` over the robustness sweep."""
-    from afsmc.study.sweep import expand, load_sweep, run_sweep
+    from afsmc.study.sweep import run_sweep
+    from afsmc.study.sweep_file import expand, load_sweep
 
     samples = list(expand(*load_sweep(scenario_path(SWEEP_FILE))))
     if quick:

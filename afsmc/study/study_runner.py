@@ -19,7 +19,8 @@ from afsmc.scenario.files import apply_overrides, read_yaml
 from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
 from afsmc.study.claims import LawMetrics
 from afsmc.study.paper_results import PAPER_RESULTS, STEP_SCENARIOS
-from afsmc.study.sweep import Sample, run_sweep
+from afsmc.study.sweep import run_sweep
+from afsmc.study.sweep_file import Sample
 
 __all__ = [
     "PAPER_LAWS",

@@ -39,7 +39,7 @@ from afsmc.study.study_runner import (
     paper_raw,
     write_csv,
 )
-from afsmc.study.sweep import load_sweep
+from afsmc.study.sweep_file import load_sweep
 
 __all__ = [
     "CHATTER_LIMIT",
