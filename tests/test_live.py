@@ -181,3 +181,56 @@ def test_ctrl_c_while_serving_exits_130_with_the_whole_run_in_a_finalized_file(t
     assert "Traceback" not in err
     assert mcaplog.read(out).result.steps == 40001  # the rest written unpaced
     assert [p.name for p in tmp_path.iterdir()] == ["cut.mcap"]
+
+
+def test_a_signal_inside_the_flag_block_sets_the_flag_and_raises_nothing():
+    import os
+    import signal
+
+    from afsmc.log.deferred import ctrl_c_deferred
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with ctrl_c_deferred() as pressed:
+            os.kill(os.getpid(), signal.SIGINT)
+            assert pressed.wait(5)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_at_any_moment_of_publishing_leaves_every_message_in_the_file(tmp_path,
+                                                                           monkeypatch):
+    """Ctrl-C lands at a different point each time (while encoding, in the pacer's sleep, in
+    the message stream, in a write); the file must always hold the whole run."""
+    import os
+    import signal
+
+    import afsmc.log.live as live
+
+    scn = shipped("paper/step1_smc.yaml", duration=0.3)
+    plain = run_and_log(scn, tmp_path / "plain.mcap")
+    encode_run = live.encode_run
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        for i, delay in enumerate((0.0, 0.013, 0.05, 0.11)):
+            server = LiveServer(port=0)
+            timer = threading.Timer(delay, os.kill, (os.getpid(), signal.SIGINT))
+
+            def encode_then_signal(*args, timer=timer, **kwargs):
+                timer.start()  # the delay counts from the start of encoding
+                return encode_run(*args, **kwargs)
+
+            monkeypatch.setattr(live, "encode_run", encode_then_signal)
+            try:
+                with pytest.raises(KeyboardInterrupt):
+                    run_and_log(scn, tmp_path / f"cut{i}.mcap", write=lambda *a, s=server, **k:
+                                s.publish_and_write(*a, speed=1.0, **k))
+            finally:
+                timer.join()
+                server.stop()
+            for topic in ("/task", "/joint_states", "/scene", "/events"):
+                assert file_messages(tmp_path / f"cut{i}.mcap", topic) == \
+                    file_messages(plain.path, topic), (delay, topic)
+    finally:
+        signal.signal(signal.SIGINT, before)

@@ -219,3 +219,33 @@ def test_the_shipped_foxglove_layout_plots_topics_of_the_contract():
     paths = [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
     assert paths and all(p.split(".")[0] in S.TOPICS for p in paths)
     assert any(k.startswith("3D!") for k in layout["configById"])
+
+
+def test_ctrl_c_during_a_write_finishes_the_file_then_raises(tmp_path, monkeypatch):
+    import os
+    import signal
+
+    from afsmc.log.encode import EncodedRun
+
+    logged = run_and_log(shipped("paper/step1_smc.yaml", duration=0.1), None)
+    replay = EncodedRun.replay
+
+    def ctrl_c_midway(self, logs, **kwargs):  # the key is pressed after the first message
+        first = {"sent": False}
+
+        def before(ns):
+            if not first["sent"]:
+                first["sent"] = True
+                os.kill(os.getpid(), signal.SIGINT)
+        replay(self, logs, before=before)
+
+    monkeypatch.setattr(EncodedRun, "replay", ctrl_c_midway)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            mcaplog.write(tmp_path / "whole.mcap", logged.result, scenario_yaml="",
+                          model_xml=None, metrics={})
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert [p.name for p in tmp_path.iterdir()] == ["whole.mcap"]
+    assert mcaplog.read(tmp_path / "whole.mcap").result.steps == logged.result.steps

@@ -7,8 +7,10 @@ connection" (``ws://HOST:PORT``) shows the arm moving and the plots growing.
 
 Two foxglove Contexts keep the sinks apart (one holds the file, one the server), so a replay
 for a late client never reaches the file. The server starts before anything is simulated or
-written: a port in use is a ``UserError`` and no file appears. Ctrl-C stops the pacing; the
-rest of the run is written to the file unpaced and the file is finalized (exit 130 upstream).
+written: a port in use is a ``UserError`` and no file appears. Ctrl-C (or SIGTERM) stops the
+pacing; the rest of the run is written to the file unpaced and the file is finalized (exit 130
+upstream). While encoding and publishing, the signal only sets a flag that the loop reads
+between messages (``afsmc.log.deferred``).
 ``hold``: after the run the server stays up, and a client subscribing to a channel gets that
 channel's whole run (a replay goes to every subscriber of the channel: foxglove-sdk 0.30 has no
 per-client sink, so a second late client makes the first see the history twice).
@@ -16,7 +18,6 @@ per-client sink, so a second late client makes the first see the history twice).
 
 from __future__ import annotations
 
-import itertools
 import math
 import queue
 import threading
@@ -29,6 +30,7 @@ from foxglove.websocket import Capability, ServerListener
 import foxglove
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.errors import UserError
+from afsmc.log.deferred import ctrl_c_deferred
 from afsmc.log.encode import EncodedRun, encode_run
 from afsmc.log.writer import LogFile, open_channels, scene_inputs
 from afsmc.sim.result import RunResult
@@ -40,10 +42,11 @@ _TIME_HZ = 30.0  # how often the server broadcasts the simulation time
 
 class Pacer:
     """Sleeps until the wall clock reaches log time ``ns`` / ``speed`` (from the first call);
-    ``speed`` inf or <= 0: no pacing."""
+    ``speed`` inf or <= 0: no pacing. ``stop``: an event that ends a sleep early."""
 
-    def __init__(self, speed: float) -> None:
+    def __init__(self, speed: float, stop: threading.Event | None = None) -> None:
         self.speed = speed
+        self.stop = stop or threading.Event()
         self.t0: float | None = None
 
     def wait(self, ns: int) -> None:
@@ -54,7 +57,7 @@ class Pacer:
             self.t0 = now - ns * 1e-9 / self.speed
         delay = self.t0 + ns * 1e-9 / self.speed - now
         if delay > 0:
-            time.sleep(delay)
+            self.stop.wait(delay)
 
 
 class _Replay(ServerListener):
@@ -122,40 +125,35 @@ class LiveServer:
         """Publish ``result`` paced at real time x ``speed`` while writing its log to ``path``
         (the same messages); ``hold``: then keep serving until Ctrl-C. Returns the log path;
         Ctrl-C while publishing finishes the file and raises KeyboardInterrupt."""
-        arm, payload0 = scene_inputs(result, arm, payload0)
-        encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
-                             viewer_rate=viewer_rate)
-        live = open_channels(encoded.channels, self.context)  # open until the server stops
-        self.listener.encoded, self.listener.logs = encoded, live
-        log_file = LogFile(path, encoded)
-        to_file = log_file.logs
-        messages = encoded.in_time_order()
-        interrupted = False
-        try:
-            pacer, next_time = Pacer(speed), 0
-            unwritten = None  # the message taken from the stream and not yet in the file
+        with ctrl_c_deferred() as pressed:
+            arm, payload0 = scene_inputs(result, arm, payload0)
+            encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
+                                 viewer_rate=viewer_rate)
+            live = open_channels(encoded.channels, self.context)  # open until the server stops
+            self.listener.encoded, self.listener.logs = encoded, live
+            log_file = LogFile(path, encoded)
+            to_file = log_file.logs
+            messages = encoded.in_time_order()
             try:
-                for unwritten in messages:
-                    ns, topic, data = unwritten
+                pacer, next_time = Pacer(speed, pressed), 0
+                for ns, topic, data in messages:
                     pacer.wait(ns)
                     to_file[topic](data, ns)
-                    unwritten = None
+                    if pressed.is_set():
+                        break  # the rest goes to the file only, unpaced
                     live[topic](data, ns)
                     if ns >= next_time:
                         self.server.broadcast_time(ns)
                         next_time = ns + int(1e9 / _TIME_HZ)
-            except KeyboardInterrupt:
-                interrupted = True
-                rest = messages if unwritten is None else itertools.chain([unwritten], messages)
-                for ns, topic, data in rest:  # the rest of the run, unpaced, file only
+                for ns, topic, data in messages:
                     to_file[topic](data, ns)
-            written = log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
-                                      model_xml=model_xml, metrics=metrics, every=every,
-                                      versions=versions or {})
-        except BaseException:
-            log_file.discard()
-            raise
-        if interrupted:
+                written = log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
+                                          model_xml=model_xml, metrics=metrics, every=every,
+                                          versions=versions or {})
+            except BaseException:
+                log_file.discard()
+                raise
+        if pressed.is_set():
             raise KeyboardInterrupt
         if hold:
             self.listener.enabled.set()

@@ -18,6 +18,7 @@ from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 import foxglove
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
+from afsmc.log.deferred import ctrl_c_deferred
 from afsmc.log.encode import ChannelSpec, EncodedRun, LogFn, encode_run
 from afsmc.sim.result import RunResult
 
@@ -118,15 +119,19 @@ def write(
     ``arm`` and ``payload0`` (the true arm and the payload held at t = 0) draw the 3D scene;
     without ``arm`` both are read from ``result.info``. ``versions``: {"afsmc": ..., "mujoco": ...}.
     """
-    arm, payload0 = scene_inputs(result, arm, payload0)
-    encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
-                         viewer_rate=viewer_rate)
-    log_file = LogFile(path, encoded)
-    try:
-        encoded.replay(log_file.logs)
-        return log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
-                               model_xml=model_xml, metrics=metrics, every=every,
-                               versions=versions or {})
-    except BaseException:
-        log_file.discard()
-        raise
+    with ctrl_c_deferred() as pressed:  # Ctrl-C: the file is finished first, then raised
+        arm, payload0 = scene_inputs(result, arm, payload0)
+        encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
+                             viewer_rate=viewer_rate)
+        log_file = LogFile(path, encoded)
+        try:
+            encoded.replay(log_file.logs)
+            written = log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
+                                      model_xml=model_xml, metrics=metrics, every=every,
+                                      versions=versions or {})
+        except BaseException:
+            log_file.discard()
+            raise
+    if pressed.is_set():
+        raise KeyboardInterrupt
+    return written
