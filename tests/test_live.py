@@ -206,11 +206,11 @@ def test_ctrl_c_at_any_moment_of_publishing_leaves_every_message_in_the_file(tmp
     import os
     import signal
 
-    import afsmc.log.live as live
+    import afsmc.log.writer as writer
 
     scn = shipped("paper/step1_smc.yaml", duration=0.3)
     plain = run_and_log(scn, tmp_path / "plain.mcap")
-    encode_run = live.encode_run
+    encode_run = writer.encode_run
     before = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         for i, delay in enumerate((0.0, 0.013, 0.05, 0.11)):
@@ -221,7 +221,7 @@ def test_ctrl_c_at_any_moment_of_publishing_leaves_every_message_in_the_file(tmp
                 timer.start()  # the delay counts from the start of encoding
                 return encode_run(*args, **kwargs)
 
-            monkeypatch.setattr(live, "encode_run", encode_then_signal)
+            monkeypatch.setattr(writer, "encode_run", encode_then_signal)
             try:
                 with pytest.raises(KeyboardInterrupt):
                     run_and_log(scn, tmp_path / f"cut{i}.mcap", write=lambda *a, s=server, **k:

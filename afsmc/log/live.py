@@ -10,7 +10,7 @@ for a late client never reaches the file. The server starts before anything is s
 written: a port in use is a ``UserError`` and no file appears. Ctrl-C (or SIGTERM) stops the
 pacing; the rest of the run is written to the file unpaced and the file is finalized (exit 130
 upstream). While encoding and publishing, the signal only sets a flag that the loop reads
-between messages (``afsmc.log.deferred``).
+between messages (``afsmc.log.deferred``, through ``afsmc.log.writer.write``).
 ``hold``: after the run the server stays up, and a client subscribing to a channel gets that
 channel's whole run (a replay goes to every subscriber of the channel: foxglove-sdk 0.30 has no
 per-client sink, so a second late client makes the first see the history twice).
@@ -30,9 +30,8 @@ from foxglove.websocket import Capability, ServerListener
 import foxglove
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.errors import UserError
-from afsmc.log.deferred import ctrl_c_deferred
-from afsmc.log.encode import EncodedRun, encode_run
-from afsmc.log.writer import LogFile, open_channels, scene_inputs
+from afsmc.log.encode import EncodedRun, LogFn
+from afsmc.log.writer import open_channels, write
 from afsmc.sim.result import RunResult
 
 __all__ = ["LiveServer", "Pacer", "serve_run"]
@@ -125,36 +124,27 @@ class LiveServer:
         """Publish ``result`` paced at real time x ``speed`` while writing its log to ``path``
         (the same messages); ``hold``: then keep serving until Ctrl-C. Returns the log path;
         Ctrl-C while publishing finishes the file and raises KeyboardInterrupt."""
-        with ctrl_c_deferred() as pressed:
-            arm, payload0 = scene_inputs(result, arm, payload0)
-            encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
-                                 viewer_rate=viewer_rate)
+        def send(encoded: EncodedRun, to_file: dict[str, LogFn],
+                 pressed: threading.Event) -> None:
             live = open_channels(encoded.channels, self.context)  # open until the server stops
             self.listener.encoded, self.listener.logs = encoded, live
-            log_file = LogFile(path, encoded)
-            to_file = log_file.logs
             messages = encoded.in_time_order()
-            try:
-                pacer, next_time = Pacer(speed, pressed), 0
-                for ns, topic, data in messages:
-                    pacer.wait(ns)
-                    to_file[topic](data, ns)
-                    if pressed.is_set():
-                        break  # the rest goes to the file only, unpaced
-                    live[topic](data, ns)
-                    if ns >= next_time:
-                        self.server.broadcast_time(ns)
-                        next_time = ns + int(1e9 / _TIME_HZ)
-                for ns, topic, data in messages:
-                    to_file[topic](data, ns)
-                written = log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
-                                          model_xml=model_xml, metrics=metrics, every=every,
-                                          versions=versions or {})
-            except BaseException:
-                log_file.discard()
-                raise
-        if pressed.is_set():
-            raise KeyboardInterrupt
+            pacer, next_time = Pacer(speed, pressed), 0
+            for ns, topic, data in messages:
+                pacer.wait(ns)
+                to_file[topic](data, ns)
+                if pressed.is_set():
+                    break  # the rest goes to the file only, unpaced
+                live[topic](data, ns)
+                if ns >= next_time:
+                    self.server.broadcast_time(ns)
+                    next_time = ns + int(1e9 / _TIME_HZ)
+            for ns, topic, data in messages:
+                to_file[topic](data, ns)
+
+        written = write(path, result, scenario_yaml=scenario_yaml, model_xml=model_xml,
+                        metrics=metrics, every=every, viewer_rate=viewer_rate,
+                        versions=versions, arm=arm, payload0=payload0, send=send)
         if hold:
             self.listener.enabled.set()
             if on_hold is not None:

@@ -8,7 +8,8 @@ takes their bytes (one ``log`` call each) and does the chunking and zstd compres
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from contextlib import suppress
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from afsmc.log.deferred import ctrl_c_deferred
 from afsmc.log.encode import ChannelSpec, EncodedRun, LogFn, encode_run
 from afsmc.sim.result import RunResult
 
-__all__ = ["LogFile", "open_channels", "scene_inputs", "write"]
+__all__ = ["LogFile", "Send", "open_channels", "scene_inputs", "write"]
 
 
 def open_channels(specs: tuple[ChannelSpec, ...],
@@ -101,6 +102,16 @@ class LogFile:
             self.tmp.unlink()
 
 
+#: ``send(encoded, to_file, pressed)`` puts every message of ``encoded`` into the file through
+#: ``to_file`` (topic -> log function); ``pressed`` is set once Ctrl-C has been pressed
+Send = Callable[[EncodedRun, dict[str, LogFn], threading.Event], None]
+
+
+def _all_in_time_order(encoded: EncodedRun, to_file: dict[str, LogFn],
+                       pressed: threading.Event) -> None:
+    encoded.replay(to_file)
+
+
 def write(
     path: Path | str,
     result: RunResult,
@@ -113,19 +124,23 @@ def write(
     versions: Mapping[str, str] | None = None,
     arm: ArmParams | None = None,
     payload0: Payload | None = None,
+    send: Send = _all_in_time_order,
 ) -> Path:
     """Write ``result`` to ``path`` (atomically). Returns the path. See ``contract`` for topics.
 
     ``arm`` and ``payload0`` (the true arm and the payload held at t = 0) draw the 3D scene;
     without ``arm`` both are read from ``result.info``. ``versions``: {"afsmc": ..., "mujoco": ...}.
+    ``send``: what puts the messages into the file (``--live`` also publishes them). A Ctrl-C
+    while writing lets the file finish, then raises KeyboardInterrupt; any other error leaves
+    no file.
     """
-    with ctrl_c_deferred() as pressed:  # Ctrl-C: the file is finished first, then raised
+    with ctrl_c_deferred() as pressed:
         arm, payload0 = scene_inputs(result, arm, payload0)
         encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
                              viewer_rate=viewer_rate)
         log_file = LogFile(path, encoded)
         try:
-            encoded.replay(log_file.logs)
+            send(encoded, log_file.logs, pressed)
             written = log_file.finish(result, encoded, scenario_yaml=scenario_yaml,
                                       model_xml=model_xml, metrics=metrics, every=every,
                                       versions=versions or {})
