@@ -61,7 +61,10 @@ class LogFile:
         with suppress(FileNotFoundError):
             self.tmp.unlink()
         self.context = foxglove.Context()
-        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_threads=0)
+        # zstd level 1: a fifth less writing time than the default level for 11 % more bytes
+        # (measured: 0.099 s against 0.128 s for 101,008 messages, 9.0 MB against 8.1 MB)
+        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=1,
+                                   compression_threads=0)
         self.writer = foxglove.open_mcap(str(self.tmp), context=self.context,
                                          writer_options=options)
         self.logs = open_channels(encoded.channels, self.context)

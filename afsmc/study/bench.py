@@ -14,7 +14,8 @@ on the paper scenarios and baselines (Table 1 arm, dt = 0.5 ms, RK4):
 - ``sweep_wall_s``, ``sweep_arm_steps_per_s``: ``run_sweep`` of scenarios/sweeps/robustness.yaml
   (200 runs of 5 s) on a LocalCluster of ``sweep_workers`` processes, Dask start included;
 - ``logged_step_us``, ``logged_ratio``: a whole AFSMC(80) run plus writing its MCAP log at full
-  rate (every data topic one message per control step), per step;
+  rate (every data topic one message per control step), per step; the ratio is to a bare step
+  timed just before each logged run (within each repeat, as ``loop_ratio``);
 - ``mcap_messages_per_s``: messages in that log / the time to write it;
 - ``solve_ivp_speedup``: wall time of the 10 s AFSMC(80) paper run through ``scipy.integrate.
   solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``;
@@ -105,16 +106,19 @@ def closed_loop_step_us(scn, repeats: int) -> tuple[float, Any]:
     return float(np.median(times)) / (result.steps - 1) * 1e6, result
 
 
-def logged_run(scn, repeats: int) -> tuple[float, float, int]:
-    """(µs per step of run + full-rate log, seconds to write the log, messages in it)."""
+def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[float, float, float, int]:
+    """(µs per step of run + full-rate log, its ratio to a bare mj_step timed just before it
+    (as the loop ratios, within each repeat), seconds to write the log, messages in it);
+    medians over ``repeats``."""
     from mcap.reader import make_reader
 
     from afsmc.study.logged_run import run_and_log
 
-    totals, writes, messages = [], [], 0
+    totals, bare, writes, messages = [], [], [], 0
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bench.mcap"
         for _ in range(repeats):
+            bare.append(bare_mj_step_us(bare_steps, 1))
             t0 = time.perf_counter()
             logged = run_and_log(scn, out)
             totals.append(time.perf_counter() - t0)
@@ -124,7 +128,9 @@ def logged_run(scn, repeats: int) -> tuple[float, float, int]:
             assert summary is not None and summary.statistics is not None
             messages = int(summary.statistics.message_count)
         steps = logged.result.steps - 1
-    return float(np.median(totals)) / steps * 1e6, float(np.median(writes)), messages
+    per_step = np.array(totals) / steps * 1e6
+    return (float(np.median(per_step)), float(np.median(per_step / np.array(bare))),
+            float(np.median(writes)), messages)
 
 
 def batch_step_us(scn, size: int) -> float:
@@ -228,9 +234,10 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
 
     say("logged run")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.2 if quick else 10.0)
-    logged_us, write_s, messages = logged_run(scn, 1 if quick else 3)
+    logged_us, logged_ratio, write_s, messages = logged_run(
+        scn, 1 if quick else max(repeats, 3), bare_steps=500 if quick else 4000)
     out["logged_step_us"] = logged_us
-    out["logged_ratio"] = logged_us / bare
+    out["logged_ratio"] = logged_ratio
     out["logged_controller"] = LOGGED_CONTROLLER
     out["mcap_messages"] = messages
     out["mcap_write_s"] = write_s
