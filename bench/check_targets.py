@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/check_targets.py [--json bench/results/latest.json]
 
-Runs ``afsmc bench`` (afsmc/study/bench.py) and checks the targets of the performance issue:
+Runs ``afsmc bench`` (afsmc/bench/suite.py) and checks the targets of the performance issue:
 loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other law, logged_ratio <= 3, batch_ratio
 <= 0.5 (batch of 256), the robustness sweep (200 runs of 5 s, 2 workers) <= 15 s,
 solve_ivp_speedup >= 10. Timings depend on the machine and its load; run it on an idle machine.
@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from afsmc.study.bench import format_table, run_bench, target_checks, write_json
+from afsmc.bench.suite import format_table, run_bench, target_checks, write_json
 
 
 def main() -> int:

@@ -7,8 +7,8 @@ import pytest
 from PIL import Image
 
 from afsmc.cli import main
-from afsmc.study.animate import frame_times
-from afsmc.study.logged_run import run_and_log
+from afsmc.log.logged_run import run_and_log
+from afsmc.view.animate import frame_times
 
 from .helpers import shipped
 

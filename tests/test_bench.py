@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 
+from afsmc.bench.suite import _paper_scenario, solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.cli import main
 from afsmc.scenario.build import run
-from afsmc.study.bench import _paper_scenario, solve_ivp_closed_loop, solve_ivp_per_period
 
 KEYS = ("bare_mj_step_us", "closed_loop_step_us", "loop_ratio", "controller_call_us",
         "adaptive_parameters", "fuzzy_rules", "logged_step_us", "logged_ratio",

@@ -19,9 +19,9 @@ from afsmc import log as mcaplog
 from afsmc.check.checks import ValidationReport
 from afsmc.check.rounding import boundary_distance, first_rounding_tie
 from afsmc.check.validate import validate_data
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.files import scenario_from_dict
-from afsmc.study.logged_run import run_and_log
-from afsmc.study.study_runner import paper_raw
+from afsmc.study.runner import paper_raw
 
 ALL_CHECKS = {"model", "forward_dynamics", "tip_sensor", "tau_ext", "replay_q", "replay_qd",
               "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}

@@ -12,10 +12,10 @@ import pytest
 from afsmc import log as mcaplog
 from afsmc.check.validate import validate_data, validate_log
 from afsmc.cli import main
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import run
 from afsmc.scenario.files import to_yaml
 from afsmc.scenario.shipped import scenario_path
-from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 

@@ -9,15 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from afsmc import __version__
+from afsmc import __version__, metrics
 from afsmc import log as mcaplog
 from afsmc.cli import main
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import run
 from afsmc.scenario.shipped import resolve, scenario_path, shipped_files
-from afsmc.study import compare, metrics, plots
-from afsmc.study.logged_run import run_and_log
-from afsmc.study.sweep import METRIC_COLUMNS
-from afsmc.study.sweep_output import write_outputs
+from afsmc.sweep.output import write_outputs
+from afsmc.sweep.runner import METRIC_COLUMNS
+from afsmc.view import compare, plots
 from tests.helpers import shipped
 
 STEP1 = scenario_path("paper/step1_smc.yaml")

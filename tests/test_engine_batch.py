@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from afsmc import metrics
 from afsmc.scenario.build import build
 from afsmc.sim.batch import batch_key, simulate_batch
 from afsmc.sim.runner import simulate
-from afsmc.study import metrics
-from afsmc.study.sweep import run_sample, run_sweep
-from afsmc.study.sweep_file import expand, load_sweep
+from afsmc.sweep.file import expand, load_sweep
+from afsmc.sweep.runner import run_sample, run_sweep
 
 from .helpers import shipped
 

@@ -573,7 +573,7 @@ def test_on_the_surface_exactly_every_switching_term_is_zero():
 
 def test_the_paper_laws_default_to_the_gains_of_table_2():
     from afsmc.control.registry import REGISTRY
-    from afsmc.study.paper_results import TABLE2
+    from afsmc.paper.results import TABLE2
 
     for name in ("smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi"):
         spec = REGISTRY[name].Spec.model_construct()

@@ -12,9 +12,14 @@ from pathlib import Path
 import afsmc
 
 ROOT = Path(afsmc.__file__).parent
-#: layer of each sub-package; top-level modules: errors/tables (shared utilities) and cli (face)
-LAYERS = {"errors": 0, "tables": 0, "arm": 0, "control": 1, "sim": 2, "scenario": 3, "log": 4,
-          "check": 4, "study": 5, "live": 5, "cli": 6, "__init__": 0, "__main__": 6}
+#: layer of each sub-package; top-level modules: errors, tables and metrics (shared utilities
+#: over plain values) and cli (the face). A package may import its own layer and those below.
+LAYERS = {"errors": 0, "tables": 0, "metrics": 0, "arm": 0, "control": 1, "sim": 2, "scenario": 3,
+          "log": 4, "check": 4, "view": 5, "sweep": 6, "bench": 7, "paper": 7, "study": 8,
+          "cli": 9, "__init__": 0, "__main__": 9}
+#: the jobs of layers 5-8, one per sub-package: no module of one imports a module of another of
+#: the same layer except as listed (the paper times each law with bench.cost)
+SAME_LAYER_IMPORTS = {("paper", "bench")}
 
 
 def _modules() -> dict[str, Path]:
@@ -52,6 +57,24 @@ def test_no_module_imports_a_higher_layer():
         for imported in _imports(path):
             if imported in modules and imported != "afsmc":
                 assert _layer(imported) <= _layer(module), f"{module} imports {imported}"
+
+
+def test_packages_of_one_layer_import_each_other_only_as_declared():
+    modules = _modules()
+    for module, path in modules.items():
+        for imported in _imports(path):
+            if imported not in modules or imported == "afsmc" or len(imported.split(".")) < 3:
+                continue
+            a, b = module.split(".")[1], imported.split(".")[1]
+            if a != b and _layer(module) == _layer(imported):
+                assert (a, b) in SAME_LAYER_IMPORTS, f"{module} imports {imported}"
+
+
+def test_no_module_name_repeats_its_package_name():
+    for module in _modules():
+        parts = module.split(".")
+        if len(parts) == 3:
+            assert not parts[2].startswith(parts[1] + "_"), module
 
 
 def test_there_is_no_import_cycle():

@@ -11,8 +11,8 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
 from afsmc.cli import main
-from afsmc.study.layouts import generic_layout, layout_for_log, message_paths
-from afsmc.study.logged_run import run_and_log
+from afsmc.log.logged_run import run_and_log
+from afsmc.view.layouts import generic_layout, layout_for_log, message_paths
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 

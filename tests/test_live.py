@@ -16,8 +16,8 @@ from mcap.reader import make_reader
 from afsmc.cli import main
 from afsmc.log import contract as S
 from afsmc.log.live import LiveServer
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.shipped import scenario_path
-from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 from .test_reliability import _default_sigint

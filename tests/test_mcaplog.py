@@ -14,7 +14,7 @@ from afsmc import log as mcaplog
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.check.model_check import compare_model, sample_states
 from afsmc.log import contract as S
-from afsmc.study.logged_run import run_and_log
+from afsmc.log.logged_run import run_and_log
 
 from .helpers import shipped
 

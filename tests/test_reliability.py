@@ -16,9 +16,9 @@ from mcap.writer import Writer
 
 from afsmc import log as mcaplog
 from afsmc.cli import main
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import run
 from afsmc.scenario.shipped import scenario_path
-from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 

@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from afsmc.log.logged_run import run_and_log
+from afsmc.paper.analysis import event_responses, model_force
+from afsmc.paper.report import render_report
+from afsmc.paper.reproduce import GROUP_RUNS, RUNS, run_scenario
+from afsmc.paper.reproduction import Reproduction
+from afsmc.paper.results import PAPER_RESULTS
 from afsmc.scenario.objects import make_trajectory, nominal_params
-from afsmc.study.logged_run import run_and_log
-from afsmc.study.paper_results import PAPER_RESULTS
-from afsmc.study.report import render_report
-from afsmc.study.report_analysis import event_responses, model_force
-from afsmc.study.reproduce import GROUP_RUNS, RUNS, run_scenario
-from afsmc.study.reproduction import Reproduction
 
 DURATION = 0.4
 #: payload events moved inside the short runs
@@ -181,7 +181,7 @@ def test_a_grasp_moves_the_error_by_the_payload_offset(base, base_text):
 
 def test_the_validation_table_has_a_column_for_every_check_any_log_ran():
     from afsmc.check.validate import Check, ValidationReport
-    from afsmc.study.report_tables import validation_table
+    from afsmc.paper.tables import validation_table
 
     model = dict(name="model", kind="model", p99=None, tolerance=1e-8,
                  detail="model vs analytic (rel.)")
@@ -203,7 +203,7 @@ def test_the_validation_table_has_a_column_for_every_check_any_log_ran():
 
 
 def test_law_timings_are_the_fastest_of_interleaved_rounds(base):
-    from afsmc.study.reproduce import time_laws
+    from afsmc.paper.reproduce import time_laws
 
     names = ["step1", "step3-3"]
     cost, spread = time_laws({n: base.scenarios[n] for n in names},

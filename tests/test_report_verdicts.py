@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from afsmc.study import report_verdicts as v
+from afsmc.paper import verdicts as v
 
 NAN = math.nan
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from afsmc.cli import main
-from afsmc.study.paper_results import PAPER_RESULTS
+from afsmc.paper.results import PAPER_RESULTS
 
 
 def test_reproduce_writes_the_report_figures_and_valid_logs(tmp_path, capsys):

@@ -9,9 +9,9 @@ import pytest
 
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
+from afsmc.metrics import total_variation
 from afsmc.scenario.build import build, run
 from afsmc.sim.plant import rk4_step
-from afsmc.study.metrics import total_variation
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 

@@ -8,13 +8,13 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
+from afsmc.paper.claims import CLAIMS
 from afsmc.scenario.preflight import load_checked
-from afsmc.study import study_all
+from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig
-from afsmc.study.claims import CLAIMS
-from afsmc.study.study_dt import DT_COLUMNS, DtConfig
-from afsmc.study.study_runner import PAPER_LAWS
-from afsmc.study.study_tune import TuneConfig
+from afsmc.study.dt import DT_COLUMNS, DtConfig
+from afsmc.study.runner import PAPER_LAWS
+from afsmc.study.tune import TuneConfig
 
 TINY = {
     "QUICK_DT": DtConfig(periods=(1e-3, 5e-4), duration=0.3),
@@ -33,7 +33,7 @@ def study_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("study")
     with pytest.MonkeyPatch.context() as mp:
         for name, cfg in TINY.items():
-            mp.setattr(study_all, name, cfg)
+            mp.setattr(suite, name, cfg)
         code = main(["study", "all", "--quick", "--workers", "0", "--quiet", "--out", str(out)])
     assert code == 0
     return out

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from afsmc.study.claims import CHATTER_RATIO, CLAIMS, Condition, LawMetrics, judge, tally
-from afsmc.study.study_report import count_table, verdict_table
+from afsmc.paper.claims import CHATTER_RATIO, CLAIMS, Condition, LawMetrics, judge, tally
+from afsmc.study.report import count_table, verdict_table
 
 CLAIM = {c.key: c for c in CLAIMS}
 

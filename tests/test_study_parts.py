@@ -8,9 +8,9 @@ import csv
 import pytest
 
 from afsmc.study.battery import tracked_up_to
-from afsmc.study.study_dt import reached_period
-from afsmc.study.study_runner import StudyInterrupted, StudyRunner
-from afsmc.study.study_tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneConfig, cost_of, run_tune
+from afsmc.study.dt import reached_period
+from afsmc.study.runner import StudyInterrupted, StudyRunner
+from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneConfig, cost_of, run_tune
 
 
 def _row(e=1e-5, chattering=1.0, tau=500.0, status="ok", **extra):

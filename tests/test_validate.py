@@ -13,11 +13,11 @@ from afsmc.check.checks import Check, ValidationReport
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.check.validate import validate_data, validate_log
 from afsmc.cli import main
+from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import run
 from afsmc.scenario.objects import payload_events, payload_of, true_params
 from afsmc.scenario.shipped import scenarios_dir
 from afsmc.sim.events import payload_per_row
-from afsmc.study.logged_run import run_and_log
 
 from .helpers import shipped
 

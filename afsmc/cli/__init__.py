@@ -1,4 +1,4 @@
-"""The ``afsmc`` command line (layer 6): parse, call, print.
+"""The ``afsmc`` command line (layer 9, the face): parse, call, print.
 
 ``main(argv)`` is the console script; bad input is one line on stderr and exit code 2, Ctrl-C
 exit code 130. Arguments: ``afsmc.cli.parser``; commands: ``afsmc.cli.commands``.

@@ -79,10 +79,10 @@ def _install_sigterm() -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.log import serve_run
+    from afsmc.log.logged_run import default_log_path, run_and_log
     from afsmc.scenario.files import parse_overrides
     from afsmc.scenario.preflight import load_checked
     from afsmc.scenario.shipped import resolve
-    from afsmc.study.logged_run import default_log_path, run_and_log
 
     overrides = parse_overrides(args.set or [])
     scn = load_checked(resolve(args.scenario, kind="scenario"), overrides)
@@ -115,12 +115,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from afsmc.study.compare import compare_logs, format_comparison
+    from afsmc.view.compare import compare_logs, format_comparison
 
     pairs = compare_logs([Path(p) for p in args.logs])
     print(format_comparison([row for row, _ in pairs]))
     if args.plots:
-        from afsmc.study import plots
+        from afsmc.view import plots
 
         results = [d.result for _, d in pairs]
         names = [str(row["log"]) for row, _ in pairs]
@@ -151,7 +151,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     import shutil
 
-    from afsmc.study.reproduce import reproduce
+    from afsmc.paper.reproduce import reproduce
 
     out = Path(args.out)
     print(f"afsmc reproduce: the paper's five steps, 4 baselines, 2 payload experiments -> {out}")
@@ -174,9 +174,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import time
 
     from afsmc.scenario.shipped import resolve
-    from afsmc.study.sweep import run_sweep
-    from afsmc.study.sweep_file import expand, load_sweep
-    from afsmc.study.sweep_output import CsvRows, columns_for, summarize, write_outputs
+    from afsmc.sweep.file import expand, load_sweep
+    from afsmc.sweep.output import CsvRows, columns_for, summarize, write_outputs
+    from afsmc.sweep.runner import run_sweep
 
     spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
     samples = list(expand(spec, bases))
@@ -226,7 +226,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from afsmc.study.bench import format_table, run_bench, write_json
+    from afsmc.bench.suite import format_table, run_bench, write_json
 
     def say(msg: str) -> None:
         if not args.quiet:
@@ -240,14 +240,14 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_layout(args: argparse.Namespace) -> int:
-    from afsmc.study.layouts import write_layout_for
+    from afsmc.view.layouts import write_layout_for
 
     print(f"layout: {write_layout_for(args.log, args.out)} (Foxglove: Layout > Import from file)")
     return EXIT_OK
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
-    from afsmc.study.animate import animate_log
+    from afsmc.view.animate import animate_log
 
     a = animate_log(args.log, args.out, fps=args.fps, speed=args.speed)
     print(f"animation: {a.path} ({a.frames} frames, {a.size[0]}x{a.size[1]} px, "
@@ -297,9 +297,9 @@ def _cmd_laws(args: argparse.Namespace) -> int:
 def _cmd_study(args: argparse.Namespace) -> int:
     import os
 
-    from afsmc.study.study_all import run_studies
-    from afsmc.study.study_report import count_table
-    from afsmc.study.study_runner import StudyInterrupted
+    from afsmc.study.report import count_table
+    from afsmc.study.runner import StudyInterrupted
+    from afsmc.study.suite import run_studies
 
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if workers < 0:

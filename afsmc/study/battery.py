@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from afsmc.study.claims import Condition
-from afsmc.study.study_runner import (
+from afsmc.paper.claims import Condition
+from afsmc.study.runner import (
     PAPER_LAWS,
     StudyRunner,
     error_of,
@@ -152,7 +152,7 @@ def _figure(up_to: dict[tuple[str, str], int], rows: list[dict[str, Any]], cfg: 
             path: Path) -> Path:
     import numpy as np
 
-    from afsmc.study.plots import plt, save
+    from afsmc.view.plots import plt, save
 
     names = [e.name for e in EFFECTS]
     counts = {e.name: len(_levels(e, cfg.levels)) for e in EFFECTS}

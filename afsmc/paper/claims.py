@@ -3,7 +3,7 @@
 A condition (paper gains, tuned gains, one control period, one battery level) gives each law a
 ``LawMetrics``: its error (the larger of max |e_x|, max |e_y| after convergence, m), chattering
 index (mean |Delta tau| per control step after convergence, the larger of the two joints'
-C_j of afsmc.study.metrics, N m),
+C_j of afsmc.metrics, N m),
 and peak torque after convergence (max |tau_i|, N m). A law whose run failed has no metrics
 (None). The claims (section 7 of the paper):
 

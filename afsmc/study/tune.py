@@ -27,10 +27,10 @@ from typing import Any, cast
 
 from pydantic import BaseModel
 
+from afsmc.paper.claims import Condition
 from afsmc.scenario.files import apply_overrides, scenario_from_dict, to_yaml
 from afsmc.scenario.shipped import scenario_path
-from afsmc.study.claims import Condition
-from afsmc.study.study_runner import (
+from afsmc.study.runner import (
     PAPER_LAWS,
     StudyInterrupted,
     StudyRunner,
@@ -39,7 +39,7 @@ from afsmc.study.study_runner import (
     paper_raw,
     write_csv,
 )
-from afsmc.study.sweep_file import load_sweep
+from afsmc.sweep.file import load_sweep
 
 __all__ = [
     "CHATTER_LIMIT",
@@ -260,7 +260,7 @@ def _write_tuned(path: Path, law: str, p: dict[str, float]) -> Path:
     scn = scenario_from_dict(raw, source=str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     header = (f"# {law}: the paper scenario with the gains tuned by `afsmc study tune` (cost: "
-              "worst error over the training arms;\n# see afsmc/study/study_tune.py). Run: "
+              "worst error over the training arms;\n# see afsmc/study/tune.py). Run: "
               f"afsmc run {path.name}\n")
     path.write_text(header + to_yaml(scn), encoding="utf-8")
     return path
@@ -269,7 +269,7 @@ def _write_tuned(path: Path, law: str, p: dict[str, float]) -> Path:
 def _figure(table: list[dict[str, Any]], path: Path) -> Path:
     import numpy as np
 
-    from afsmc.study.plots import plt, save
+    from afsmc.view.plots import plt, save
 
     laws = list(dict.fromkeys(r["law"] for r in table))
     fig, ax = plt.subplots(figsize=(7.5, 4))

@@ -13,10 +13,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from afsmc.study.battery import QUICK_BATTERY, BatteryConfig, run_battery
-from afsmc.study.study_dt import QUICK_DT, DtConfig, run_dt
-from afsmc.study.study_report import StudyResults, write_report
-from afsmc.study.study_runner import StudyInterrupted, StudyRunner
-from afsmc.study.study_tune import QUICK_TUNE, TuneConfig, run_tune
+from afsmc.study.dt import QUICK_DT, DtConfig, run_dt
+from afsmc.study.report import StudyResults, write_report
+from afsmc.study.runner import StudyInterrupted, StudyRunner
+from afsmc.study.tune import QUICK_TUNE, TuneConfig, run_tune
 
 __all__ = ["STUDIES", "run_studies"]
 

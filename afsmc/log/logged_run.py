@@ -5,12 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from afsmc import __version__, log
+from afsmc import __version__, log, metrics
 from afsmc.scenario.build import run
 from afsmc.scenario.files import to_yaml
 from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
-from afsmc.study import metrics
 
 __all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log", "versions"]
 

@@ -40,8 +40,8 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
+from afsmc.bench.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.scenario.shipped import law_scenarios, scenario_path
-from afsmc.study.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 
 __all__ = ["LAWS", "LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench",
            "solve_ivp_closed_loop", "solve_ivp_per_period", "target_checks", "write_json"]
@@ -112,7 +112,7 @@ def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[float, float, flo
     medians over ``repeats``."""
     from mcap.reader import make_reader
 
-    from afsmc.study.logged_run import run_and_log
+    from afsmc.log.logged_run import run_and_log
 
     totals, bare, writes, messages = [], [], [], 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -156,8 +156,8 @@ def batch_step_us(scn, size: int) -> float:
 
 def sweep_throughput(*, workers: int, quick: bool) -> dict[str, float]:
     """Wall time and arm-steps per second of ``run_sweep`` over the robustness sweep."""
-    from afsmc.study.sweep import run_sweep
-    from afsmc.study.sweep_file import expand, load_sweep
+    from afsmc.sweep.file import expand, load_sweep
+    from afsmc.sweep.runner import run_sweep
 
     samples = list(expand(*load_sweep(scenario_path(SWEEP_FILE))))
     if quick:
@@ -177,8 +177,8 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
               progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """All measurements as one JSON-ready dict. ``quick``: short runs (a smoke test).
     ``ivp_budget_s``: wall-time budget of the solve_ivp run (see ``solve_ivp_closed_loop``)."""
+    from afsmc.bench.cost import controller_call_us
     from afsmc.scenario.build import build
-    from afsmc.study.cost import controller_call_us
 
     say = progress or (lambda _msg: None)
     names = controllers or tuple(LAWS)

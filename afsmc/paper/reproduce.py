@@ -2,7 +2,7 @@
 
 Runs the five paper scenarios, the baselines and the payload experiments; logs each run to
 ``DIR/logs``; validates every log against the analytic model; times every control law; draws the
-counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.study.report).
+counterparts of the paper's Figs. 3-16; and writes ``DIR/report.md`` (afsmc.paper.report).
 """
 
 from __future__ import annotations
@@ -11,18 +11,18 @@ import statistics
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from afsmc.bench.cost import controller_call_us
 from afsmc.check.validate import validate_log
+from afsmc.log.logged_run import run_and_log
+from afsmc.paper.figures import draw_figures
+from afsmc.paper.report import write_report
+from afsmc.paper.reproduction import Reproduction
+from afsmc.paper.results import STEP_SCENARIOS
 from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
 from afsmc.scenario.objects import make_controller
 from afsmc.scenario.schema import Scenario
 from afsmc.scenario.shipped import BASELINES, scenario_path
 from afsmc.sim.result import RunResult
-from afsmc.study.cost import controller_call_us
-from afsmc.study.logged_run import run_and_log
-from afsmc.study.paper_results import STEP_SCENARIOS
-from afsmc.study.report import write_report
-from afsmc.study.reproduce_figures import draw_figures
-from afsmc.study.reproduction import Reproduction
 
 __all__ = ["GROUP_RUNS", "RUNS", "Reproduction", "reproduce", "run_scenario", "time_laws"]
 

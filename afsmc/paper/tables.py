@@ -1,4 +1,4 @@
-"""The report's tables, each built from the runs, the validations and ``paper_results``.
+"""The report's tables, each built from the runs, the validations and ``afsmc.paper.results``.
 
 Measured numbers use one format, ``afsmc.tables.sci`` (three significant digits, scientific);
 counts are integers.
@@ -13,11 +13,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from afsmc.check.validate import ValidationReport
+from afsmc.paper.analysis import EventResponse, torque_band
+from afsmc.paper.results import PAPER_RESULTS
+from afsmc.paper.settings import vec
 from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
-from afsmc.study.paper_results import PAPER_RESULTS
-from afsmc.study.report_analysis import EventResponse, torque_band
-from afsmc.study.report_setup import vec
 from afsmc.tables import markdown_table, sci
 
 __all__ = [

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from afsmc.paper.reproduction import Reproduction
 from afsmc.scenario.objects import make_controller
 from afsmc.scenario.shipped import BASELINES
-from afsmc.study import plots
-from afsmc.study.reproduction import Reproduction
+from afsmc.view import plots
 
 __all__ = ["draw_figures"]
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from afsmc import metrics
 from afsmc.log import LogData, read
-from afsmc.study import metrics
 from afsmc.tables import text_table
 
 __all__ = ["COLUMNS", "compare_logs", "format_comparison"]

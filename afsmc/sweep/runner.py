@@ -1,5 +1,5 @@
 """Running a sweep's samples, on Dask (``afsmc sweep``); the sweep file and its samples:
-``afsmc.study.sweep_file``.
+``afsmc.sweep.file``.
 
 The engine is dask.distributed: by default a ``LocalCluster`` of N single-threaded worker
 processes; ``scheduler="tcp://host:8786"`` sends the same tasks to an existing cluster. Each task
@@ -20,7 +20,7 @@ from typing import Any
 
 from afsmc.errors import UserError
 from afsmc.sim.outcome import LATE_INTERRUPT
-from afsmc.study.sweep_file import Sample
+from afsmc.sweep.file import Sample
 
 __all__ = ["METRIC_COLUMNS", "default_batch", "run_sample", "run_samples", "run_sweep"]
 
@@ -50,9 +50,9 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
 def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
     """The row of one built sample run on its own (what ``run_and_log`` does), never raising
     but for a Ctrl-C."""
+    from afsmc.log.logged_run import log_result
     from afsmc.scenario.build import annotate
     from afsmc.sim.runner import simulate
-    from afsmc.study.logged_run import log_result
 
     try:
         result = annotate(simulate(**setup.simulate_kwargs()), setup)
@@ -71,10 +71,10 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     (``afsmc.sim.batch.batch_key``) are stepped together in one MuJoCo model, the others run
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
     alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
+    from afsmc.log.logged_run import log_result
     from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
-    from afsmc.study.logged_run import log_result
 
     rows: dict[int, dict[str, Any]] = {}
     groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}

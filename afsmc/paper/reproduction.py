@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from afsmc.check.validate import ValidationReport
+from afsmc.log.logged_run import LoggedRun
 from afsmc.scenario.schema import Scenario
-from afsmc.study.logged_run import LoggedRun
 
 __all__ = ["GROUPS", "Reproduction"]
 
@@ -22,7 +22,7 @@ GROUPS = ("paper", "baselines", "payload")
 @dataclass
 class Reproduction:
     """``groups`` maps each of GROUPS to run names; a run not named in it is a baseline, unless
-    it is one of the paper's steps (``paper_results``) or its plant changes payload."""
+    it is one of the paper's steps (``afsmc.paper.results``) or its plant changes payload."""
 
     out: Path
     scenarios: dict[str, Scenario] = field(default_factory=dict)
@@ -37,7 +37,7 @@ class Reproduction:
 
     def run_groups(self) -> dict[str, list[str]]:
         """Every run of the record in exactly one of GROUPS, in the record's order."""
-        from afsmc.study.paper_results import PAPER_RESULTS
+        from afsmc.paper.results import PAPER_RESULTS
 
         steps = {pr.run for pr in PAPER_RESULTS}
         named = {run: g for g, runs in self.groups.items() for run in runs}

@@ -1,7 +1,7 @@
 """The report's sentences that state a result, each decided by a comparison made here.
 
 Every function takes plain numbers (computed from the runs, the scenarios or the paper's table in
-``paper_results``) and returns Markdown; none holds a number of its own except the thresholds
+``afsmc.paper.results``) and returns Markdown; none holds a number of its own except the thresholds
 named below, which the sentences quote.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from afsmc.study.claims import CHATTER_RATIO
+from afsmc.paper.claims import CHATTER_RATIO
 
 __all__ = [
     "CHATTER_FACTOR",
@@ -32,7 +32,7 @@ __all__ = [
 ]
 
 #: "does not chatter": a chattering index at least this many times below SMC's (the studies'
-#: threshold, one home: afsmc.study.claims)
+#: threshold, one home: afsmc.paper.claims)
 CHATTER_FACTOR = CHATTER_RATIO
 #: two torques are "of the same order" when their ratio lies within [1/F, F]
 FACTOR_SAME_ORDER = 2.0

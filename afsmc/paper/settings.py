@@ -1,7 +1,7 @@
 """The report's setup section, read from the resolved scenarios and compared with the paper.
 
 Nothing here is written by hand: every value comes from a ``Scenario`` of the reproduction, and
-each "as the paper's Table 1/2" is a comparison with ``paper_results``.
+each "as the paper's Table 1/2" is a comparison with ``afsmc.paper.results``.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ import math
 import re
 from collections.abc import Mapping
 
+from afsmc import metrics
 from afsmc.arm.params import ArmParams
 from afsmc.control.fuzzy import RuleBase
+from afsmc.paper.results import PAPER_DISTURBANCE, TABLE1_NOMINAL, TABLE1_TRUE, TABLE2
 from afsmc.scenario.schema import Scenario
-from afsmc.study import metrics
-from afsmc.study.paper_results import PAPER_DISTURBANCE, TABLE1_NOMINAL, TABLE1_TRUE, TABLE2
 from afsmc.tables import markdown_table
 
 __all__ = ["controller_table", "describe_rules", "describe_trajectory", "setup_lines",
@@ -261,6 +261,6 @@ def setup_lines(scenarios: Mapping[str, Scenario], t_transient: Mapping[str, flo
         f"- \"After convergence\": {_grouped(late)} (the second half of each run). Chattering "
         "index, per joint, C_j = mean |tau_j[k+1] - tau_j[k]| per control step over that window; "
         f"HF power = share of the torque's power above {metrics.CHATTER_CUTOFF_HZ:g} Hz "
-        "(afsmc/study/metrics.py).",
+        "(afsmc/metrics.py).",
     ]
 

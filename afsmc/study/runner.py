@@ -15,12 +15,12 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from afsmc.paper.claims import LawMetrics
+from afsmc.paper.results import PAPER_RESULTS, STEP_SCENARIOS
 from afsmc.scenario.files import apply_overrides, read_yaml
 from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
-from afsmc.study.claims import LawMetrics
-from afsmc.study.paper_results import PAPER_RESULTS, STEP_SCENARIOS
-from afsmc.study.sweep import run_sweep
-from afsmc.study.sweep_file import Sample
+from afsmc.sweep.file import Sample
+from afsmc.sweep.runner import run_sweep
 
 __all__ = [
     "PAPER_LAWS",
@@ -71,7 +71,7 @@ def error_of(row: dict[str, Any]) -> float:
 
 def with_chattering(row: dict[str, Any]) -> dict[str, Any]:
     """The row with ``chattering``: the larger of the two joints' chattering indices C_1, C_2
-    (afsmc.study.metrics, N m per control step), the one number a study ranks laws by."""
+    (afsmc.metrics, N m per control step), the one number a study ranks laws by."""
     return dict(row, chattering=max(_num(row, "chattering_1"), _num(row, "chattering_2")))
 
 

@@ -1,7 +1,7 @@
-"""Numbers the report derives from a run beyond the standard metrics row (afsmc.study.metrics).
+"""Numbers the report derives from a run beyond the standard metrics row (afsmc.metrics).
 
 Each function takes a ``RunResult`` and plain model values and returns plain numbers; the
-sentences built on them live in ``report_verdicts``.
+sentences built on them live in ``afsmc.paper.verdicts``.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from afsmc import metrics
 from afsmc.arm import dynamics
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Trajectory
-from afsmc.study import metrics
 
 __all__ = [
     "EventResponse",

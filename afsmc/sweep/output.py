@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from afsmc.study.sweep import METRIC_COLUMNS
+from afsmc.sweep.runner import METRIC_COLUMNS
 from afsmc.tables import markdown_table
 
 __all__ = ["CsvRows", "columns_for", "summarize", "write_outputs"]
@@ -108,7 +108,7 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], var
 
 
 def _plots(out: Path, rows: list[dict[str, Any]], varied: list[str]) -> list[Path]:
-    from afsmc.study.plots import field_label, plt, save
+    from afsmc.view.plots import field_label, plt, save
 
     paths = []
     numeric = [k for k in varied if all(isinstance(r.get(k), (int, float)) and

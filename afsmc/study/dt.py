@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from afsmc.study.claims import Condition
-from afsmc.study.study_runner import (
+from afsmc.paper.claims import Condition
+from afsmc.study.runner import (
     PAPER_LAWS,
     StudyRunner,
     late_torque_of,
@@ -78,7 +78,7 @@ def run_dt(runner: StudyRunner, out: Path, cfg: DtConfig = DtConfig()) -> DtStud
 
 
 def _figure(rows: list[dict[str, Any]], cfg: DtConfig, path: Path) -> Path:
-    from afsmc.study.plots import plt, save
+    from afsmc.view.plots import plt, save
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
