@@ -5,7 +5,11 @@
 Runs ``afsmc bench`` (afsmc/bench/suite.py) and checks the targets of the performance issue:
 loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other law, logged_ratio <= 3, batch_ratio
 <= 0.5 (batch of 256), the robustness sweep (200 runs of 5 s, 2 workers) <= 15 s,
-solve_ivp_speedup >= 10. Timings depend on the machine and its load; run it on an idle machine.
+solve_ivp_speedup >= 10. Each is judged on its median and its spread over the repeats
+(afsmc/bench/figures.py): ``met``, ``NOT met``, or ``within noise`` when the spread is larger than
+the median's distance to the target, which exits 1 as a miss does. Timings depend on the machine
+and its load; run it on an idle machine. The figures measured from outside (whole processes) are
+``bench/outside.py``'s.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from afsmc.bench.figures import MET
 from afsmc.bench.suite import format_table, run_bench, target_checks, write_json
 
 
@@ -25,9 +30,9 @@ def main() -> int:
     print(format_table(res).rsplit("\n\n", 1)[0])
     write_json(res, args.json)
     checks = target_checks(res)
-    for name, ok in checks.items():
-        print(f"{'met    ' if ok else 'NOT met'}  {name}")
-    return 0 if all(checks.values()) else 1
+    for name, verdict in checks.items():
+        print(f"{verdict:<12}  {name}")
+    return 0 if all(v == MET for v in checks.values()) else 1
 
 
 if __name__ == "__main__":

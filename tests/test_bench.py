@@ -5,7 +5,10 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
+from afsmc.bench import outside, suite
+from afsmc.bench.figures import MET, NOT_MET, WITHIN_NOISE, Figure, Target, judge
 from afsmc.bench.suite import _paper_scenario, solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.cli import main
 from afsmc.scenario.build import run
@@ -13,13 +16,17 @@ from afsmc.scenario.build import run
 KEYS = ("bare_mj_step_us", "closed_loop_step_us", "loop_ratio", "controller_call_us",
         "adaptive_parameters", "fuzzy_rules", "logged_step_us", "logged_ratio",
         "mcap_messages_per_s", "solve_ivp_speedup", "batch_ratio", "batch_size",
-        "sweep_arm_steps_per_s", "met")
+        "sweep_arm_steps_per_s", "met", "figures", "verdicts")
+
+
+def _quick(tmp_path):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--quiet", "--json", str(out)]) == 0
+    return out
 
 
 def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
-    out = tmp_path / "bench.json"
-    assert main(["bench", "--quick", "--quiet", "--json", str(out)]) == 0
-    res = json.loads(out.read_text())
+    res = json.loads(_quick(tmp_path).read_text())
     assert set(KEYS) <= set(res)
     assert set(res["loop_ratio"]) == {"smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi",
                                       "smc_boundary", "computed_torque", "super_twisting"}
@@ -54,3 +61,56 @@ def test_one_solve_ivp_per_control_period_reproduces_the_analytic_plant_run():
     assert zoh["q"].shape == ours.q.shape
     assert np.abs(zoh["q"] - ours.q).max() < 1e-9  # measured 1.5e-14 over 2 s
     assert np.abs(ours.q[-1] - ours.q[0]).max() > 1e-2
+
+
+def test_a_figure_is_its_median_and_the_spread_of_its_repeats():
+    fig = Figure.of([1.2, 1.0, 1.4, 1.1, 1.3])
+    assert (fig.median, fig.low, fig.high, fig.n) == (1.2, 1.0, 1.4, 5)
+    assert fig.text() == "1.20 (1.00-1.40, n=5)"
+    assert Figure.from_dict(fig.as_dict()) == fig
+
+
+def test_a_target_is_met_only_when_the_spread_cannot_reach_it():
+    at_most = Target(1.5)
+    assert judge(Figure.of([1.1, 1.2, 1.3]), at_most) == MET          # 0.2 spread, 0.3 away
+    assert judge(Figure.of([1.0, 1.2, 1.45]), at_most) == WITHIN_NOISE  # 0.45 spread, 0.3 away
+    assert judge(Figure.of([1.6, 1.7, 1.8]), at_most) == NOT_MET
+    assert judge(Figure.of([1.4, 1.7, 1.8]), at_most) == WITHIN_NOISE  # the median misses
+    at_least = Target(10.0, at_most=False)
+    assert judge(Figure.of([70, 72, 75]), at_least) == MET
+    assert judge(Figure.of([5, 6, 7]), at_least) == NOT_MET
+
+
+def test_the_quick_bench_judges_every_target_and_a_quick_run_passes_none(tmp_path):
+    res = json.loads((_quick(tmp_path)).read_text())
+    assert set(res["verdicts"]) == set(res["met"])
+    for key in ("bare_mj_step_us", "batch_ratio", "logged_ratio", "sweep_wall_s",
+                "solve_ivp_speedup", "loop_ratio[afsmc80]"):
+        fig = Figure.from_dict(res["figures"][key])
+        assert fig.low <= fig.median <= fig.high
+    # a quick bench runs 8 members and 5 sweep runs: those targets cannot be met by it
+    assert res["verdicts"][next(k for k in res["verdicts"] if k.startswith("batch_ratio"))] \
+        == NOT_MET
+
+
+def test_the_outside_figure_is_the_per_step_difference_of_two_whole_runs(monkeypatch):
+    """Start-up differs per process (0.3 s here, 0.1 s there); the pair's difference removes
+    it only when it is the same in both runs, so the figure is the per-step slope."""
+    startups = iter([0.3, 0.3, 0.1, 0.1])
+
+    def fake_wall(args: list[str]) -> float:
+        duration = float(next(a for a in args if a.startswith("duration=")).split("=")[1])
+        return next(startups) + duration / 5e-4 * 12e-6  # 12 µs a logged step
+
+    monkeypatch.setattr(outside, "command_wall_s", fake_wall)
+    monkeypatch.setattr(suite, "bare_mj_step_us", lambda steps, repeats: 6.0)
+    figures = outside.outside_logged(short_s=2.0, long_s=82.0, repeats=2)
+    assert figures["outside_logged_step_us"].median == pytest.approx(12.0)
+    assert figures["outside_logged_step_us"].n == 2
+    assert figures["outside_logged_ratio"].median == pytest.approx(2.0)
+
+
+def test_a_whole_command_is_timed_as_the_user_runs_it():
+    assert outside.command_wall_s(["--version"]) > 0
+    with pytest.raises(RuntimeError, match="exited 2"):
+        outside.command_wall_s(["run", "no_such_scenario"])

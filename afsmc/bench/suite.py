@@ -22,8 +22,10 @@ on the paper scenarios and baselines (Table 1 arm, dt = 0.5 ms, RK4):
   ``solve_ivp_per_period_speedup``: the same against ``simulate()`` on a plant that integrates
   each control period with one solve_ivp call (the closest alternative to our RK4 plant).
 
-Numbers depend on the machine and its load; the ``targets`` of the performance issue are
-printed beside them. Nothing here is a test: CI only runs a smoke version (``quick=True``).
+Every headline figure keeps its repeats: ``figures[key]`` is its median and spread (min to
+max) and ``verdicts`` judges each target against both (``afsmc.bench.figures``: a spread larger
+than the distance to the target is ``within noise``, not a pass). Numbers depend on the machine
+and its load. Nothing here is a test: CI only runs a smoke version (``quick=True``).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
+from afsmc.bench.figures import MET, NOT_MET, WITHIN_NOISE, Figure, Target, judge
 from afsmc.bench.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.scenario.shipped import law_scenarios, scenario_path
 
@@ -49,8 +52,9 @@ __all__ = ["LAWS", "LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench",
 LOGGED_CONTROLLER = "afsmc80"
 #: the performance issue's targets: loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other
 #: law, logged_ratio <= 3, batch_ratio <= 0.5 (batch >= 256), the robustness sweep <= 15 s
-TARGETS = {"loop_ratio": 2.0, "loop_ratio_afsmc80": 1.5, "logged_ratio": 3.0,
-           "batch_ratio": 0.5, "sweep_wall_s": 15.0, "solve_ivp_speedup": 10.0}
+TARGETS = {"loop_ratio": Target(2.0), "loop_ratio_afsmc80": Target(1.5),
+           "logged_ratio": Target(3.0), "batch_ratio": Target(0.5), "sweep_wall_s": Target(15.0),
+           "solve_ivp_speedup": Target(10.0, at_most=False)}
 BATCH_SIZE = 256
 SWEEP_FILE = "sweeps/robustness.yaml"
 LAWS = {law: relative.removesuffix(".yaml") for law, relative in law_scenarios().items()}
@@ -106,10 +110,10 @@ def closed_loop_step_us(scn, repeats: int) -> tuple[float, Any]:
     return float(np.median(times)) / (result.steps - 1) * 1e6, result
 
 
-def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[float, float, float, int]:
+def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[Figure, Figure, float, int]:
     """(µs per step of run + full-rate log, its ratio to a bare mj_step timed just before it
-    (as the loop ratios, within each repeat), seconds to write the log, messages in it);
-    medians over ``repeats``."""
+    (as the loop ratios, within each repeat), seconds to write the log (median), messages in
+    it) over ``repeats``."""
     from mcap.reader import make_reader
 
     from afsmc.log.logged_run import run_and_log
@@ -129,7 +133,7 @@ def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[float, float, flo
             messages = int(summary.statistics.message_count)
         steps = logged.result.steps - 1
     per_step = np.array(totals) / steps * 1e6
-    return (float(np.median(per_step)), float(np.median(per_step / np.array(bare))),
+    return (Figure.of(per_step), Figure.of(per_step / np.array(bare)),
             float(np.median(writes)), messages)
 
 
@@ -154,8 +158,9 @@ def batch_step_us(scn, size: int) -> float:
     return seconds / (size * (results[0].steps - 1)) * 1e6
 
 
-def sweep_throughput(*, workers: int, quick: bool) -> dict[str, float]:
-    """Wall time and arm-steps per second of ``run_sweep`` over the robustness sweep."""
+def sweep_throughput(*, workers: int, quick: bool, repeats: int = 1) -> dict[str, Any]:
+    """Wall time (median and spread over ``repeats``, each with its own Dask cluster) and
+    arm-steps per second of ``run_sweep`` over the robustness sweep."""
     from afsmc.sweep.file import expand, load_sweep
     from afsmc.sweep.runner import run_sweep
 
@@ -164,11 +169,15 @@ def sweep_throughput(*, workers: int, quick: bool) -> dict[str, float]:
         samples = samples[::50]
         for s in samples:
             s.scenario["duration"] = 0.1
-    t0 = time.perf_counter()
-    rows, _ = run_sweep(samples, workers=0 if quick else workers)
-    wall = time.perf_counter() - t0
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        rows, _ = run_sweep(samples, workers=0 if quick else workers)
+        walls.append(time.perf_counter() - t0)
+    wall = Figure.of(walls)
     steps = sum(round(s.scenario["duration"] / s.scenario.get("dt", 5e-4)) for s in samples)
-    return {"sweep_runs": len(rows), "sweep_wall_s": wall, "sweep_arm_steps_per_s": steps / wall,
+    return {"sweep_runs": len(rows), "sweep_wall_s": wall.median, "sweep_wall": wall,
+            "sweep_arm_steps_per_s": steps / wall.median,
             "sweep_ok": sum(r["status"] == "ok" for r in rows)}
 
 
@@ -203,6 +212,8 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
             step_us[name].append(us)
         batch_us.append(batch_step_us(batch_scn, size))
     bare = float(np.median(bare_us))
+    figures: dict[str, Figure] = {"bare_mj_step_us": Figure.of(bare_us),
+                                  "batch_ratio": Figure.of(np.divide(batch_us, bare_us))}
     out: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(),
@@ -221,7 +232,8 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
         say(f"control law {name}")
         controller = build(scenarios[name]).controller
         out["closed_loop_step_us"][name] = float(np.median(step_us[name]))
-        out["loop_ratio"][name] = float(np.median(np.divide(step_us[name], bare_us)))
+        figures[f"loop_ratio[{name}]"] = Figure.of(np.divide(step_us[name], bare_us))
+        out["loop_ratio"][name] = figures[f"loop_ratio[{name}]"].median
         out["engine"][name] = results[name].info.get("engine")
         out["controller_call_us"][name] = controller_call_us(
             controller, results[name], calls=200 if quick else 2000, repeats=repeats)
@@ -229,15 +241,18 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
         out["fuzzy_rules"][name] = controller.fuzzy_rules
 
     say("sweep")
-    out.update(sweep_throughput(workers=sweep_workers, quick=quick))
+    sweep = sweep_throughput(workers=sweep_workers, quick=quick, repeats=1 if quick else 3)
+    figures["sweep_wall_s"] = sweep.pop("sweep_wall")
+    out.update(sweep)
     out["sweep_workers"] = 0 if quick else sweep_workers
 
     say("logged run")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.2 if quick else 10.0)
     logged_us, logged_ratio, write_s, messages = logged_run(
         scn, 1 if quick else max(repeats, 3), bare_steps=500 if quick else 4000)
-    out["logged_step_us"] = logged_us
-    out["logged_ratio"] = logged_ratio
+    figures["logged_step_us"], figures["logged_ratio"] = logged_us, logged_ratio
+    out["logged_step_us"] = logged_us.median
+    out["logged_ratio"] = logged_ratio.median
     out["logged_controller"] = LOGGED_CONTROLLER
     out["mcap_messages"] = messages
     out["mcap_write_s"] = write_s
@@ -245,8 +260,12 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
 
     say("solve_ivp")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 10.0)
-    ours = _median_time(lambda: closed_loop_step_us(scn, 1), 1 if quick else 3)
+    ours_s = [_median_time(lambda: closed_loop_step_us(scn, 1), 1) for _ in
+              range(1 if quick else 3)]
+    ours = float(np.median(ours_s))
     ivp = solve_ivp_closed_loop(scn, budget_s=ivp_budget_s)
+    # one solve_ivp run (it takes its whole budget), over each repeat of ours
+    figures["solve_ivp_speedup"] = Figure.of(ivp["seconds"] / np.array(ours_s))
     out["simulate_s"] = ours
     out["solve_ivp_s"] = ivp["seconds"]
     out["solve_ivp_finished"] = ivp["finished"]
@@ -263,9 +282,10 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     out["solve_ivp_per_period_s"] = zoh["seconds"]
     out["solve_ivp_per_period_rhs_evaluations"] = zoh["nfev"]
     out["solve_ivp_per_period_speedup"] = zoh["seconds"] / ours
-    out["targets"] = {key: f"{'>=' if key == 'solve_ivp_speedup' else '<='} {value}"
-                      for key, value in TARGETS.items()}
-    out["met"] = target_checks(out)
+    out["targets"] = {key: str(value) for key, value in TARGETS.items()}
+    out["figures"] = {key: f.as_dict() for key, f in figures.items()}
+    out["verdicts"] = target_checks(out)
+    out["met"] = {name: verdict == MET for name, verdict in out["verdicts"].items()}
     return out
 
 
@@ -278,23 +298,32 @@ def _load() -> float | None:
         return None
 
 
-def target_checks(res: dict[str, Any]) -> dict[str, bool]:
-    """Each target of the performance issue: met or not (quick runs measure nothing real)."""
-    others = [v for k, v in res["loop_ratio"].items() if k != LOGGED_CONTROLLER]
+def _worst(verdicts: list[str]) -> str:
+    return next((v for v in (NOT_MET, WITHIN_NOISE) if v in verdicts), MET)
+
+
+def target_checks(res: dict[str, Any]) -> dict[str, str]:
+    """Each target of the performance issue judged on its figure's median and spread:
+    ``met``, ``NOT met`` or ``within noise`` (``afsmc.bench.figures.judge``). A quick run, a
+    batch under 256 or a sweep under 200 runs measures nothing real: NOT met."""
+    fig = {key: Figure.from_dict(d) for key, d in res["figures"].items()}
+    mine = f"loop_ratio[{LOGGED_CONTROLLER}]"
+    others = [judge(f, TARGETS["loop_ratio"]) for k, f in fig.items()
+              if k.startswith("loop_ratio[") and k != mine]
+    real_batch = res["batch_size"] >= BATCH_SIZE
+    real_sweep = res["sweep_runs"] >= 200
     return {
-        f"loop_ratio[{LOGGED_CONTROLLER}] <= {TARGETS['loop_ratio_afsmc80']}":
-            res["loop_ratio"].get(LOGGED_CONTROLLER, float("inf"))
-            <= TARGETS["loop_ratio_afsmc80"],
-        f"loop_ratio[every other law] <= {TARGETS['loop_ratio']}":
-            all(v <= TARGETS["loop_ratio"] for v in others),
-        f"logged_ratio <= {TARGETS['logged_ratio']}":
-            res["logged_ratio"] <= TARGETS["logged_ratio"],
-        f"batch_ratio (batch {res['batch_size']}) <= {TARGETS['batch_ratio']}":
-            res["batch_ratio"] <= TARGETS["batch_ratio"] and res["batch_size"] >= BATCH_SIZE,
-        f"robustness sweep wall ({res['sweep_runs']} runs) <= {TARGETS['sweep_wall_s']} s":
-            res["sweep_wall_s"] <= TARGETS["sweep_wall_s"] and res["sweep_runs"] >= 200,
-        f"solve_ivp_speedup >= {TARGETS['solve_ivp_speedup']}":
-            res["solve_ivp_speedup"] >= TARGETS["solve_ivp_speedup"],
+        f"{mine} {TARGETS['loop_ratio_afsmc80']}":
+            judge(fig[mine], TARGETS["loop_ratio_afsmc80"]) if mine in fig else NOT_MET,
+        f"loop_ratio[every other law] {TARGETS['loop_ratio']}": _worst(others),
+        f"logged_ratio {TARGETS['logged_ratio']}":
+            judge(fig["logged_ratio"], TARGETS["logged_ratio"]),
+        f"batch_ratio (batch {res['batch_size']}) {TARGETS['batch_ratio']}":
+            judge(fig["batch_ratio"], TARGETS["batch_ratio"]) if real_batch else NOT_MET,
+        f"robustness sweep wall ({res['sweep_runs']} runs) {TARGETS['sweep_wall_s']} s":
+            judge(fig["sweep_wall_s"], TARGETS["sweep_wall_s"]) if real_sweep else NOT_MET,
+        f"solve_ivp_speedup {TARGETS['solve_ivp_speedup']}":
+            judge(fig["solve_ivp_speedup"], TARGETS["solve_ivp_speedup"]),
     }
 
 
@@ -302,24 +331,25 @@ def format_table(res: dict[str, Any]) -> str:
     """The benchmark as a Markdown table (what ``afsmc bench`` prints and the README shows)."""
     from afsmc.tables import markdown_table
 
-    rows = [[name, f"{res['closed_loop_step_us'][name]:.2f}", f"{res['loop_ratio'][name]:.2f}",
+    fig = {key: Figure.from_dict(d) for key, d in res["figures"].items()}
+    rows = [[name, f"{res['closed_loop_step_us'][name]:.2f}", fig[f"loop_ratio[{name}]"].text(),
              f"{res['controller_call_us'][name]:.1f}", res["adaptive_parameters"][name],
              res["fuzzy_rules"][name]] for name in res["closed_loop_step_us"]]
-    table = markdown_table(["controller", "closed-loop step (µs)", "loop_ratio",
+    table = markdown_table(["controller", "closed-loop step (µs)", "loop_ratio (spread)",
                             "readable law (µs/call)", "adaptive parameters", "fuzzy rules"],
                            rows)
     lines = [
-        f"bare mj_step (RK4): {res['bare_mj_step_us']:.2f} µs "
+        f"bare mj_step (RK4): {fig['bare_mj_step_us'].text()} µs "
         f"(load average {res['machine'].get('load_average')})",
         "",
         table,
         "",
         f"batch of {res['batch_size']} AFSMC (80) runs: {res['batch_step_us']:.2f} µs per "
-        f"arm-step, batch_ratio {res['batch_ratio']:.2f}",
+        f"arm-step, batch_ratio {fig['batch_ratio'].text()}",
         f"sweep ({res['sweep_runs']} runs, {res['sweep_workers']} workers): "
-        f"{res['sweep_wall_s']:.1f} s, {res['sweep_arm_steps_per_s']:,.0f} arm-steps/s",
+        f"{fig['sweep_wall_s'].text('.1f')} s, {res['sweep_arm_steps_per_s']:,.0f} arm-steps/s",
         f"logged run ({res['logged_controller']}, every topic at full rate): "
-        f"{res['logged_step_us']:.1f} µs/step, logged_ratio {res['logged_ratio']:.2f}",
+        f"{fig['logged_step_us'].text('.1f')} µs/step, logged_ratio {fig['logged_ratio'].text()}",
         f"MCAP: {res['mcap_messages']} messages in {res['mcap_write_s']:.2f} s = "
         f"{res['mcap_messages_per_s']:,.0f} messages/s",
         ivp_line(res),
@@ -328,7 +358,7 @@ def format_table(res: dict[str, Any]) -> str:
         f"({res['solve_ivp_per_period_rhs_evaluations']} rhs calls): simulate() is "
         f"{res['solve_ivp_per_period_speedup']:.1f} times faster",
         "",
-        *(f"{'met    ' if ok else 'NOT met'}  {name}" for name, ok in res["met"].items()),
+        *(f"{verdict:<12}  {name}" for name, verdict in res["verdicts"].items()),
     ]
     return "\n".join(lines)
 
