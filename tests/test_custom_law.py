@@ -16,7 +16,8 @@ from afsmc import log
 from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
 from afsmc.scenario.shipped import scenario_path
 
-EXAMPLE = Path(__file__).parents[1] / "docs" / "examples" / "my_law.py"
+ROOT = Path(__file__).parents[1]
+EXAMPLE = ROOT / "docs" / "examples" / "my_law.py"
 SCENARIO = """\
 name: mine
 duration: 1.0
@@ -33,7 +34,8 @@ def law_dir(tmp_path, monkeypatch):
 
 
 def _afsmc(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONPATH=str(cwd))
+    # the law's folder, then the afsmc under test (not whichever one is installed)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(cwd), str(ROOT)]))
     return subprocess.run([sys.executable, "-m", "afsmc.cli", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
 
@@ -47,7 +49,7 @@ def test_the_example_law_runs_logs_validates_and_compares_from_a_scenario_file(l
     k = data.result.state
     assert np.all(np.diff(k, axis=0) >= 0) and k[-1, 0] > k[0, 0]  # dk/dt = gamma |s| >= 0
     assert np.abs(data.result.e[len(k) // 2:]).max() < 1e-3
-    validate = _afsmc(["validate", "mine.mcap"], law_dir)
+    validate = _afsmc(["validate", "--allow-import", "my_law", "mine.mcap"], law_dir)
     assert validate.returncode == 0, validate.stdout + validate.stderr
     builtin = _afsmc(["run", str(scenario_path("paper/step3_2_afsmc80.yaml")), "--set",
                       "duration=1", "--out", "afsmc80.mcap", "--quiet"], law_dir)
@@ -83,7 +85,7 @@ def test_an_import_path_that_does_not_import_is_one_line_naming_the_type(law_dir
     assert run.returncode == 2 and len(run.stderr.splitlines()) == 1
     assert "controller: cannot import 'no_such_module:Law'" in run.stderr
     with pytest.raises(UnknownLaw, match="not a TaskSpaceController"):
-        resolve_law("my_law:AdaptiveGainSMCSpec")
+        resolve_law("my_law:AdaptiveGainSMCSpec", imports=True)
 
 
 def test_a_law_registered_by_an_installed_packages_entry_point_resolves_by_name(law_dir):

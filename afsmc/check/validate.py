@@ -42,6 +42,7 @@ from afsmc.check.rerun import (
 )
 from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
+from afsmc.control.registry import Imports
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
 from afsmc.sim.events import payload_per_row
@@ -52,13 +53,18 @@ __all__ = ["TOLERANCES", "Check", "ValidationReport", "validate_data", "validate
 MODEL_STATES = 400  # logged states at which the attached model is compared (evenly spread)
 
 
-def validate_log(path: Path | str, *, trajectory: bool = True) -> ValidationReport:
-    return validate_data(read(path), name=str(path), trajectory=trajectory)
+def validate_log(path: Path | str, *, trajectory: bool = True,
+                 imports: Imports = ()) -> ValidationReport:
+    return validate_data(read(path), name=str(path), trajectory=trajectory, imports=imports)
 
 
-def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
-                  ) -> ValidationReport:
-    """Every check on a log read by ``afsmc.log.read``; ``trajectory=False``: no rerun."""
+def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
+                  imports: Imports = ()) -> ValidationReport:
+    """Every check on a log read by ``afsmc.log.read``; ``trajectory=False``: no rerun.
+
+    The log's attached scenario is content the user did not write: a ``controller.type``
+    import path in it is imported only if its module is in ``imports`` (the modules the user
+    named, ``--allow-import``); otherwise ``UserError`` before anything is imported."""
     import yaml
 
     from afsmc.scenario.files import scenario_from_dict
@@ -67,7 +73,8 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     if not data.scenario_yaml:
         raise UserError(f"{name}: the log has no scenario.yaml attachment")
     try:
-        scn = scenario_from_dict(yaml.safe_load(data.scenario_yaml), source=f"{name}:scenario.yaml")
+        scn = scenario_from_dict(yaml.safe_load(data.scenario_yaml), source=f"{name}:scenario.yaml",
+                                 imports=imports)
     except yaml.YAMLError:
         raise UserError(f"{name}: the attached scenario.yaml is not valid YAML") from None
     r = data.result

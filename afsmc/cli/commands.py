@@ -142,7 +142,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
     code = EXIT_OK
     for log in args.logs:
-        report = validate_log(log, trajectory=not args.no_rerun)
+        report = validate_log(log, trajectory=not args.no_rerun,
+                              imports=tuple(args.allow_import or ()))
         print(report.table())
         code = max(code, EXIT_OK if report.ok else EXIT_FAILED)
     return code
@@ -281,7 +282,7 @@ def _cmd_laws(args: argparse.Namespace) -> int:
     names = args.names or list(REGISTRY)
     for name in names:
         try:
-            law = resolve_law(name)
+            law = resolve_law(name, imports=True)  # named on the command line: chosen
         except UnknownLaw as exc:
             raise UserError(f"{name}: {exc}") from None
         doc = (law.__doc__ or "").strip().splitlines()[0]

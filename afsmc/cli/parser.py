@@ -78,6 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("logs", nargs="+", help="MCAP logs written by afsmc run")
     p.add_argument("--no-rerun", action="store_true",
                    help="skip the trajectory check (rerun on the analytic plant)")
+    p.add_argument("--allow-import", action="append", metavar="MODULE",
+                   help="import MODULE if the log's law is an import path in it (a custom "
+                   "law: importing runs the module's code); repeatable")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("reproduce", help="rerun the paper's section 7 and write the report")

@@ -5,6 +5,11 @@
 2. a name registered by an installed package under the entry-point group ``afsmc.controllers``
    (``[project.entry-points."afsmc.controllers"] my_law = "my_package.laws:MyLaw"``);
 3. an import path ``package.module:Class`` of a ``TaskSpaceController`` subclass.
+Importing a module runs its top-level code, so (3) is imported only where the caller says the
+user chose it (``imports``): ``True`` for a file the user runs (running a file is choosing it), a
+set of module names for the modules the user named (``afsmc validate --allow-import MODULE``),
+``False`` (the default) for content the user did not write, such as a log's attached scenario.
+A refused import path raises ``ImportRefused`` before anything is imported.
 ``resolve_law`` returns the class; its ``Spec`` declares the law's parameters (units, defaults,
 tuning ranges), which the scenario schema validates, and ``from_spec`` builds it.
 """
@@ -12,6 +17,7 @@ tuning ranges), which the scenario schema validates, and ``from_spec`` builds it
 from __future__ import annotations
 
 import importlib
+from collections.abc import Iterable
 from importlib.metadata import entry_points
 
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80, linear_prior
@@ -21,8 +27,8 @@ from afsmc.control.fsmc import FSMC
 from afsmc.control.shahnazi import Shahnazi
 from afsmc.control.smc import SMC19, SMC36, SMCBoundary
 
-__all__ = ["ALIASES", "ENTRY_POINT_GROUP", "REGISTRY", "UnknownLaw", "linear_prior",
-           "resolve_law"]
+__all__ = ["ALIASES", "ENTRY_POINT_GROUP", "REGISTRY", "ImportRefused", "Imports", "UnknownLaw",
+           "linear_prior", "resolve_law"]
 
 ENTRY_POINT_GROUP = "afsmc.controllers"
 
@@ -44,8 +50,28 @@ class UnknownLaw(LookupError):
         return str(self.args[0])
 
 
-def resolve_law(name: str) -> type[TaskSpaceController]:
-    """The law class that ``controller.type`` names (see the module docstring)."""
+class ImportRefused(UnknownLaw):
+    """``controller.type`` is an import path whose module the user did not choose."""
+
+    def __init__(self, name: str, module: str) -> None:
+        super().__init__(f"type {name!r} would import module {module!r}, which runs its code; "
+                         f"pass --allow-import {module} to allow it")
+        self.module = module
+
+
+#: which import paths may be imported: True any, False none, else these module names
+Imports = bool | Iterable[str]
+
+
+def _may_import(module: str, imports: Imports) -> bool:
+    if isinstance(imports, bool):
+        return imports
+    return module in ({imports} if isinstance(imports, str) else set(imports))
+
+
+def resolve_law(name: str, *, imports: Imports = False) -> type[TaskSpaceController]:
+    """The law class that ``controller.type`` names (see the module docstring); an import path
+    is imported only when ``imports`` allows its module, else ``ImportRefused``."""
     name = ALIASES.get(name, name)
     if name in REGISTRY:
         return REGISTRY[name]
@@ -54,6 +80,10 @@ def resolve_law(name: str) -> type[TaskSpaceController]:
             return _checked(ep.load(), name)
     if ":" in name:
         module, _, attr = name.partition(":")
+        if not (all(part.isidentifier() for part in module.split(".")) and attr.isidentifier()):
+            raise UnknownLaw(f"{name!r} is not an import path 'package.module:Class'")
+        if not _may_import(module, imports):
+            raise ImportRefused(name, module)
         try:
             cls = getattr(importlib.import_module(module), attr)
         except (ImportError, AttributeError) as exc:

@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
+from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario, validate_scenario
 
@@ -128,13 +128,16 @@ def apply_overrides(raw: dict[str, Any], overrides: list[tuple[str, Any]]) -> di
     return data
 
 
-def scenario_from_dict(raw: Any, *, source: str = "scenario") -> Scenario:
-    """Validate a parsed scenario; errors as ``source: field: reason``."""
+def scenario_from_dict(raw: Any, *, source: str = "scenario",
+                       imports: Imports = False) -> Scenario:
+    """Validate a parsed scenario; errors as ``source: field: reason``. A ``controller.type``
+    import path is imported only when ``imports`` allows it (``afsmc.control.registry``): pass
+    True only for the content of a file the user runs."""
     if not isinstance(raw, dict):
         kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
         raise UserError(f"{source}: the scenario is {kind}")
     try:
-        return validate_scenario(raw)
+        return validate_scenario(raw, imports=imports)
     except UnknownLaw as exc:
         raise UserError(f"{source}: controller: {exc}") from None
     except ValidationError as exc:
@@ -191,7 +194,7 @@ def _show(value: Any) -> str:
     return "null" if value is None else json.dumps(value)
 
 
-def _unknown_key(key: str, raw: dict[str, Any]) -> str:
+def _unknown_key(key: str, raw: dict[str, Any], imports: Imports) -> str:
     """``unknown key 'durration'`` and, when one is near, ``(did you mean 'duration'?)``."""
     *parents, leaf = key.split(".")
     node: Any = raw
@@ -205,7 +208,7 @@ def _unknown_key(key: str, raw: dict[str, Any]) -> str:
         known |= {f.alias or name for name, f in Scenario.model_fields.items()}
     if parents == ["controller"] and isinstance(node, dict):
         try:
-            spec = resolve_law(str(node.get("type"))).Spec
+            spec = resolve_law(str(node.get("type")), imports=imports).Spec
             known |= {f.alias or name for name, f in spec.model_fields.items()}
         except UnknownLaw:
             pass
@@ -214,7 +217,7 @@ def _unknown_key(key: str, raw: dict[str, Any]) -> str:
 
 
 def _blame_override(exc: ValidationError, raw: dict[str, Any],
-                    overrides: list[tuple[str, Any]]) -> str | None:
+                    overrides: list[tuple[str, Any]], imports: Imports) -> str | None:
     """The ``--set key=value: ...`` line when the first error lies under an override's key."""
     err = exc.errors()[0]
     loc = _location(err)
@@ -223,31 +226,33 @@ def _blame_override(exc: ValidationError, raw: dict[str, Any],
             continue
         flag = f"--set {key}={_show(value)}"
         if err["type"] == "extra_forbidden" and loc == key:
-            return f"{flag}: {_unknown_key(key, raw)}"
+            return f"{flag}: {_unknown_key(key, raw, imports)}"
         return f"{flag}: {format_validation_error(exc)}"
     return None
 
 
-def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None) -> Scenario:
-    """Read, override and validate a scenario file. An error that an override causes names
-    the ``--set``, one of the file names the file."""
+def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None, *,
+                  imports: Imports = True) -> Scenario:
+    """Read, override and validate a scenario file the user runs (running a file is choosing
+    it: its ``controller.type`` import path is imported unless ``imports`` says otherwise). An
+    error that an override causes names the ``--set``, one of the file names the file."""
     raw = read_yaml(path)
     source = Path(path).name
     refuse_other_kind(raw, source=source, expected="scenario")
     if not isinstance(raw, dict) or not overrides:
-        return scenario_from_dict(raw, source=source)
+        return scenario_from_dict(raw, source=source, imports=imports)
     data = apply_overrides(raw, overrides)
     try:
-        return validate_scenario(data)
+        return validate_scenario(data, imports=imports)
     except UnknownLaw as exc:
         flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
                      if k in ("controller", "controller.type")), source)
         raise UserError(f"{flag}: controller: {exc}") from None
     except ValidationError as exc:
-        blamed = _blame_override(exc, raw, overrides)
+        blamed = _blame_override(exc, raw, overrides, imports)
         if blamed is not None:
             raise UserError(blamed) from None
-        scenario_from_dict(raw, source=source)  # the file's own error, if it has one
+        scenario_from_dict(raw, source=source, imports=imports)  # the file's own error, if any
         flags = " ".join(f"--set {k}={_show(v)}" for k, v in overrides)
         raise UserError(f"{flags}: {format_validation_error(exc)}") from None
 

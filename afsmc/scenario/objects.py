@@ -8,9 +8,8 @@ from __future__ import annotations
 
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 from afsmc.control import TaskSpaceController
-from afsmc.control.registry import resolve_law
 from afsmc.errors import UserError
-from afsmc.scenario.schema import Scenario
+from afsmc.scenario.schema import Scenario, law_of
 from afsmc.sim.disturbances import (
     Constant,
     Disturbance,
@@ -64,7 +63,7 @@ def payload_events(scn: Scenario) -> tuple[PayloadEvent, ...]:
 def make_controller(scn: Scenario) -> TaskSpaceController:
     """The law that ``controller.type`` names, built from its validated ``Spec`` with the
     nominal model of the scenario."""
-    law = resolve_law(scn.controller.type)
+    law = law_of(scn)
     try:
         return law.from_spec(scn.controller, nominal=nominal_params(scn), dt=scn.dt,
                              nominal_payload=payload_of(scn.nominal.payload))

@@ -14,7 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, SerializeAsAny, create_model, model_validator
 
 from afsmc.control.base import TaskSpaceController
-from afsmc.control.registry import resolve_law
+from afsmc.control.registry import Imports, resolve_law
 from afsmc.control.spec import (
     Finite,
     LawSpec,
@@ -26,7 +26,7 @@ from afsmc.control.spec import (
     Strict,
 )
 
-__all__ = ["Scenario", "scenario_model", "validate_scenario"]
+__all__ = ["Scenario", "law_of", "scenario_model", "validate_scenario"]
 
 # ------------------------------------------------------------------ arm and plant
 class Arm(Strict):
@@ -227,20 +227,33 @@ class Scenario(Strict):
         return self
 
 
+_LAWS: dict[type[Scenario], type[TaskSpaceController]] = {}  # scenario_model's, by model
+
+
 @functools.cache
 def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
     """The scenario schema with ``controller`` validated by ``law.Spec``."""
-    return create_model(f"Scenario_{law.__name__}", __base__=Scenario,
-                        controller=(law.Spec, ...))
+    model = create_model(f"Scenario_{law.__name__}", __base__=Scenario,
+                         controller=(law.Spec, ...))
+    _LAWS[model] = law
+    return model
 
 
-def validate_scenario(raw: dict[str, Any]) -> Scenario:
+def law_of(scn: Scenario) -> type[TaskSpaceController]:
+    """The law a validated scenario was validated with: building it never resolves (nor
+    imports) ``controller.type`` a second time."""
+    law = _LAWS.get(type(scn))
+    return law if law is not None else resolve_law(scn.controller.type)
+
+
+def validate_scenario(raw: dict[str, Any], *, imports: Imports = False) -> Scenario:
     """Validate a parsed scenario: the law that ``controller.type`` names (built-in, registered
-    or ``package.module:Class``) gives the schema of the ``controller`` section.
+    or ``package.module:Class``) gives the schema of the ``controller`` section. An import path
+    is imported only when ``imports`` allows it (``afsmc.control.registry``).
 
     Raises pydantic's ``ValidationError``, or ``afsmc.control.registry.UnknownLaw``.
     """
     ctrl = raw.get("controller")
     if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
-        return scenario_model(resolve_law(ctrl["type"])).model_validate(raw)
+        return scenario_model(resolve_law(ctrl["type"], imports=imports)).model_validate(raw)
     return Scenario.model_validate(raw)  # no law named: the schema says what is missing

@@ -138,7 +138,8 @@ def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
     from afsmc.scenario.files import scenario_from_dict
 
     for base, scn in bases.items():  # the fixed part must be valid on its own
-        scenario_from_dict(_override(scn, spec.set), source=f"{p.name}: set on {base}")
+        scenario_from_dict(_override(scn, spec.set), source=f"{p.name}: set on {base}",
+                           imports=True)  # the user runs this sweep file: it is chosen
     n_grid = int(np.prod([len(v) for v in spec.grid.values()])) if spec.grid else 1
     per_base = n_grid * (spec.samples if spec.random else 1)
     stride = spec.samples if spec.random else 1
@@ -146,7 +147,7 @@ def load_sweep(path: Path | str) -> tuple[SweepSpec, dict[str, dict[str, Any]]]:
         if (i % per_base) % stride:
             continue
         try:
-            scenario_from_dict(sample.scenario, source=p.name)
+            scenario_from_dict(sample.scenario, source=p.name, imports=True)
         except UserError as exc:
             if "unknown key" in str(exc) or "unknown type" in str(exc):
                 raise

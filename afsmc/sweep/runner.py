@@ -35,7 +35,8 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     try:
-        scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+        scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
+                                 imports=True)  # a sample of the sweep file the user runs
         setup = build(scn)  # its preflight refuses a bad path or gain (UserError)
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
@@ -81,7 +82,8 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     for sample in samples:
         t0 = time.perf_counter()
         try:
-            scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+            scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
+                                     imports=True)
             setup = build(scn)
             key = batch_key(setup.simulate_kwargs())
         except UserError as exc:
