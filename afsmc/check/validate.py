@@ -69,11 +69,12 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
 
     from afsmc.scenario.files import scenario_from_dict
     from afsmc.scenario.objects import payload_events, payload_of
+    from afsmc.scenario.yaml_io import load_yaml
 
     if not data.scenario_yaml:
         raise UserError(f"{name}: the log has no scenario.yaml attachment")
     try:
-        scn = scenario_from_dict(yaml.safe_load(data.scenario_yaml), source=f"{name}:scenario.yaml",
+        scn = scenario_from_dict(load_yaml(data.scenario_yaml), source=f"{name}:scenario.yaml",
                                  imports=imports)
     except yaml.YAMLError:
         raise UserError(f"{name}: the attached scenario.yaml is not valid YAML") from None

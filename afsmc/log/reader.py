@@ -166,8 +166,10 @@ def _arm_from_scenario(result: RunResult, scenario_yaml: bytes) -> None:
     """The true arm and initial payload, for a log to be rewritten (e.g. by a test)."""
     import yaml
 
+    from afsmc.scenario.yaml_io import load_yaml
+
     try:
-        plant = (yaml.safe_load(scenario_yaml) or {}).get("plant") or {}
+        plant = (load_yaml(scenario_yaml) or {}).get("plant") or {}
         result.info["arm"] = {k: float(plant[k]) for k in ("L1", "L2", "m1", "m2", "g")}
         result.info["payload0"] = plant.get("payload")
     except (yaml.YAMLError, AttributeError, KeyError, TypeError, ValueError):

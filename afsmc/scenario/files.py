@@ -2,7 +2,8 @@
 
 ``load_scenario(path, overrides)`` returns a validated ``schema.Scenario`` or raises
 ``UserError`` with one line naming the file and the field (``step2.yaml: nominal.m1: must be
-> 0``); ``to_yaml`` writes the resolved scenario that runs and that the log carries.
+> 0``). Numbers are read as Python writes them (``1e-6`` is a float: ``yaml_io``);
+``to_yaml`` writes the resolved scenario that runs and that the log carries.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pydantic import ValidationError
 from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario, validate_scenario
+from afsmc.scenario.yaml_io import dump_yaml, load_yaml
 
 __all__ = [
     "apply_overrides",
@@ -94,7 +96,7 @@ def parse_overrides(items: list[str]) -> list[tuple[str, Any]]:
         if not sep or not key.strip():
             raise UserError(f"--set {item!r}: expected key=value")
         try:
-            value = yaml.safe_load(raw) if raw.strip() else None
+            value = load_yaml(raw) if raw.strip() else None
         except yaml.YAMLError:
             raise UserError(f"--set {key}: value {raw!r} is not valid YAML") from None
         out.append((key.strip(), value))
@@ -156,7 +158,7 @@ def read_yaml(path: Path | str) -> Any:
     except (OSError, UnicodeDecodeError) as exc:
         raise UserError(f"{p}: cannot read ({exc.__class__.__name__})") from None
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
@@ -260,4 +262,4 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
 def to_yaml(scenario: Scenario) -> str:
     """The resolved scenario (every default filled in) as YAML: what runs and what is logged."""
     data = scenario.model_dump(mode="json", by_alias=True)
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+    return dump_yaml(data, sort_keys=False, default_flow_style=None, width=100)

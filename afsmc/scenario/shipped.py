@@ -16,9 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-import yaml
-
 from afsmc.errors import UserError
+from afsmc.scenario.yaml_io import load_yaml
 
 __all__ = [
     "ShippedFile",
@@ -110,7 +109,7 @@ def shipped_files(kind: Kind | None = None) -> list[ShippedFile]:
         if kind is not None and k != kind:
             continue
         text = path.read_text(encoding="utf-8")
-        raw = yaml.safe_load(text) or {}
+        raw = load_yaml(text) or {}
         if k == "sweep":
             grid = raw.get("grid", {})
             what = ", ".join(grid.get("controller.type", [])) or str(raw.get("base", ""))
