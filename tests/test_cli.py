@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +14,7 @@ from afsmc.cli import main
 from afsmc.scenario.shipped import scenario_path
 
 BAD = sorted((Path(__file__).parent / "bad_scenarios").glob("*.yaml"))
+ROOT = Path(__file__).parents[1]
 
 
 def test_each_bad_scenario_is_refused_for_a_reason_of_its_own(tmp_path, capsys):
@@ -121,3 +125,24 @@ def test_compare_refuses_a_truncated_log(tmp_path, capsys):
 def test_check_model_passes_on_the_shipped_arm(capsys):
     assert main(["check-model", "--samples", "50"]) == 0
     assert "ok" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("buffered", [True, False], ids=["buffered", "unbuffered"])
+@pytest.mark.parametrize("args", [["laws"], ["laws", "afsmc80"], ["scenarios"]],
+                         ids=" ".join)
+def test_a_closed_output_pipe_ends_a_command_quietly_as_unix_tools_do(args, buffered):
+    """``afsmc laws | head``: the reader is gone before afsmc writes (a pipe closed at once:
+    no race), with stdout block-buffered (the flush at exit meets the pipe) or not."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    env["PYTHONPATH"] = str(ROOT)
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run([sys.executable, "-m", "afsmc.cli", *args], stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, env=env, timeout=120)
+    finally:
+        os.close(write_end)
+    assert done.stderr == ""
+    assert done.returncode == 141  # 128 + SIGPIPE, as the shell reports a tool it ended

@@ -11,6 +11,7 @@ from pathlib import Path
 from afsmc.errors import UserError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_PIPE_CLOSED = 141  # 128 + SIGPIPE: the output pipe was closed (afsmc laws | head)
 
 
 

@@ -36,7 +36,8 @@ examples:
   afsmc validate logs/step3_2_afsmc80.mcap     exit 0 = MuJoCo agrees with the analytic model
   afsmc reproduce                              the paper's section 7 -> reports/paper/report.md
 
-exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted.
+exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted,
+141 the output pipe closed (afsmc laws | head).
 afsmc COMMAND --help shows a command's options."""
 
 class _Parser(argparse.ArgumentParser):
