@@ -3,6 +3,7 @@ and whole runs (q, qd, tau, status) on the compiled engine against the readable 
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pytest
 
@@ -64,6 +65,19 @@ def test_a_kernel_refuses_the_singular_configuration_as_the_readable_law_does():
     out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
     assert not K.law_step(code, par, st, 0.3, 0.0, 0.0, 0.0, *np.zeros(10), out, terms, scratch)
     assert abs(out[6]) < 1e-12
+
+
+@pytest.mark.skipif(numba.config.BOUNDSCHECK != 1, reason="indexes are checked only under "
+                    "NUMBA_BOUNDSCHECK=1 (the second step of .ci/run)")
+def test_under_bounds_checking_a_kernel_that_reads_past_its_parameters_raises():
+    """The run that checks bounds really does: were the kernels loaded from a cache compiled
+    without the check (numba does not key its cache on it), this read would pass."""
+    c = _controller("afsmc80")
+    code, par, st = K.pack(c)
+    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
+    short = par[:K.LAW0 + 11].copy()  # the gains, without the rule centres and widths
+    with pytest.raises(IndexError):
+        K.law_step(code, short, st, 0.3, 1.2, *np.zeros(12), out, terms, scratch)
 
 
 def test_a_subclass_of_a_built_in_law_has_no_kernel():
