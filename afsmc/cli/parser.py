@@ -36,7 +36,8 @@ examples:
   afsmc validate logs/step3_2_afsmc80.mcap     exit 0 = MuJoCo agrees with the analytic model
   afsmc reproduce                              the paper's section 7 -> reports/paper/report.md
 
-exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted.
+exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted,
+141 the output pipe closed (afsmc laws | head).
 afsmc COMMAND --help shows a command's options."""
 
 class _Parser(argparse.ArgumentParser):
@@ -78,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("logs", nargs="+", help="MCAP logs written by afsmc run")
     p.add_argument("--no-rerun", action="store_true",
                    help="skip the trajectory check (rerun on the analytic plant)")
+    p.add_argument("--allow-import", action="append", metavar="MODULE",
+                   help="import MODULE if the log's law is an import path in it (a custom "
+                   "law: importing runs the module's code); repeatable")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("reproduce", help="rerun the paper's section 7 and write the report")
