@@ -11,6 +11,7 @@ import sys
 import threading
 
 import pytest
+import websockets
 from mcap.reader import make_reader
 
 from afsmc.cli import main
@@ -21,8 +22,6 @@ from afsmc.scenario.shipped import scenario_path
 
 from .helpers import shipped
 from .test_reliability import _default_sigint
-
-websockets = pytest.importorskip("websockets")
 
 SUBPROTOCOL = "foxglove.sdk.v1"  # the only one foxglove-sdk 0.30 accepts
 OP_MESSAGE_DATA = 0x01

@@ -88,8 +88,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scn = load_checked(resolve(args.scenario, kind="scenario"), overrides)
     out = Path(args.out) if args.out else default_log_path(scn)
     _install_sigterm()
+    # a port in use (or --hold without --live) fails before the run
     with serve_run(live=args.live, host=args.host, port=args.port, speed=args.speed,
-                   hold=args.hold) as write:  # a port in use fails before the run
+                   hold=args.hold, wait_for_client=args.wait_for_client) as write:
         logged = run_and_log(scn, out, progress=_Progress(not args.quiet, scn.name),
                              backend=args.backend, write=write)
     r, m = logged.result, logged.metrics

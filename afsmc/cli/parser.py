@@ -66,7 +66,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=8765, help="--live port (default 8765)")
     p.add_argument("--host", default="127.0.0.1", help="--live address (default 127.0.0.1)")
     p.add_argument("--speed", type=float, default=1.0, help="--live pace x real time")
-    p.add_argument("--hold", action="store_true", help="--live: keep serving after the run")
+    p.add_argument("--hold", action="store_true",
+                   help="--live: keep serving after the run; a client that connects then "
+                        "gets the whole run")
+    p.add_argument("--wait-for-client", action="store_true",
+                   help="--live: start publishing once a client has subscribed")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("compare", help="metrics table (and plots) from logs")
