@@ -40,6 +40,9 @@ __all__ = [
     "JOINT_NAMES",
     "METADATA_METRICS",
     "METADATA_RUN",
+    "PAYLOAD_ENTITY",
+    "TIP_FRAME",
+    "TOOL_LABEL",
     "TOPICS",
     "Field",
     "adaptation_fields",
@@ -60,7 +63,12 @@ SCHEMA_NAMES = {
     ADAPTATION: "afsmc.Adaptation", DISTURBANCE: "afsmc.Disturbance",
     TF: "foxglove.FrameTransforms", SCENE: "foxglove.SceneUpdate", EVENTS: "foxglove.Log"}
 JOINT_NAMES = ("q1", "q2")
-FRAMES = ("world", "link1", "link2", "tip", "tool")
+#: /tf: the arm's frame chain, each frame a child of the one before (world -> link1 -> ...)
+FRAMES = ("world", "link1", "link2", "tip")
+TIP_FRAME = "tip"
+#: /scene: the entity of the held payload and the tool point (label ``TOOL_LABEL``), locked to
+#: the tip frame, deleted at a release
+PAYLOAD_ENTITY, TOOL_LABEL = "payload", "tool"
 
 METADATA_RUN = "afsmc.run"
 METADATA_METRICS = "afsmc.metrics"

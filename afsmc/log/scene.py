@@ -1,8 +1,11 @@
 """The viewer topics: /tf and /scene at about the viewer rate, /events when they happen.
 
-The arm is drawn in the world x-z plane (the task-space y is the world z), from the poses the
-arm layer computes (``afsmc.arm.kinematics.link_points``): each link frame sits at its joint,
-rotated about -y (the hinge axis of the model) by its absolute angle. The scene's constant
+The arm is drawn in the world x-z plane (the task-space y is the world z). /tf is the arm's frame
+tree, a chain as a robot's is: world -> link1 (at the shoulder, rotated about -y, the hinge axis
+of the model, by q1) -> link2 (L1 along link1, rotated by q2) -> tip (L2 along link2); their
+world poses are those of ``afsmc.arm.kinematics.link_points``. The tool point is no frame (a
+viewer keeps a frame's last transform forever): the ``payload`` entity, locked to the tip frame
+and deleted at a release, draws it with its label and the payload. The scene's constant
 entities (the links, the desired path) are encoded once; each update appends its own entities
 (the tip trail, the payload) to those bytes, which protobuf reads as one SceneUpdate.
 """
@@ -13,7 +16,6 @@ import math
 
 import numpy as np
 
-from afsmc.arm.kinematics import link_points
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
 from afsmc.sim.events import changes_from_records, payload_per_row
@@ -43,10 +45,6 @@ def _about_minus_y(angle: float) -> fm.Quaternion:
 
 def _color(r: float, g: float, b: float, a: float = 1.0) -> fm.Color:
     return fm.Color(r=r, g=g, b=b, a=a)
-
-
-def _vec(xy: tuple[float, float]) -> fm.Vector3:
-    return fm.Vector3(x=xy[0], y=0.0, z=xy[1])
 
 
 def _link_entity(name: str, length: float, mass_radius: float, color: fm.Color) -> fm.SceneEntity:
@@ -81,12 +79,22 @@ def _line(name: str, points: list[fm.Point3], ts: fm.Timestamp, color: fm.Color,
 
 
 def _payload_entity(ts: fm.Timestamp, held: Payload) -> fm.SceneEntity:
+    """The held payload at the tool point (``offset`` along and across link 2 from the tip),
+    the tool point itself and its label "tool"."""
     size = 0.06 + 0.03 * held.mass ** (1 / 3)
+    along, across = held.offset
+    at = fm.Pose(position=fm.Vector3(x=along, y=0.0, z=across), orientation=_IDENTITY)
+    label = fm.Pose(position=fm.Vector3(x=along, y=0.0, z=across + 0.6 * size + 0.05),
+                    orientation=_IDENTITY)
     return fm.SceneEntity(
-        timestamp=ts, frame_id="tool", id="payload", frame_locked=True,
-        spheres=[fm.SpherePrimitive(
-            pose=fm.Pose(position=fm.Vector3(), orientation=_IDENTITY),
-            size=fm.Vector3(x=size, y=size, z=size), color=_color(0.6, 0.2, 0.7))])
+        timestamp=ts, frame_id=S.TIP_FRAME, id=S.PAYLOAD_ENTITY, frame_locked=True,
+        spheres=[fm.SpherePrimitive(pose=at, size=fm.Vector3(x=size, y=size, z=size),
+                                    color=_color(0.6, 0.2, 0.7, 0.8)),
+                 fm.SpherePrimitive(pose=at, size=fm.Vector3(x=0.025, y=0.025, z=0.025),
+                                    color=_color(0.05, 0.05, 0.05))],
+        texts=[fm.TextPrimitive(pose=label, billboard=True, font_size=12.0,
+                                scale_invariant=True, color=_color(0.9, 0.9, 0.9),
+                                text=S.TOOL_LABEL)])
 
 
 def viewer_messages(result: RunResult, n: int, *, arm: ArmParams, payload0: Payload | None,
@@ -98,8 +106,6 @@ def viewer_messages(result: RunResult, n: int, *, arm: ArmParams, payload0: Payl
         stride = max(1, round(1.0 / (viewer_rate * result.dt)))
         rows = np.arange(0, n, stride)
         q = result.q[rows]
-        elbow, tip = link_points(q, arm)
-        absolute = np.column_stack([q[:, 0], q[:, 0] + q[:, 1]])
         held = payload_per_row(result.t[rows], payload0, changes_from_records(result.events))
         constant = fm.SceneUpdate(entities=[
             _link_entity("link1", arm.L1, 0.12, _color(0.2, 0.45, 0.8)),
@@ -112,29 +118,24 @@ def viewer_messages(result: RunResult, n: int, *, arm: ArmParams, payload0: Payl
         for i, k in enumerate(rows.tolist()):
             tk = float(result.t[k])
             ts, ns = _stamp(tk), _ns(tk)
-            a1, a12 = absolute[i].tolist()
+            a1, a2 = q[i].tolist()
             transforms = [
                 fm.FrameTransform(timestamp=ts, parent_frame_id="world", child_frame_id="link1",
                                   translation=fm.Vector3(), rotation=_about_minus_y(a1)),
-                fm.FrameTransform(timestamp=ts, parent_frame_id="world", child_frame_id="link2",
-                                  translation=_vec(elbow[i].tolist()),
-                                  rotation=_about_minus_y(a12)),
-                fm.FrameTransform(timestamp=ts, parent_frame_id="world", child_frame_id="tip",
-                                  translation=_vec(tip[i].tolist()),
-                                  rotation=_about_minus_y(a12)),
+                fm.FrameTransform(timestamp=ts, parent_frame_id="link1", child_frame_id="link2",
+                                  translation=fm.Vector3(x=arm.L1), rotation=_about_minus_y(a2)),
+                fm.FrameTransform(timestamp=ts, parent_frame_id="link2", child_frame_id=S.TIP_FRAME,
+                                  translation=fm.Vector3(x=arm.L2), rotation=_IDENTITY),
             ]
             entities = [_line("tip_trail", tip_points[max(0, i - trail): i + 1], ts, red, 3.0)]
             deletions = []
             payload = held[i]
             if payload is not None:
-                along, across = payload.offset
-                transforms.append(fm.FrameTransform(
-                    timestamp=ts, parent_frame_id="tip", child_frame_id="tool",
-                    translation=fm.Vector3(x=along, z=across), rotation=_IDENTITY))
                 entities.append(_payload_entity(ts, payload))
             else:
                 deletions.append(fm.SceneEntityDeletion(
-                    timestamp=ts, type=fm.SceneEntityDeletionType.MatchingId, id="payload"))
+                    timestamp=ts, type=fm.SceneEntityDeletionType.MatchingId,
+                    id=S.PAYLOAD_ENTITY))
             out.append((ns, S.TF, fm.FrameTransforms(transforms=transforms).encode()))
             out.append((ns, S.SCENE, constant + fm.SceneUpdate(
                 deletions=deletions, entities=entities).encode()))
