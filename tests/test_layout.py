@@ -12,7 +12,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from afsmc.cli import main
 from afsmc.log.logged_run import run_and_log
-from afsmc.view.layouts import generic_layout, layout_for_log, message_paths
+from afsmc.view.layouts import FLOATING_LEGEND_MAX, generic_layout, layout_for_log, message_paths
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 
@@ -128,3 +128,24 @@ def test_layout_of_a_log_writes_beside_it_and_a_missing_log_is_one_line(law_logs
     assert "/control.pi[0]" in message_paths(json.loads(out.read_text()))
     assert main(["layout", str(tmp_path / "none.mcap")]) == 2
     assert "no such log file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("law", ["afsmc80", "shahnazi", "smc36"])
+def test_a_legend_floats_over_a_plot_only_when_short_and_a_long_one_sits_beside_it(law, law_logs):
+    plots = [c for k, c in layout_for_log(law_logs[law])["configById"].items()
+             if k.startswith("Plot!")]
+    for config in plots:
+        labels = [p["label"] for p in config["paths"]]
+        if config["legendDisplay"] == "floating":
+            assert len(labels) <= FLOATING_LEGEND_MAX, config["foxglovePanelTitle"]
+        else:
+            assert config["legendDisplay"] == "left"  # beside the plot, not over it
+            assert config["sidebarDimension"] >= 40 + 6 * max(map(len, labels))  # labels fit
+    if law != "smc36":
+        adaptation = layout_for_log(law_logs[law])["configById"]["Plot!adaptation"]
+        assert len(adaptation["paths"]) >= 10 and adaptation["legendDisplay"] == "left"
+
+
+def test_the_3d_panel_preloads_the_transforms_as_the_viewer_recommends(law_logs):
+    for layout in (generic_layout(), layout_for_log(law_logs["afsmc80"])):
+        assert layout["configById"]["3D!arm"]["scene"]["transforms"]["enablePreloading"] is True

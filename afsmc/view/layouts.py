@@ -4,7 +4,8 @@ The classic layout format, which the Foxglove app imports and Lichtblick (the op
 Studio fork) uses: ``configById`` (panel id "<Type>!<name>" -> config) and ``layout``, a
 react-mosaic tree whose nodes give their ``first`` child ``splitPercentage`` percent. Panel
 titles are written under both keys the apps read (``foxglovePanelTitle``,
-``lichtblickPanelTitle``), with the unit; the Foxglove Plot also shows ``yAxisLabel``.
+``lichtblickPanelTitle``), with the unit; the Foxglove Plot also shows ``yAxisLabel``. A plot of
+more than ``FLOATING_LEGEND_MAX`` series (the adaptive state) has its legend beside it.
 Each plot column is a right-nested chain of splits that gives every plot the same height.
 """
 
@@ -20,8 +21,17 @@ from google.protobuf.descriptor_pb2 import FileDescriptorSet
 from afsmc.errors import UserError
 from afsmc.log import contract as S
 
-__all__ = ["Plot", "generic_layout", "layout_for_log", "make_layout", "message_paths",
-           "write_layout", "write_layout_for"]
+__all__ = [
+    "FLOATING_LEGEND_MAX",
+    "Plot",
+    "generic_layout",
+    "layout_for_log",
+    "legend_width",
+    "make_layout",
+    "message_paths",
+    "write_layout",
+    "write_layout_for",
+]
 
 _ARM_3D: dict[str, Any] = {
     "foxglovePanelTitle": "arm (x-z plane)", "lichtblickPanelTitle": "arm (x-z plane)",
@@ -29,7 +39,10 @@ _ARM_3D: dict[str, Any] = {
                     "targetOffset": [0.8, 0.0, 0.3], "target": [0, 0, 0],
                     "targetOrientation": [0, 0, 0, 1], "fovy": 45, "near": 0.01, "far": 100},
     "followMode": "follow-none", "followTf": "world",
-    "scene": {"enableStats": False, "transforms": {"showLabel": True, "axisScale": 0.5}},
+    # enablePreloading: the transforms of the whole log, what the viewer asks for ("Transform
+    # topics detected, preloading recommended") so a seek draws the arm at once
+    "scene": {"enableStats": False, "transforms": {"showLabel": True, "axisScale": 0.5,
+                                                   "enablePreloading": True}},
     "transforms": {}, "topics": {S.SCENE: {"visible": True}},
     "layers": {"grid": {"visible": True, "frameLocked": True, "label": "Grid",
                         "instanceId": "grid", "layerId": "foxglove.Grid", "size": 4,
@@ -39,6 +52,10 @@ _ARM_3D: dict[str, Any] = {
 }
 _EVENTS = {"foxglovePanelTitle": "events", "lichtblickPanelTitle": "events",
            "searchTerms": [], "minLogLevel": 1, "topicToRender": S.EVENTS}
+
+
+#: a plot with more series than this has its legend beside it (``left``), not over it
+FLOATING_LEGEND_MAX = 4
 
 
 @dataclass(frozen=True)
@@ -52,16 +69,23 @@ class Plot:
     series: tuple[tuple[str, str], ...]
 
 
+def legend_width(labels: list[str]) -> int:
+    """Pixels of a legend beside a plot that shows ``labels`` (7 px a character, the swatch)."""
+    return min(220, 48 + 7 * max(map(len, labels), default=0))
+
+
 def _plot_config(plot: Plot) -> dict[str, Any]:
     title = f"{plot.title} ({plot.unit})" if plot.unit else plot.title
+    beside = len(plot.series) > FLOATING_LEGEND_MAX  # a floating one would cover the plot
     return {
         "foxglovePanelTitle": title, "lichtblickPanelTitle": title,
         "paths": [{"value": path, "enabled": True, "timestampMethod": "receiveTime",
                    "label": label} for path, label in plot.series],
         "yAxisLabel": plot.unit or plot.title, "xAxisLabel": "t (s)",
         "showXAxisLabels": True, "showYAxisLabels": True, "showLegend": True,
-        "legendDisplay": "floating", "showPlotValuesInLegend": False, "isSynced": True,
-        "xAxisVal": "timestamp", "sidebarDimension": 240,
+        "legendDisplay": "left" if beside else "floating", "showPlotValuesInLegend": False,
+        "isSynced": True, "xAxisVal": "timestamp",
+        "sidebarDimension": legend_width([label for _, label in plot.series]) if beside else 240,
     }
 
 
