@@ -140,7 +140,7 @@ def test_a_legend_floats_over_a_plot_only_when_short_and_a_long_one_sits_beside_
             assert len(labels) <= FLOATING_LEGEND_MAX, config["foxglovePanelTitle"]
         else:
             assert config["legendDisplay"] == "left"  # beside the plot, not over it
-            assert config["sidebarDimension"] >= 40 + 6 * max(map(len, labels))  # labels fit
+            assert config["sidebarDimension"] >= 70 + 8 * max(map(len, labels))  # labels fit
     if law != "smc36":
         adaptation = layout_for_log(law_logs[law])["configById"]["Plot!adaptation"]
         assert len(adaptation["paths"]) >= 10 and adaptation["legendDisplay"] == "left"

@@ -70,8 +70,9 @@ class Plot:
 
 
 def legend_width(labels: list[str]) -> int:
-    """Pixels of a legend beside a plot that shows ``labels`` (7 px a character, the swatch)."""
-    return min(220, 48 + 7 * max(map(len, labels), default=0))
+    """Pixels of a legend beside a plot that shows ``labels`` whole: Lichtblick cut 8-character
+    labels at 104 px; about 9 px a character and 80 for the swatch and the margins."""
+    return min(280, 80 + 9 * max(map(len, labels), default=0))
 
 
 def _plot_config(plot: Plot) -> dict[str, Any]:
