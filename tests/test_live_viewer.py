@@ -133,13 +133,14 @@ def test_a_viewer_subscribing_again_during_a_replay_gets_it_from_the_start(tmp_p
                     frame = await asyncio.wait_for(ws.recv(), 10)
                     if frame[0] == OP_TIME:
                         times.append(struct.unpack_from("<Q", frame, 1)[0])
-                        if times[-1] < times[-2]:
+                        if len(times) > 201 and times[-1] < times[-2]:
                             return times
         times = asyncio.run(resubscribe())
     finally:
         server.stop()
     thread.join(30)
-    assert times[:3] == [0, 500_000, 1_000_000] and times[-1] == 0
+    end = 300_000_000  # a replay opens at the run's end, then goes back: a seek
+    assert times[:4] == [end, 0, 500_000, 1_000_000] and times[-2:] == [end, 0]
 
 
 def test_run_live_wait_for_client_publishes_the_whole_run_to_the_first_viewer(tmp_path):

@@ -11,11 +11,12 @@ The server starts before anything is simulated or written: a port in use is a ``
 no file appears. ``wait_for_client``: the publishing starts once a client has subscribed (and
 its subscriptions have settled), so a viewer opened before sees the run from t = 0. Ctrl-C (or
 SIGTERM) stops the pacing; the rest of the run is written to the file unpaced and the file is
-finalized (exit 130 upstream). While encoding and publishing, the signal only sets a flag that
-the loop reads between messages (``afsmc.log.deferred``, through ``afsmc.log.writer.write``).
-``hold``: after the run the server stays up, and each client that connects gets its own replay
-of the whole run, the messages and time broadcasts a client connected from the start got, paced
-at the same ``speed``.
+finalized (exit 130 upstream). At the end of a run the server stops once every client has been
+sent all of it (a viewer may lag behind the stream). While encoding and publishing, the signal
+only sets a flag that the loop reads between messages (``afsmc.log.deferred``, through
+``afsmc.log.writer.write``). ``hold``: after the run the server stays up, and each client that
+connects gets its own replay of the whole run, the messages and time broadcasts a client
+connected from the start got, paced at the same ``speed``.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ from afsmc.log.writer import write
 from afsmc.sim.result import RunResult
 
 __all__ = ["LiveServer", "Pacer", "serve_run"]
+
+_DRAIN_S = 60.0  # after the run, how long a viewer that lags behind may take to get the rest
 
 
 class Pacer:
@@ -111,7 +114,9 @@ class LiveServer:
         written = write(path, result, scenario_yaml=scenario_yaml, model_xml=model_xml,
                         metrics=metrics, every=every, viewer_rate=viewer_rate,
                         versions=versions, arm=arm, payload0=payload0, send=send)
-        if hold:
+        if not hold:
+            self.server.drain(_DRAIN_S)
+        else:
             self.server.hold(speed)
             if on_hold is not None:
                 on_hold()

@@ -14,6 +14,11 @@ then starts where the run is. After ``hold(speed)`` a client that connects gets 
 of the whole run from t = 0, with the same time frames, paced at ``speed`` x real time; it
 starts once the client's subscriptions have settled (``SETTLE_S``) and starts over when the
 client subscribes to another channel later (the viewer sees time go back, a seek, and redraws).
+A replay opens with one time frame at the run's end: Lichtblick forgets its time when it
+reconnects but keeps what it drew, and this makes the replay a seek that clears it. No
+keepalive pings: a viewer that lags behind the stream reads a ping only after the data before it,
+and websockets' 20 s timeout dropped such a viewer (which then reconnected and drew the run
+twice).
 The server runs on its own thread and event loop (``websockets``); every method here is called
 from other threads.
 """
@@ -109,6 +114,16 @@ class StreamServer:
         """time.monotonic() of the last subscription of a live client (None: none yet)."""
         return self._last_subscribe
 
+    def drain(self, timeout: float) -> bool:
+        """Wait (at most ``timeout`` s) until every live client has been sent every released
+        message: a viewer that lags behind gets the whole run before the server stops."""
+        deadline = time.monotonic() + timeout
+        while not self._call(self._drained()):
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.05)
+        return True
+
     def stop(self) -> None:
         if self._thread.is_alive():
             self._call(self._close())
@@ -133,7 +148,7 @@ class StreamServer:
         try:
             self._server = await serve(self._handler, host, port, subprotocols=SUBPROTOCOLS,
                                        compression=None, max_size=1 << 20,
-                                       write_limit=1 << 20)
+                                       write_limit=1 << 20, ping_interval=None)
         except OSError as exc:
             bound.set_exception(exc)
             return
@@ -154,6 +169,9 @@ class StreamServer:
         self._ns = [m[0] for m in msgs]
         for c in list(self._clients):
             await self._advertise(c)
+
+    async def _drained(self) -> bool:
+        return all(c.replay or c.cursor >= self._released for c in self._clients)
 
     async def _advertise(self, c: _Client) -> None:
         if self._channels:
@@ -233,6 +251,11 @@ class StreamServer:
                         await asyncio.wait_for(c.wake.wait(), wait)
                     continue
                 start = c.start_at
+                if c.replay and c.cursor == 0 and c.last_ns is None and self._ns:
+                    # the run's end first: a viewer that reconnects (it keeps what it drew and
+                    # forgets its time) sees time go back, a seek, and clears before the replay
+                    c.last_ns = self._ns[-1]
+                    await c.ws.send(struct.pack("<BQ", OP_TIME, c.last_ns))
                 for ns, channel, data in self._messages[c.cursor: min(limit, c.cursor + _CHUNK)]:
                     if ns != c.last_ns:
                         await c.ws.send(struct.pack("<BQ", OP_TIME, ns))
