@@ -213,3 +213,77 @@ def test_a_rerun_that_parts_at_a_rounding_tie_is_compared_before_it_and_otherwis
         assert "rows before t = 0.3 s" in report.check("trajectory_tau").detail
     else:
         assert {"trajectory_q", "trajectory_tau"} <= _failed(report)
+
+
+#: A move that ends at rest (a minimum-jerk move, then a hold) on a joint friction loss that
+#: holds the joints still once the move is over: the stuck case of friction loss.
+AT_REST = {"plant.joint_friction": [3.0, 3.0], "duration": 1.3,
+           "trajectory": {"type": "minimum_jerk", "start": [1.0, 0.5], "goal": [1.2, 0.6],
+                          "move_time": 1.0}}
+
+
+@pytest.fixture(scope="module")
+def at_rest(tmp_path_factory):
+    scn = scenario_from_dict(paper_raw("afsmc80", **AT_REST), source="at_rest")
+    logged = run_and_log(scn, tmp_path_factory.mktemp("rest") / "rest.mcap")
+    assert logged.result.status == "ok"
+    return scn, mcaplog.read(logged.path)
+
+
+def _friction_forces(data: mcaplog.LogData) -> np.ndarray:
+    """MuJoCo's friction force (N m, (n, 2)) at each logged state under the logged torques."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(data.model_xml)
+    mj = mujoco.MjData(model)
+    r, out = data.result, np.zeros((data.result.steps, 2))
+    for k in range(r.steps):
+        mj.qpos[:], mj.qvel[:], mj.ctrl[:2], mj.qfrc_applied[:] = r.q[k], r.qd[k], r.tau[k], \
+            r.tau_ext[k]
+        mujoco.mj_forward(model, mj)
+        out[k] = mj.qfrc_constraint
+    return out
+
+
+def _deviation(scn, data: mcaplog.LogData, rows: np.ndarray):
+    import mujoco
+
+    from afsmc.check.analytic import AnalyticModel
+    from afsmc.check.model_check import compare_model
+
+    r, analytic = data.result, AnalyticModel.of_scenario(scn)
+    return compare_model(mujoco.MjModel.from_xml_string(data.model_xml), analytic.params,
+                         [(r.q[k], r.qd[k]) for k in rows], analytic=analytic,
+                         torques=[(r.tau[k], r.tau_ext[k]) for k in rows])
+
+
+def test_the_friction_loss_holds_the_joints_still_at_the_end_of_the_move_and_slides_in_it(
+        at_rest):
+    _, data = at_rest
+    r, f = data.result, _friction_forces(data)
+    moving = (r.t > 0.2) & (r.t < 0.8)
+    assert np.abs(r.qd[moving]).min(axis=1).min() > 0.01
+    assert np.allclose(np.abs(f[moving]), 3.0, atol=1e-6)  # sliding: the full friction loss
+    stuck = (r.t > 1.1) & (np.abs(r.qd).max(axis=1) < 2e-3)
+    assert stuck.sum() > 100
+    assert np.abs(f[stuck]).min() < 2.0  # stuck: less than the friction loss holds the joint
+
+
+def test_forward_dynamics_explains_a_friction_log_at_every_state_at_rest_and_in_motion(at_rest):
+    scn, data = at_rest
+    dev = _deviation(scn, data, np.arange(data.result.steps))
+    assert dev.forward_dynamics <= 1e-8
+    report = validate_data(data, name="at rest")
+    assert report.verdict == "incomplete" and not report.failed, report.table()
+
+
+@pytest.mark.parametrize("where", ["at_rest", "in_motion"])
+def test_more_friction_than_declared_fails_forward_dynamics_at_rest_and_in_motion(at_rest,
+                                                                                  where):
+    scn, data = at_rest
+    doctored = _with_model(data, 'name="q2" frictionloss="3"', 'name="q2" frictionloss="3.3"')
+    t = data.result.t
+    rows = np.flatnonzero(t > 1.1 if where == "at_rest" else (t > 0.2) & (t < 0.8))
+    assert _deviation(scn, doctored, rows).forward_dynamics > 1e-4
+    report = validate_data(doctored, name="more friction", trajectory=False)
+    assert "forward_dynamics" in _failed(report)

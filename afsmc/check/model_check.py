@@ -13,7 +13,12 @@ comparison can: at each state and torque it sets ``ctrl`` and ``qfrc_applied``, 
 expressed as the generalized force M (qacc_mj - qdd) that the model does not explain. Friction
 loss has no closed form: MuJoCo's own constraint force (``qfrc_constraint``) is added to the
 analytic side, and the part of it beyond the declared friction loss counts as unexplained, so a
-model with no declared friction, or with more than declared, still fails.
+model with no declared friction, or with more than declared, still fails. For that force to be
+the one MuJoCo's qacc obeys, the constraint solver runs to convergence here (``SOLVER_TOLERANCE``):
+at its default tolerance (1e-8 on the relative improvement) Newton's method stops after one
+iteration where a joint sticks (friction below the friction loss, the arm at rest), with
+M qacc - qfrc_smooth - qfrc_constraint up to 7e-4 N m; converged, it is ~1e-15 N m, and the
+friction force lies within the friction loss, at rest and in motion.
 """
 
 from __future__ import annotations
@@ -36,6 +41,8 @@ TOLERANCE = 1e-8
 PLANE_ROWS = (0, 2)  # world x and z are the paper's task-space x and y
 RANDOM_TAU = 100.0  # N m: random joint torques are drawn in [-100, 100] (above Table 2's K)
 RANDOM_TAU_EXT = 20.0  # N m: random external generalized forces in [-20, 20]
+SOLVER_TOLERANCE = 0.0  # the constraint solver stops only when it cannot improve (friction loss)
+SOLVER_ITERATIONS = 100  # at most; two Newton iterations converge the two-joint friction problem
 
 
 @dataclass(frozen=True)
@@ -115,8 +122,20 @@ def compare_model(
     ids = ModelIds.of(model)
     if analytic is None:
         analytic = AnalyticModel.of_params(params, timestep=model.opt.timestep)
-    friction = analytic.friction_bound
+    saved = (model.opt.tolerance, model.opt.iterations)
+    model.opt.tolerance, model.opt.iterations = SOLVER_TOLERANCE, SOLVER_ITERATIONS
+    try:
+        return _compare(model, data, ids, params, states, payload, torques, analytic, seed)
+    finally:
+        model.opt.tolerance, model.opt.iterations = saved
 
+
+def _compare(model: mujoco.MjModel, data: mujoco.MjData, ids: ModelIds, params: ArmParams,
+             states: Iterable[tuple[np.ndarray, np.ndarray]], payload: Payload | None,
+             torques: Sequence[tuple[np.ndarray, np.ndarray]] | None,
+             analytic: AnalyticModel, seed: int) -> ModelDeviation:
+    """``compare_model`` with the solver settings in place."""
+    friction = analytic.friction_bound
     actuators = [ids.act_tau1, ids.act_tau2]
     rng = np.random.default_rng(seed)
     M_mj = np.zeros((model.nv, model.nv))
