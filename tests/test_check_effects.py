@@ -199,8 +199,10 @@ def _parting_rerun(log: mcaplog.LogData, step: int, *, on_boundary: bool):
 
 
 @pytest.mark.parametrize("on_boundary", [True, False], ids=["tie", "no_tie"])
-def test_a_rerun_that_parts_at_a_rounding_tie_is_compared_before_it_and_otherwise_fails(
+def test_a_rerun_that_parts_at_a_rounding_tie_is_compared_before_it_else_restarted_rows_judge(
         logs, monkeypatch, on_boundary):
+    """Without a tie the parting is judged by the rerun restarted at every logged state, which
+    the fake parting rerun does not reach: the log is genuine, so ok, with the reason."""
     import afsmc.scenario.build as build_module
 
     log = logs("quantization")
@@ -212,7 +214,9 @@ def test_a_rerun_that_parts_at_a_rounding_tie_is_compared_before_it_and_otherwis
         assert "rounding boundary" in " ".join(report.notes)
         assert "rows before t = 0.3 s" in report.check("trajectory_tau").detail
     else:
-        assert {"trajectory_q", "trajectory_tau"} <= _failed(report)
+        assert report.verdict == "ok", report.table()
+        assert "restarted at every logged state agrees" in report.notes[-1]
+        assert "parts from the log at t = 0.3 s" in report.notes[-1]
 
 
 #: A move that ends at rest (a minimum-jerk move, then a hold) on a joint friction loss that

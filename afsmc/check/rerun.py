@@ -61,10 +61,11 @@ def first_failing_row(r: RunResult, rerun: RunResult, *, every: int) -> int | No
     return int(rows[hits[0]]) if len(hits) else None
 
 
-def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int | None = None
-                 ) -> tuple[list[Check], list[str]]:
+def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int | None = None,
+                 synced: dict[str, np.ndarray] | None = None) -> tuple[list[Check], list[str]]:
     """The four checks of a log ``r`` (thinned by ``every``) against its full-rate ``rerun``;
-    ``before_step``: compare only the rows logged before that control step."""
+    ``before_step``: compare only the rows logged before that control step; ``synced``: the
+    synced rerun's residuals at every row (``afsmc.check.resync``), which then count too."""
     notes: list[str] = []
     expected_rows = -(-rerun.steps // every)  # ceil: rows 0, every, ... below rerun.steps
     rows, res = rerun_residuals(r, rerun, every=every)
@@ -79,6 +80,11 @@ def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int
     values = [dt] + [res[key][kept].max() if len(res[key][kept]) else np.inf
                      for key in COMPARED.values()]
     until = "" if before_step is None else f" (rows before t = {rerun.t[before_step]:.6g} s)"
+    if synced is not None and before_step is not None:
+        values = [dt] + [max(res[key][kept].max(initial=0.0), synced[key].max(initial=0.0))
+                         for key in COMPARED.values()]
+        until = (f" (from t = 0 before t = {rerun.t[before_step]:.6g} s; restarted at every "
+                 "logged state)")
     checks = [Check(name, "dynamic", float(value), None, TOLERANCES[name],
                     detail + ("" if name == "trajectory_t" else until))
               for (name, detail), value in zip(RERUN_CHECKS.items(), values, strict=True)]

@@ -40,6 +40,7 @@ from afsmc.check.rerun import (
     rerun_residuals,
     rerun_skipped,
 )
+from afsmc.check.resync import parted_rerun_checks
 from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.errors import UserError
@@ -105,8 +106,10 @@ def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]
               "tip_position": scn.noise.quantization.tip_position
               if scn.controller.feedback == "sensor" else 0.0}
     failed = first_failing_row(r, rerun, every=every)
-    if failed is None or not any(v > 0 for v in quanta.values()) or not checks[0].ok:
+    if failed is None or not checks[0].ok:
         return checks, notes
+    if not any(v > 0 for v in quanta.values()):
+        return _parted(scn, r, rerun, every, failed, checks, notes)
     noise = build(scn.model_copy(update={"plant": scn.plant.model_copy(
         update={"backend": "analytic"})})).sensor_noise
     n = rerun.steps
@@ -118,12 +121,22 @@ def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]
     measured = {"joint_position": rerun.q + noise[:, 2], "tip_position": rerun.x + noise[:, 0]}
     tie = first_rounding_tie(measured, quanta, agreement, before=failed * every + 1)
     if tie is None:
-        return checks, notes
+        return _parted(scn, r, rerun, every, failed, checks, notes)
     if tie.step == 0:
         why = tie.describe(0.0) + "; nothing before it"
         return rerun_not_applicable(why), notes
     checks, notes = rerun_checks(r, rerun, every=every, before_step=tie.step)
     return checks, [*notes, tie.describe(float(rerun.t[tie.step]))]
+
+
+def _parted(scn, r: RunResult, rerun: RunResult, every: int, failed: int, checks: list[Check],
+            notes: list[str]) -> tuple[list[Check], list[str]]:
+    """A rerun that parts from the log at logged row ``failed``: at row 0 the log does not start
+    as the scenario does (the checks as they are); later, it may be a closed loop amplifying
+    the last bit, which the rerun restarted at every logged state tells (``afsmc.check.resync``)."""
+    if failed == 0:
+        return checks, notes
+    return parted_rerun_checks(scn, r, rerun, every=every, parted=failed)
 
 
 def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
