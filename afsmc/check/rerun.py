@@ -6,7 +6,9 @@ The rerun records every control step; a log keeps every ``log.every``-th one (ro
 steps must equal the logged times (a log with rows missing, extra or shifted fails
 ``trajectory_t``); then joint angles, tool point and applied torques must agree. Where the
 analytic plant cannot include an effect of the logged plant (friction loss) the rerun is not
-applicable (``rerun_not_applicable``): it would integrate another arm.
+applicable (``rerun_not_applicable``): it would integrate another arm. A closed loop that
+amplifies the last bit makes this rerun part from a right log; ``afsmc.check.resync`` then
+restarts it at every logged state, and ``rerun_checks(..., synced=...)`` counts both.
 """
 
 from __future__ import annotations

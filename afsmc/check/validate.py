@@ -11,7 +11,11 @@ Checks, by kind (``afsmc.check.checks``):
   (``afsmc.check.log_kinematics``);
 - dynamic: the per-step replay (``afsmc.check.replay``; not applicable to a thinned log) and
   the attached scenario rerun on the analytic plant, compared at the logged times
-  (``afsmc.check.rerun``; ``trajectory=False`` skips it).
+  (``afsmc.check.rerun``; ``trajectory=False`` skips it). Where that rerun parts from the log
+  after the first row, at a rounding tie of a quantized measurement (``afsmc.check.rounding``)
+  it is compared before the tie; otherwise the same closed loop restarted at every logged state
+  (``afsmc.check.resync``) judges every row, as a chattering loop that amplifies the last bit
+  needs.
 
 The analytic side of every check is one ``AnalyticModel`` (``afsmc.check.analytic``), the
 rerun's own plant. The verdict is ok only when every check that ran passed and at least one
@@ -97,7 +101,8 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
 
 def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]]:
     """The rerun checks; where a quantized measurement of the rerun lay within a rounding tie of
-    the log's before they part (``afsmc.check.rounding``), only the rows before it."""
+    the log's before they part (``afsmc.check.rounding``), only the rows before it; where they
+    part without one, with the rerun restarted at every logged state (``_parted``)."""
     from afsmc.scenario.build import build, run
 
     rerun = run(scn, backend="analytic")
