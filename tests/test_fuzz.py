@@ -17,7 +17,9 @@ SUITE_RUNS = 10  # about 40 s on two cores
 def test_every_seeded_case_that_ends_ok_validates_and_its_tampered_log_does_not():
     outcomes = fuzz.fuzz(SUITE_RUNS, seed=2026, max_duration=0.6)
     ended_ok = [o for o in outcomes if o.status == "ok"]
-    assert len(ended_ok) >= SUITE_RUNS // 2  # the fuzz validated something
+    assert len(ended_ok) >= SUITE_RUNS // 2  # the fuzz validated something, of every kind:
+    assert any(o.friction for o in ended_ok) and any(not o.friction for o in ended_ok)
+    assert {dict(o.case.overrides)["log.every"] > 1 for o in ended_ok} == {True, False}
     broken = [(o.case.command(), o.verdict, o.failed, o.tampered) for o in outcomes if o.broken]
     assert not broken
     assert {o.tampered for o in ended_ok if not o.friction} == {"FAIL"}
