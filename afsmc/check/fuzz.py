@@ -212,6 +212,9 @@ def main(argv: list[str] | None = None) -> int:
     for o in broken:
         print(f"BROKEN: log {o.verdict} (failed: {', '.join(o.failed) or '-'}), tampered "
               f"{o.tampered}: {o.case.command()}")
+    for o in outcomes:
+        if not o.broken and any("parts from the log" in n for n in o.notes):
+            print(f"parted, {o.verdict}: {o.case.command()}")
     return 1 if broken else 0
 
 
