@@ -6,7 +6,9 @@ The rerun records every control step; a log keeps every ``log.every``-th one (ro
 steps must equal the logged times (a log with rows missing, extra or shifted fails
 ``trajectory_t``); then joint angles, tool point and applied torques must agree. Where the
 analytic plant cannot include an effect of the logged plant (friction loss) the rerun is not
-applicable (``rerun_not_applicable``): it would integrate another arm.
+applicable (``rerun_not_applicable``): it would integrate another arm. A closed loop that
+amplifies the last bit makes this rerun part from a right log; ``afsmc.check.resync`` then
+restarts it at every logged state, and ``rerun_checks(..., synced=...)`` counts both.
 """
 
 from __future__ import annotations
@@ -61,10 +63,11 @@ def first_failing_row(r: RunResult, rerun: RunResult, *, every: int) -> int | No
     return int(rows[hits[0]]) if len(hits) else None
 
 
-def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int | None = None
-                 ) -> tuple[list[Check], list[str]]:
+def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int | None = None,
+                 synced: dict[str, np.ndarray] | None = None) -> tuple[list[Check], list[str]]:
     """The four checks of a log ``r`` (thinned by ``every``) against its full-rate ``rerun``;
-    ``before_step``: compare only the rows logged before that control step."""
+    ``before_step``: compare only the rows logged before that control step; ``synced``: the
+    synced rerun's residuals at every row (``afsmc.check.resync``), which then count too."""
     notes: list[str] = []
     expected_rows = -(-rerun.steps // every)  # ceil: rows 0, every, ... below rerun.steps
     rows, res = rerun_residuals(r, rerun, every=every)
@@ -79,6 +82,11 @@ def rerun_checks(r: RunResult, rerun: RunResult, *, every: int, before_step: int
     values = [dt] + [res[key][kept].max() if len(res[key][kept]) else np.inf
                      for key in COMPARED.values()]
     until = "" if before_step is None else f" (rows before t = {rerun.t[before_step]:.6g} s)"
+    if synced is not None and before_step is not None:
+        values = [dt] + [max(res[key][kept].max(initial=0.0), synced[key].max(initial=0.0))
+                         for key in COMPARED.values()]
+        until = (f" (from t = 0 before t = {rerun.t[before_step]:.6g} s; restarted at every "
+                 "logged state)")
     checks = [Check(name, "dynamic", float(value), None, TOLERANCES[name],
                     detail + ("" if name == "trajectory_t" else until))
               for (name, detail), value in zip(RERUN_CHECKS.items(), values, strict=True)]

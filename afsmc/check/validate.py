@@ -11,7 +11,11 @@ Checks, by kind (``afsmc.check.checks``):
   (``afsmc.check.log_kinematics``);
 - dynamic: the per-step replay (``afsmc.check.replay``; not applicable to a thinned log) and
   the attached scenario rerun on the analytic plant, compared at the logged times
-  (``afsmc.check.rerun``; ``trajectory=False`` skips it).
+  (``afsmc.check.rerun``; ``trajectory=False`` skips it). Where that rerun parts from the log
+  after the first row, at a rounding tie of a quantized measurement (``afsmc.check.rounding``)
+  it is compared before the tie; otherwise the same closed loop restarted at every logged state
+  (``afsmc.check.resync``) judges every row, as a chattering loop that amplifies the last bit
+  needs.
 
 The analytic side of every check is one ``AnalyticModel`` (``afsmc.check.analytic``), the
 rerun's own plant. The verdict is ok only when every check that ran passed and at least one
@@ -40,6 +44,7 @@ from afsmc.check.rerun import (
     rerun_residuals,
     rerun_skipped,
 )
+from afsmc.check.resync import parted_rerun_checks
 from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.control.registry import Imports
@@ -104,7 +109,8 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
 
 def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]]:
     """The rerun checks; where a quantized measurement of the rerun lay within a rounding tie of
-    the log's before they part (``afsmc.check.rounding``), only the rows before it."""
+    the log's before they part (``afsmc.check.rounding``), only the rows before it; where they
+    part without one, with the rerun restarted at every logged state (``_parted``)."""
     from afsmc.scenario.build import build, run
 
     rerun = run(scn, backend="analytic")
@@ -113,8 +119,10 @@ def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]
               "tip_position": scn.noise.quantization.tip_position
               if scn.controller.feedback == "sensor" else 0.0}
     failed = first_failing_row(r, rerun, every=every)
-    if failed is None or not any(v > 0 for v in quanta.values()) or not checks[0].ok:
+    if failed is None or not checks[0].ok:
         return checks, notes
+    if not any(v > 0 for v in quanta.values()):
+        return _parted(scn, r, rerun, every, failed, checks, notes)
     noise = build(scn.model_copy(update={"plant": scn.plant.model_copy(
         update={"backend": "analytic"})})).sensor_noise
     n = rerun.steps
@@ -126,12 +134,22 @@ def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]
     measured = {"joint_position": rerun.q + noise[:, 2], "tip_position": rerun.x + noise[:, 0]}
     tie = first_rounding_tie(measured, quanta, agreement, before=failed * every + 1)
     if tie is None:
-        return checks, notes
+        return _parted(scn, r, rerun, every, failed, checks, notes)
     if tie.step == 0:
         why = tie.describe(0.0) + "; nothing before it"
         return rerun_not_applicable(why), notes
     checks, notes = rerun_checks(r, rerun, every=every, before_step=tie.step)
     return checks, [*notes, tie.describe(float(rerun.t[tie.step]))]
+
+
+def _parted(scn, r: RunResult, rerun: RunResult, every: int, failed: int, checks: list[Check],
+            notes: list[str]) -> tuple[list[Check], list[str]]:
+    """A rerun that parts from the log at logged row ``failed``: at row 0 the log does not start
+    as the scenario does (the checks as they are); later, it may be a closed loop amplifying
+    the last bit, which the rerun restarted at every logged state tells (``afsmc.check.resync``)."""
+    if failed == 0:
+        return checks, notes
+    return parted_rerun_checks(scn, r, rerun, every=every, parted=failed)
 
 
 def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
