@@ -126,7 +126,8 @@ def judge(claim: Claim, condition: Condition) -> Verdict:
     """The claim's verdict in one condition; "n/a" when a law it compares has no metrics."""
     missing = [law for law in claim.laws if condition.laws.get(law) is None]
     if missing:
-        return Verdict("n/a", f"no metrics for {', '.join(missing)} (run failed)")
+        return Verdict("n/a", f"no metrics for {', '.join(missing)} (not studied, or its run "
+                       "failed)")
     return claim.test({law: condition.laws[law] for law in claim.laws})  # type: ignore[misc]
 
 

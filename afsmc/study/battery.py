@@ -1,7 +1,8 @@
 """``afsmc study battery``: each paper law against effects its model does not contain.
 
-Every effect at graded levels (``EFFECTS``, mildest first) on the paper scenario of each law
-(the same path, start and disturbance), beside the baseline (level 0: the paper scenario).
+Every effect at graded levels (``EFFECTS``, mildest first) on the base scenario of each law
+(the paper's, or ``--scenario``: the same path, start and disturbance for every law), beside
+the baseline (level 0: the base scenario).
 Writes scorecard.csv (law, effect, level, status, errors, chattering, peak torque) and
 battery.png: for each law and effect, the most severe level up to which every level still
 tracks within ``TRACKS_WITHIN`` (1 mm) after convergence. ``log_dir`` keeps each run's MCAP
@@ -22,7 +23,7 @@ from afsmc.study.runner import (
     error_of,
     late_torque_of,
     law_metrics,
-    paper_raw,
+    law_raw,
     write_csv,
 )
 
@@ -82,6 +83,7 @@ class BatteryConfig:
     duration: float = 4.0  # s per run
     laws: tuple[str, ...] = PAPER_LAWS
     levels: str = "all"  # "all" | "ends": only the mildest and the most severe level
+    scenario: str | None = None  # the base condition (None: the paper's; runner.law_raw)
 
 
 QUICK_BATTERY = BatteryConfig(duration=1.5, levels="ends")
@@ -118,7 +120,7 @@ def run_battery(runner: StudyRunner, out: Path, cfg: BatteryConfig = BatteryConf
         plan += [(effect.name, i + 1, level, effect.overrides(level))
                  for i, level in enumerate(_levels(effect, cfg.levels))]
     items = [({"law": law, "effect": name, "severity": sev, "level": level},
-              paper_raw(law, duration=cfg.duration, **keys))
+              law_raw(law, cfg.scenario, duration=cfg.duration, **keys))
              for law in cfg.laws for name, sev, level, keys in plan]
     runner.say(f"study battery: {len(items)} runs ({len(cfg.laws)} laws x {len(plan)} "
                f"settings, {cfg.duration:g} s each)")

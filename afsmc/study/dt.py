@@ -3,7 +3,8 @@
 The paper scenario of each law, with the control period dt (= the physics step: one RK4 step
 per control period, zero-order hold) varied. Writes dt.csv (one row per law and period) and
 dt.png (log-log error against period, the paper's values as dashed lines), and says for each
-law the largest period at which both axes are within the paper's errors, or "not reached".
+paper law the largest period at which both axes are within the paper's errors, or "not
+reached" (a law that is not the paper's has no paper value to reach).
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ from afsmc.study.runner import (
     StudyRunner,
     late_torque_of,
     law_metrics,
+    law_raw,
     paper_error,
-    paper_raw,
     write_csv,
 )
 
@@ -32,11 +33,13 @@ DT_COLUMNS = ("law", "control_period", "status", "max_abs_e_x", "max_abs_e_y", "
 
 @dataclass(frozen=True)
 class DtConfig:
-    """Control periods (s), run duration (s; errors after its first half) and laws."""
+    """Control periods (s), run duration (s; errors after its first half), laws and the base
+    scenario (None: the paper's; ``runner.law_raw``)."""
 
     periods: tuple[float, ...] = (1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5)
     duration: float = 4.0
     laws: tuple[str, ...] = PAPER_LAWS
+    scenario: str | None = None
 
 
 QUICK_DT = DtConfig(periods=(1e-3, 5e-4, 2e-4, 1e-4), duration=1.5)
@@ -45,7 +48,7 @@ QUICK_DT = DtConfig(periods=(1e-3, 5e-4, 2e-4, 1e-4), duration=1.5)
 @dataclass
 class DtStudy:
     rows: list[dict[str, Any]]
-    reached: dict[str, float | None]  # law -> largest period within the paper's error
+    reached: dict[str, float | None]  # paper law -> largest period within the paper's error
     conditions: list[Condition]
     files: list[Path]
 
@@ -59,15 +62,16 @@ def reached_period(rows: list[dict[str, Any]], paper: tuple[float, float]) -> fl
 
 def run_dt(runner: StudyRunner, out: Path, cfg: DtConfig = DtConfig()) -> DtStudy:
     items = [({"law": law, "control_period": dt},
-              paper_raw(law, duration=cfg.duration, dt=dt, **{"plant.substeps": 1}))
+              law_raw(law, cfg.scenario, duration=cfg.duration, dt=dt,
+                      **{"plant.substeps": 1}))
              for law in cfg.laws for dt in cfg.periods]
     runner.say(f"study dt: {len(items)} runs ({len(cfg.laws)} laws x {len(cfg.periods)} "
                f"periods, {cfg.duration:g} s each)")
     rows = runner.run(items, label="dt")
     for r in rows:
         r["max_abs_tau_late"] = late_torque_of(r)
-    reached = {law: reached_period([r for r in rows if r["law"] == law], paper_error(law))
-               for law in cfg.laws}
+    reached = {law: reached_period([r for r in rows if r["law"] == law], paper)
+               for law in cfg.laws if (paper := paper_error(law)) is not None}
     conditions = [Condition("control period", f"{dt * 1e3:g} ms",
                             {law: law_metrics([r for r in rows if r["law"] == law
                                                and r["control_period"] == dt])
@@ -90,7 +94,8 @@ def _figure(rows: list[dict[str, Any]], cfg: DtConfig, path: Path) -> Path:
             if pts:
                 ax.loglog([p[0] * 1e3 for p in pts], [p[1] for p in pts], "o-", color=c,
                           label=law)
-            ax.axhline(paper_error(law)["xy".index(axis)], color=c, ls="--", lw=0.9)
+            if (paper := paper_error(law)) is not None:
+                ax.axhline(paper["xy".index(axis)], color=c, ls="--", lw=0.9)
         ax.set_xlabel("control period (ms)")
         ax.set_title(f"max |e_{axis}| after convergence (dashed: the paper's)")
         ax.grid(True, which="both", alpha=0.3)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 import signal
 import sys
 from collections.abc import Callable, Iterable, Sequence
@@ -30,8 +31,10 @@ __all__ = [
     "error_of",
     "late_torque_of",
     "law_metrics",
+    "law_raw",
     "paper_error",
     "paper_raw",
+    "slug",
     "with_chattering",
     "write_csv",
 ]
@@ -39,6 +42,9 @@ __all__ = [
 #: The paper's five laws (controller.type), in the order of its section 7.
 PAPER_STEP = {law: step for step, (law, _) in PAPER_STEPS.items()}  # law -> paper step
 PAPER_LAWS = tuple(PAPER_STEP)
+#: the paper step whose scenario is the base condition of a law that is not the paper's (every
+#: paper scenario has the same path, start, disturbance and arm: only the controller differs)
+BASE_STEP = "3-2"
 
 
 class StudyInterrupted(Exception):
@@ -51,8 +57,49 @@ def paper_raw(law: str, **overrides: Any) -> dict[str, Any]:
     return apply_overrides(raw, list(overrides.items()))
 
 
-def paper_error(law: str) -> tuple[float, float]:
-    """The paper's max |e_x|, |e_y| after convergence (m) for ``law``."""
+def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str, Any]:
+    """The base condition of ``law`` as a raw dict, with dotted-key overrides.
+
+    No ``scenario``: a paper law runs its shipped paper scenario, any other law the paper's
+    path, start, disturbance and arm (step 3-2's scenario) with its own Spec's defaults. With
+    ``scenario`` (a file): everything but the controller is that file's; a law gets the file's
+    controller section when it is the file's law, a paper law otherwise its paper gains, any
+    other law its Spec's defaults. The arm is the scenario's (the shipped two-link arm unless
+    the file says otherwise); an ``--arm`` choice would be one more override here.
+    """
+    if scenario is None and law in PAPER_STEP:
+        return paper_raw(law, **overrides)
+    base = read_yaml(scenario) if scenario is not None else read_yaml(
+        scenario_path(STEP_SCENARIOS[BASE_STEP]))
+    own = base.get("controller") if isinstance(base.get("controller"), dict) else None
+    if scenario is not None and own is not None and _same_law(str(own.get("type")), law):
+        controller = own
+    elif law in PAPER_STEP:
+        controller = paper_raw(law)["controller"]
+    else:
+        controller = {"type": law}
+    return apply_overrides(dict(base, controller=controller), list(overrides.items()))
+
+
+def _same_law(a: str, b: str) -> bool:
+    from afsmc.control.registry import UnknownLaw, resolve_law
+
+    try:
+        return resolve_law(a) is resolve_law(b)
+    except UnknownLaw:
+        return a == b
+
+
+def slug(law: str) -> str:
+    """A law's name as a file or run name (``my_pkg.laws:MyLaw`` -> ``my_pkg.laws_MyLaw``)."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", law)
+
+
+def paper_error(law: str) -> tuple[float, float] | None:
+    """The paper's max |e_x|, |e_y| after convergence (m) for ``law``; None for a law that is
+    not the paper's."""
+    if law not in PAPER_STEP:
+        return None
     pr = next(p for p in PAPER_RESULTS if p.step == PAPER_STEP[law])
     return pr.max_e_x, pr.max_e_y
 
@@ -132,16 +179,18 @@ class StudyRunner:
     def run(self, items: Sequence[tuple[dict[str, Any], dict[str, Any]]], *, label: str,
             log_dir: str | None = None,
             on_row: Callable[[dict[str, Any], int, int], None] | None = None,
-            ) -> list[dict[str, Any]]:
+            batch: int | None = None) -> list[dict[str, Any]]:
         """Run each (values, raw scenario); rows in the order given, each with its values.
-        Raises ``StudyInterrupted`` on Ctrl-C (after ``on_row`` saw the finished rows)."""
+        ``batch``: runs per task (default: ``run_sweep``'s). Raises ``StudyInterrupted`` on
+        Ctrl-C (after ``on_row`` saw the finished rows)."""
         samples = []
         for values, raw in items:
-            scenario = dict(raw, name=f"{label}_{self._next_id:05d}")
+            scenario = dict(raw, name=f"{slug(label)}_{self._next_id:05d}")
             samples.append(Sample(self._next_id, label, dict(values), scenario))
             self._next_id += 1
         rows, interrupted = run_sweep(samples, workers=0 if self.scheduler is None else 1,
-                                      scheduler=self.scheduler, log_dir=log_dir, on_row=on_row)
+                                      scheduler=self.scheduler, log_dir=log_dir, on_row=on_row,
+                                      batch=batch)
         if interrupted:
             raise StudyInterrupted(label)
         by_id = {r["run_id"]: with_chattering(r) for r in rows}

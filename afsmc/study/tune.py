@@ -36,7 +36,8 @@ from afsmc.study.runner import (
     StudyRunner,
     error_of,
     law_metrics,
-    paper_raw,
+    law_raw,
+    slug,
     write_csv,
 )
 from afsmc.sweep.file import load_sweep
@@ -107,6 +108,7 @@ class TuneConfig:
     duration: float = 3.0  # s per run
     seed: int = 0
     laws: tuple[str, ...] = PAPER_LAWS
+    scenario: str | None = None  # the base condition (None: the paper's; runner.law_raw)
 
 
 QUICK_TUNE = TuneConfig(trials=4, batch=4, train_arms=2, heldout_arms=3, duration=1.5)
@@ -155,9 +157,9 @@ def cost_of(rows: list[dict[str, Any]]) -> float:
     return 1.0 + violation if violation > 0 else max(error_of(r) for r in rows)
 
 
-def _items(law: str, gains: dict[str, Any], arms: list[dict[str, Any]], duration: float,
+def _items(law: str, gains: dict[str, Any], arms: list[dict[str, Any]], cfg: TuneConfig,
            tag: dict[str, Any]) -> list[tuple[dict[str, Any], dict[str, Any]]]:
-    base = paper_raw(law, duration=duration)
+    base = law_raw(law, cfg.scenario, duration=cfg.duration)
     return [({**tag, "arm": i}, apply_overrides(base, list({**gains, **arm}.items())))
             for i, arm in enumerate(arms)]
 
@@ -178,7 +180,7 @@ def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[st
         params = [{n: t.suggest_float(n, k.low, k.high, log=k.log) for n, k in space.items()}
                   for t in trials]
         items = [it for j, p in enumerate(params)
-                 for it in _items(law, gains_overrides(law, p), arms, cfg.duration, {"trial": j})]
+                 for it in _items(law, gains_overrides(law, p), arms, cfg, {"trial": j})]
         try:
             rows = runner.run(items, label=f"tune_{law}")
         except StudyInterrupted:
@@ -217,16 +219,16 @@ def run_tune(runner: StudyRunner, out: Path, cfg: TuneConfig = TuneConfig()) -> 
                 best[law] = found
     finally:  # a Ctrl-C keeps what was found: the tuned scenario files of the finished laws
         for law, p in best.items():
-            _write_tuned(out / "tuned" / f"{law}.yaml", law, p)
+            _write_tuned(out / "tuned" / f"{slug(law)}.yaml", law, p, cfg.scenario)
     items = [it for law in cfg.laws for gains, which in (({}, "paper"),
                                                          (gains_overrides(law, best[law]),
                                                           "tuned"))
-             for it in _items(law, gains, heldout, cfg.duration, {"law": law, "gains": which})]
+             for it in _items(law, gains, heldout, cfg, {"law": law, "gains": which})]
     rows = runner.run(items, label="tune_heldout")
     table, conditions = _summarize(rows, cfg)
     files = [write_csv(out / "tune.csv", table, ("law", "gains", "cost", "worst_error",
                                                  "chattering", "max_abs_tau", "failed")),
-             out / "trials.csv", *(out / "tuned" / f"{law}.yaml" for law in best),
+             out / "trials.csv", *(out / "tuned" / f"{slug(law)}.yaml" for law in best),
              _figure(table, out / "tune.png")]
     return TuneStudy(table, best, conditions, files)
 
@@ -253,13 +255,13 @@ def _summarize(rows: list[dict[str, Any]], cfg: TuneConfig
     return table, conditions
 
 
-def _write_tuned(path: Path, law: str, p: dict[str, float]) -> Path:
-    raw = apply_overrides(paper_raw(law), list(gains_overrides(law, p).items()))
-    raw["name"] = f"tuned_{law}"
+def _write_tuned(path: Path, law: str, p: dict[str, float], scenario: str | None) -> Path:
+    raw = apply_overrides(law_raw(law, scenario), list(gains_overrides(law, p).items()))
+    raw["name"] = f"tuned_{slug(law)}"
     raw["description"] = f"{law} with the gains found by afsmc study tune"
     scn = scenario_from_dict(raw, source=str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    header = (f"# {law}: the paper scenario with the gains tuned by `afsmc study tune` (cost: "
+    header = (f"# {law}: the base scenario with the gains tuned by `afsmc study tune` (cost: "
               "worst error over the training arms;\n# see afsmc/study/tune.py). Run: "
               f"afsmc run {path.name}\n")
     path.write_text(header + to_yaml(scn), encoding="utf-8")
