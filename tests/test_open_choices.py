@@ -25,7 +25,7 @@ def test_docs_paper_lists_every_open_choice_as_declared():
         "docs/paper.md is stale: run python -c 'from afsmc.paper.choices import update_doc; "
         "update_doc()'")
     for c in CHOICES:
-        assert f"(`{c.key}`)" in generated and c.range_why in generated
+        assert f"(`{c.key}`)" in generated and c.range_why.replace("|", "\\|") in generated
 
 
 @pytest.mark.parametrize("law", PAPER_LAWS)

@@ -56,7 +56,7 @@ class Choice:
         if not self.searched:
             return "not searched"
         if self.options:
-            return " \\| ".join(str(o) for o in self.options)
+            return " | ".join(str(o) for o in self.options)
         return f"{self.low:g} to {self.high:g}" + (" (log)" if self.log else "")
 
 
@@ -74,8 +74,8 @@ def _none(_: Any) -> dict[str, Any]:
 
 CHOICES: tuple[Choice, ...] = (
     Choice("centre_x", "trajectory: circle centre, x", 1.0, "m",
-           "well inside the workspace: \\|X\\| stays in [0.82, 1.42] m and \\|sin q2\\| >= 0.79",
-           "any circle in the box of centres and radii stays reachable with \\|sin q2\\| >= 0.2 "
+           "well inside the workspace: |X| stays in [0.82, 1.42] m and |sin q2| >= 0.79",
+           "any circle in the box of centres and radii stays reachable with |sin q2| >= 0.2 "
            "(preflight; a test checks the corners)",
            _one("trajectory.centre.0"), low=0.8, high=1.2),
     Choice("centre_y", "trajectory: circle centre, y", 0.5, "m", "as centre_x", "as centre_x",
@@ -124,10 +124,10 @@ CHOICES: tuple[Choice, ...] = (
     Choice("half_range", "rule base: half range of the centres (7 rules for (61), 5 for "
            "(80) and [38]; width = spacing)", None, "m/s",
            "0.3 for (61), 0.2 for (80) and [38]: evenly spaced Gaussians 0.1 m/s apart",
-           "a decade either side of a typical \\|s\\| in the transient (0.05 to 1 m/s)",
+           "a decade either side of a typical |s| in the transient (0.05 to 1 m/s)",
            _one("controller.rules.half_range"), laws=ADAPTIVE, low=0.05, high=1.0, log=True,
            shown="0.3 (61), 0.2 (80, [38])"),
-    Choice("eta0_scale", "initial consequents: eta_0 = scale x K c_j / max_j \\|c_j\\|", 1.0, "",
+    Choice("eta0_scale", "initial consequents: eta_0 = scale x K c_j / max_j |c_j|", 1.0, "",
            "rho starts as a smooth saturation of Table 2's K sgn(s), where FSMC ends",
            "from no prior (0) to twice Table 2's K",
            lambda v: {"controller.eta0_gain": [v * _K[0], v * _K[1]]}, laws=ADAPTIVE,
@@ -197,12 +197,14 @@ def _value(c: Choice) -> str:
 
 def markdown() -> str:
     """The table of open choices in docs/paper.md (section 8)."""
-    head = ("| not given | applies to | our reading | why | range searched | why this range |\n"
-            "|---|---|---|---|---|---|")
-    rows = [f"| {c.what} (`{c.key}`) | {', '.join(c.laws) if c.laws else 'every step'} | "
-            f"{_value(c)}{' ' + c.unit if c.unit else ''} | {c.why} | "
-            f"{c.range_text()} | {c.range_why} |" for c in CHOICES]
-    return "\n".join([head, *rows])
+    def row(*cells: str) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    rows = [row(f"{c.what} (`{c.key}`)", ", ".join(c.laws) if c.laws else "every step",
+                _value(c) + (f" {c.unit}" if c.unit else ""), c.why, c.range_text(),
+                c.range_why) for c in CHOICES]
+    return "\n".join([row("not given", "applies to", "our reading", "why", "range searched",
+                          "why this range"), "|---|---|---|---|---|---|", *rows])
 
 
 DOC_BEGIN = "<!-- open choices: generated from afsmc/paper/choices.py -->"
