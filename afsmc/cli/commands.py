@@ -297,6 +297,7 @@ def _cmd_laws(args: argparse.Namespace) -> int:
 def _cmd_study(args: argparse.Namespace) -> int:
     import os
 
+    from afsmc.scenario.shipped import resolve
     from afsmc.study.report import count_table
     from afsmc.study.runner import StudyInterrupted
     from afsmc.study.suite import run_studies
@@ -306,15 +307,32 @@ def _cmd_study(args: argparse.Namespace) -> int:
         raise UserError("--workers: must be >= 0")
     if args.trials is not None and args.trials < 1:
         raise UserError("--trials: must be >= 1")
+    laws = None
+    if args.laws is not None:
+        laws = tuple(n.strip() for n in args.laws.split(",") if n.strip())
+        if not laws:
+            raise UserError("--laws: name at least one law")
+    scenario = None
+    if args.scenario is not None:
+        try:
+            scenario = str(resolve(args.scenario))
+        except UserError as exc:
+            raise UserError(f"--scenario {exc}") from None
     out = Path(args.out)
     _install_sigterm()
     try:
         res, report = run_studies(args.which, out, quick=args.quick, workers=workers,
                                   scheduler=args.scheduler, trials=args.trials,
-                                  logs=args.logs, quiet=args.quiet)
+                                  logs=args.logs, quiet=args.quiet, laws=laws,
+                                  scenario=scenario)
     except StudyInterrupted:
         print(f"interrupted: finished results and {out / 'report.md'} kept", file=sys.stderr)
         return EXIT_INTERRUPTED
     print(count_table(res.conditions))
+    if res.match is not None:
+        from afsmc.study.match_report import match_lines
+
+        for line in match_lines(res.match):
+            print(f"- {line}")
     print(f"report: {report} ({res.seconds:.0f} s)")
     return EXIT_OK

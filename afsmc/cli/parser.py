@@ -39,6 +39,14 @@ examples:
 exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 interrupted.
 afsmc COMMAND --help shows a command's options."""
 
+STUDY_EPILOG = """\
+A law that is not the paper's gets the paper's path, start and disturbance (or --scenario's)
+and its own Spec's defaults; the report then has its table against each paper law studied.
+The arm is the scenario's, the shipped two-link arm: an --arm NAME choice is not offered yet
+(it comes when arms are a choice; it will be one more override of each law's base scenario).
+The paper's claims are judged on the paper's laws only."""
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports bad options as one line and exit code 2 (its default too)."""
 
@@ -129,15 +137,24 @@ def build_parser() -> argparse.ArgumentParser:
                    "built-in laws)")
     p.set_defaults(func=_cmd_laws)
 
-    p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies")
-    p.add_argument("which", choices=["dt", "tune", "battery", "all"])
-    p.add_argument("--quick", action="store_true", help="a small version (a few minutes)")
+    p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies; "
+                       "match: can any reading reproduce its table?", epilog=STUDY_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("which", choices=["dt", "tune", "battery", "all", "match"],
+                   help="all = dt, tune and battery; match runs alone (about 15 minutes)")
+    p.add_argument("--quick", action="store_true", help="a small version (seconds to a minute)")
     p.add_argument("--out", default="reports/study", help="output folder (default "
                    "reports/study)")
     p.add_argument("--workers", type=int, help="local worker processes (default: cores; "
                    "0 = serial in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
-    p.add_argument("--trials", type=int, help="tuning trials per law (default 200; quick 4)")
+    p.add_argument("--trials", type=int, help="tuning trials per law (default 200; quick 4), "
+                   "or the readings match tries (default 300; quick 4)")
+    p.add_argument("--laws", metavar="A,B,...", help="the laws dt, tune and battery study: "
+                   "any controller.type (smc36, an entry point, my_pkg.laws:MyLaw); default "
+                   "the paper's five")
+    p.add_argument("--scenario", metavar="FILE", help="the base condition instead of the "
+                   "paper's scenarios: a scenario file or a shipped scenario's name")
     p.add_argument("--logs", action="store_true", help="keep the battery's MCAP logs")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_study)

@@ -13,8 +13,11 @@ from pathlib import Path
 from afsmc.paper.claims import CHATTER_RATIO, CLAIMS, Condition, judge, tally
 from afsmc.study.battery import EFFECTS, TRACKS_WITHIN, BatteryStudy, level_label
 from afsmc.study.dt import DtStudy
+from afsmc.study.match import MatchStudy
+from afsmc.study.match_report import match_section
 from afsmc.study.runner import paper_error
 from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneStudy
+from afsmc.study.versus import versus, versus_table
 from afsmc.tables import fmt, markdown_table
 
 __all__ = ["StudyResults", "count_table", "verdict_table", "write_report"]
@@ -31,14 +34,13 @@ class StudyResults:
     dt: DtStudy | None = None
     tune: TuneStudy | None = None
     battery: BatteryStudy | None = None
+    match: MatchStudy | None = None
     notes: list[str] = field(default_factory=list)
 
     @property
     def conditions(self) -> list[Condition]:
         out: list[Condition] = []
-        if self.tune is not None:
-            out += self.tune.conditions
-        for study in (self.dt, self.battery):
+        for study in (self.tune, self.dt, self.battery, self.match):
             if study is not None:
                 out += study.conditions
         return out
@@ -91,22 +93,46 @@ def write_report(res: StudyResults, out: Path) -> Path:
         f"is at least {CHATTER_RATIO:g} times that of each of FSMC, AFSMC (61), AFSMC (80). "
         "\"Smaller torques\": the peak torques of both AFSMC laws below those of SMC and FSMC. "
         "A claim is n/a in a condition where a law it compares failed its run (a failed law "
-        "is not ranked). Over a set of arms a law's number is its worst.")
+        "is not ranked) or was not studied. Over a set of arms a law's number is its worst. "
+        "The claims are judged on the paper's laws only.")
     add("")
     add(count_table(conditions))
     add("")
     add(verdict_table(conditions))
     add("")
+    _versus_section(conditions, add)
     if res.dt is not None:
         _dt_section(res.dt, out, add)
     if res.tune is not None:
         _tune_section(res.tune, out, add)
     if res.battery is not None:
         _battery_section(res.battery, out, add)
+    if res.match is not None:
+        match_section(res.match, out, add)
     path = out / "report.md"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
+
+
+def _versus_section(conditions: Sequence[Condition], add) -> None:
+    pairs = versus(conditions)
+    if not pairs:
+        return
+    add("## Your laws against the paper's")
+    add("")
+    add("Each law that is not the paper's against each paper law studied, in every condition: "
+        "error, chattering and peak torque as above (\"paper gains\": each law's gains of the "
+        "base scenario, its Spec's defaults for a law not the paper's; \"tuned gains\": tuned "
+        "on the same budget and cost), and whether it tracks better (a lower error, or ok "
+        "where the reference failed).")
+    add("")
+    for v in pairs:
+        add(f"### {v.law} against {v.reference}: beats {v.reference} in {v.wins} of "
+            f"{v.conditions} conditions")
+        add("")
+        add(versus_table(conditions, v.law, v.reference))
+        add("")
 
 
 def _dt_section(dt: DtStudy, out: Path, add) -> None:
@@ -124,10 +150,11 @@ def _dt_section(dt: DtStudy, out: Path, add) -> None:
         cells = [fmt(float(max(by_dt[p]["max_abs_e_x"], by_dt[p]["max_abs_e_y"])))
                  if by_dt[p].get("status") == "ok" else by_dt[p].get("status", "?")
                  for p in periods]
-        px, py = paper_error(law)
-        reach = dt.reached[law]
-        rows.append([law, *cells, f"{fmt(px)} / {fmt(py)}",
-                     "not reached" if reach is None else f"{reach * 1e3:g} ms"])
+        paper = paper_error(law)
+        reach = dt.reached.get(law)
+        rows.append([law, *cells, "-" if paper is None else f"{fmt(paper[0])} / {fmt(paper[1])}",
+                     "-" if paper is None else "not reached" if reach is None
+                     else f"{reach * 1e3:g} ms"])
     add(markdown_table(["law", *(f"{p * 1e3:g} ms" for p in periods),
                         "paper e_x / e_y", "reaches the paper at"], rows))
     add("")
@@ -145,7 +172,7 @@ def _tune_section(tune: TuneStudy, out: Path, add) -> None:
         "otherwise; 100 + failures if a run failed. Held-out arms, paper and tuned gains:")
     add("")
     add(markdown_table(["law", "gains", "cost", "worst error (m)", "chattering (N m/step)",
-                        "peak \\|tau\\| (N m)", "failed runs"],
+                        "peak |tau| (N m)", "failed runs"],
                        [[r["law"], r["gains"], r["cost"], r["worst_error"], r["chattering"],
                          r["max_abs_tau"], r["failed"]] for r in tune.rows]))
     add("")

@@ -1,9 +1,12 @@
-"""``afsmc study dt|tune|battery|all``: run the studies into one folder and write the report.
+"""``afsmc study dt|tune|battery|all|match``: run the studies into one folder, write the report.
 
-Sizes: the full studies (``DtConfig``, ``TuneConfig``, ``BatteryConfig`` defaults) are sized for
-the batch engine; ``quick=True`` gives a small version (a smoke test of the whole pipeline, a
-couple of minutes on 2 cores). Layout of ``out``: dt/, tune/ (tuned/<law>.yaml), battery/,
-report.md (every study run writes the report of the studies run by that invocation).
+Sizes: the full studies (``DtConfig``, ``TuneConfig``, ``BatteryConfig``, ``MatchConfig``
+defaults) are sized for the batch engine; ``quick=True`` gives a small version (a smoke test of
+the whole pipeline). ``laws`` (any ``controller.type``: built-in, entry point, import path) and
+``scenario`` (the base condition instead of the paper's) choose what dt, tune and battery
+study; match always reproduces the paper's table with its five laws. Layout of ``out``: dt/,
+tune/ (tuned/<law>.yaml), battery/, match/, report.md (every invocation writes the report of
+the studies it ran).
 """
 
 from __future__ import annotations
@@ -12,37 +15,127 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from afsmc.study.battery import QUICK_BATTERY, BatteryConfig, run_battery
+from afsmc.errors import UserError
+from afsmc.study.battery import EFFECTS, QUICK_BATTERY, BatteryConfig, run_battery
 from afsmc.study.dt import QUICK_DT, DtConfig, run_dt
+from afsmc.study.match import CELLS, FIT_CELLS, QUICK_MATCH, MatchConfig, run_match
 from afsmc.study.report import StudyResults, write_report
-from afsmc.study.runner import StudyInterrupted, StudyRunner
+from afsmc.study.runner import PAPER_LAWS, StudyInterrupted, StudyRunner, law_raw
 from afsmc.study.tune import QUICK_TUNE, TuneConfig, run_tune
 
-__all__ = ["STUDIES", "run_studies"]
+__all__ = ["STUDIES", "check_inputs", "describe_sizes", "run_studies"]
 
-STUDIES = ("dt", "tune", "battery")
+STUDIES = ("dt", "tune", "battery")  # "all"; "match" is asked for by name
+
+
+def check_inputs(laws: tuple[str, ...], scenario: str | None) -> tuple[str, ...]:
+    """The laws as ``controller.type`` resolves them, every law's base scenario validated and
+    preflighted; a ``UserError`` naming ``--laws`` or ``--scenario`` otherwise (nothing run)."""
+    from afsmc.control.registry import ALIASES, UnknownLaw, resolve_law
+    from afsmc.scenario.files import read_yaml, refuse_other_kind, scenario_from_dict
+    from afsmc.scenario.preflight import preflight
+
+    if not laws:
+        raise UserError("--laws: name at least one law")
+    if scenario is not None:
+        try:
+            raw = read_yaml(scenario)  # a missing or malformed file: one line naming it
+        except UserError as exc:
+            raise UserError(f"--scenario {exc}") from None
+        refuse_other_kind(raw, source=f"--scenario {scenario}", expected="scenario")
+        if not isinstance(raw, dict):
+            raise UserError(f"--scenario {scenario}: the scenario is not a mapping")
+    names = tuple(dict.fromkeys(ALIASES.get(law, law) for law in laws))
+    for law in names:
+        try:
+            resolve_law(law)
+        except UnknownLaw as exc:
+            raise UserError(f"--laws {law}: {exc}") from None
+        source = (f"--scenario {scenario}" if scenario else "--laws") + f" ({law})"
+        try:
+            preflight(scenario_from_dict(law_raw(law, scenario), source=source))
+        except UserError as exc:
+            raise UserError(str(exc) if str(exc).startswith(source) else f"{source}: {exc}"
+                            ) from None
+    return names
+
+
+def _period(s: float) -> str:
+    return f"{s * 1e3:g} ms" if s >= 1e-4 else f"{s * 1e6:g} us"
+
+
+def describe_sizes(cfg: dict[str, object], chosen: tuple[str, ...]) -> list[str]:
+    """The sizes of the chosen studies, in words."""
+    out = []
+    if "dt" in chosen:
+        d: DtConfig = cfg["dt"]  # type: ignore[assignment]
+        out.append(f"dt: {len(d.periods)} control periods from {_period(max(d.periods))} to "
+                   f"{_period(min(d.periods))}, one {d.duration:g} s run per law and period")
+    if "tune" in chosen:
+        t: TuneConfig = cfg["tune"]  # type: ignore[assignment]
+        out.append(f"tune: {t.trials} Optuna trials per law ({t.batch} at a time, seed "
+                   f"{t.seed}), each scored on {t.train_arms} training arms; paper and tuned "
+                   f"gains then scored on {t.heldout_arms} held-out arms; {t.duration:g} s runs")
+    if "battery" in chosen:
+        b: BatteryConfig = cfg["battery"]  # type: ignore[assignment]
+        counts = [min(2, len(e.levels)) if b.levels == "ends" else len(e.levels)
+                  for e in EFFECTS]
+        out.append(f"battery: {len(EFFECTS)} effects at {min(counts)} to {max(counts)} levels "
+                   f"each ({'the mildest and the most severe' if b.levels == 'ends' else 'every'}"
+                   f" level; {sum(counts)} settings and the baseline), one {b.duration:g} s "
+                   "run per law and setting")
+    if "match" in chosen:
+        m: MatchConfig = cfg["match"]  # type: ignore[assignment]
+        out.append(f"match: {m.trials} readings of the open choices ({m.batch} at a time, "
+                   f"seed {m.seed}; the first is ours), each the five paper laws in one "
+                   f"{m.duration:g} s run, fitted on {len(FIT_CELLS)} of the table's "
+                   f"{len(CELLS)} cells")
+    return out
 
 
 def run_studies(which: str, out: Path, *, quick: bool = False, workers: int = 0,
                 scheduler: str | None = None, trials: int | None = None,
-                logs: bool = False, quiet: bool = False,
+                logs: bool = False, quiet: bool = False, laws: tuple[str, ...] | None = None,
+                scenario: str | None = None,
                 configs: dict[str, object] | None = None) -> tuple[StudyResults, Path]:
-    """Run ``which`` ("dt", "tune", "battery" or "all") and write ``out``/report.md.
+    """Run ``which`` ("dt", "tune", "battery", "all" or "match") and write ``out``/report.md.
 
-    ``configs`` replaces a study's configuration (tests use tiny ones); ``trials`` sets the
-    tuning trials per law; ``logs`` keeps the battery's MCAP logs in battery/logs.
-    Raises ``StudyInterrupted`` on Ctrl-C, after writing what finished.
+    ``laws`` and ``scenario`` (a file) choose the laws and the base condition of dt, tune and
+    battery (default: the paper's five laws on the paper's scenarios); ``configs`` replaces a
+    study's configuration (tests use tiny ones); ``trials`` sets the tuning trials per law, or
+    the readings match tries; ``logs`` keeps the battery's MCAP logs in battery/logs. Raises
+    ``UserError`` for bad laws or scenario before anything runs, ``StudyInterrupted`` on Ctrl-C
+    after writing what finished.
     """
     chosen = STUDIES if which == "all" else (which,)
+    if which == "match" and (laws is not None or scenario is not None):
+        flag = "--laws" if laws is not None else "--scenario"
+        raise UserError(f"{flag}: study match reproduces the paper's table: its five laws on "
+                        "its scenarios")
+    names = check_inputs(laws if laws is not None else PAPER_LAWS, scenario)
     cfg: dict[str, object] = {"dt": QUICK_DT if quick else DtConfig(),
                               "tune": QUICK_TUNE if quick else TuneConfig(),
-                              "battery": QUICK_BATTERY if quick else BatteryConfig()}
+                              "battery": QUICK_BATTERY if quick else BatteryConfig(),
+                              "match": QUICK_MATCH if quick else MatchConfig()}
     cfg.update(configs or {})
+    if laws is not None or scenario is not None:  # else each config's own (the paper's) laws
+        for k in STUDIES:
+            cfg[k] = replace(cfg[k], laws=names, scenario=scenario)  # type: ignore[type-var]
     if trials is not None:
-        cfg["tune"] = replace(cfg["tune"], trials=trials)  # type: ignore[type-var]
-    size = "quick" if quick else "full"
-    res = StudyResults(command=f"afsmc study {which}" + (" --quick" if quick else ""))
-    res.notes.append(f"sizes ({size}): " + "; ".join(f"{k}: {cfg[k]}" for k in chosen))
+        for k in ("tune", "match"):
+            cfg[k] = replace(cfg[k], trials=trials)  # type: ignore[type-var]
+    command = (f"afsmc study {which}" + (" --quick" if quick else "")
+               + (f" --laws {','.join(laws)}" if laws is not None else "")
+               + (f" --scenario {scenario}" if scenario else ""))
+    res = StudyResults(command=command)
+    studied = dict.fromkeys(law for k in chosen for law in getattr(cfg[k], "laws", PAPER_LAWS))
+    res.notes.append("laws: " + ", ".join(studied)
+                     + "; base condition: " + (f"{scenario} (every law's controller as "
+                                               "afsmc/study/runner.py law_raw says)"
+                                               if scenario else "the paper's scenarios")
+                     + "; arm: the scenario's (the shipped two-link arm)")
+    res.notes += [f"sizes ({'quick' if quick else 'full'}): {s}"
+                  for s in describe_sizes(cfg, chosen)]
     t0 = time.perf_counter()
     try:
         with StudyRunner(workers=workers, scheduler=scheduler, quiet=quiet) as runner:
@@ -57,6 +150,9 @@ def run_studies(which: str, out: Path, *, quick: bool = False, workers: int = 0,
                                           cfg["battery"],  # type: ignore[arg-type]
                                           log_dir=str(out / "battery" / "logs") if logs
                                           else None)
+            if "match" in chosen:
+                res.match = run_match(runner, out / "match",
+                                      cfg["match"])  # type: ignore[arg-type]
     except StudyInterrupted:
         res.seconds = time.perf_counter() - t0
         res.notes.append("interrupted: the studies that had finished are reported")
