@@ -92,17 +92,17 @@ def test_a_scenario_file_is_the_base_condition_of_every_law(tmp_path, law_dir):
     assert law_raw(MINE)["trajectory"] == paper_raw("afsmc80")["trajectory"]
 
 
-@pytest.mark.parametrize("args", [
-    ["--laws", "nosuch"],
-    ["--laws", "my_law:Nope"],
-    ["--laws", ","],
-    ["--scenario", "nosuch.yaml"],
-    ["--scenario", "robustness"],  # a sweep, not a scenario
-    ["--scenario", "BAD"],  # an unknown key
-    ["--scenario", "FAR"],  # a path out of reach
+@pytest.mark.parametrize(("args", "why"), [
+    (["--laws", "nosuch"], "unknown type 'nosuch'"),
+    (["--laws", "my_law:Nope"], "cannot import 'my_law:Nope'"),
+    (["--laws", ","], "name at least one law"),
+    (["--scenario", "nosuch.yaml"], "no such file"),
+    (["--scenario", "robustness"], "looks like a sweep file"),
+    (["--scenario", "BAD"], "durration: unknown key"),
+    (["--scenario", "FAR"], "leaves the workspace"),
 ])
-def test_bad_laws_and_scenarios_are_one_line_exit_2_and_nothing_written(args, tmp_path, capsys,
-                                                                        law_dir):
+def test_bad_laws_and_scenarios_are_one_line_exit_2_and_nothing_written(args, why, tmp_path,
+                                                                        capsys, law_dir):
     files = {"BAD": "name: bad\ndurration: 1\n",
              "FAR": "name: far\ntrajectory: {type: circle, centre: [3.0, 0.0], radius: 0.1}\n"}
     if args[1] in files:
@@ -111,5 +111,5 @@ def test_bad_laws_and_scenarios_are_one_line_exit_2_and_nothing_written(args, tm
     out = tmp_path / "out"
     assert main(["study", "all", "--quick", "--out", str(out), *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and args[0] in err[0], err
+    assert len(err) == 1 and args[0] in err[0] and why in err[0], err
     assert not out.exists()

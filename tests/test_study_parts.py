@@ -69,3 +69,17 @@ def test_a_ctrl_c_during_tuning_keeps_the_finished_trials_and_the_tuned_file(tmp
     assert [r["law"] for r in trials] == ["fsmc", "fsmc"]
     assert (tmp_path / "tuned" / "fsmc.yaml").is_file()
     assert not (tmp_path / "tuned" / "afsmc80.yaml").exists()
+
+
+def test_a_law_beats_a_reference_where_it_tracks_better_or_the_reference_alone_failed():
+    from afsmc.paper.claims import Condition, LawMetrics
+    from afsmc.study.versus import beats, versus
+
+    good, bad = LawMetrics(1e-5, 1.0, 100.0), LawMetrics(1e-4, 1.0, 100.0)
+    assert beats(good, bad) and not beats(bad, good)
+    assert beats(bad, None) and not beats(None, good) and not beats(None, None)
+    conditions = [Condition("g", "a", {"mine": good, "afsmc80": bad, "smc36": good}),
+                  Condition("g", "b", {"mine": None, "afsmc80": bad, "smc36": None}),
+                  Condition("g", "c", {"mine": bad, "afsmc80": None})]
+    got = {(v.law, v.reference): (v.wins, v.conditions) for v in versus(conditions)}
+    assert got == {("mine", "afsmc80"): (2, 3), ("mine", "smc36"): (0, 2)}

@@ -49,10 +49,12 @@ def match_lines(m: MatchStudy) -> list[str]:
         f"(a typical cell off by a factor {10 ** d1:.3g} instead of {10 ** d0:.3g})",
         f"fitted on {len(FIT_CELLS)} cells ({distance(best, FIT_CELLS):.3g}, ours "
         f"{distance(today, FIT_CELLS):.3g}); on the {len(HELD_OUT)} held-out cells "
-        f"{h1:.3g} against {h0:.3g} for our reading: the fitted reading "
-        + ("predicts the held-out cells better than ours" if h1 < h0 else
-           "does not predict the held-out cells better than ours (it fits noise or the fitted "
-           "cells alone)"),
+        f"{h1:.3g} against {h0:.3g} for our reading: "
+        + ("the search found no reading closer than ours on the fitted cells"
+           if m.best == m.reading else
+           "the fitted reading predicts the held-out cells better than ours" if h1 < h0 else
+           "the fitted reading does not predict the held-out cells better than ours (it fits "
+           "the fitted cells alone, or noise)"),
     ]
     if m.within == 0:
         lines.append(f"no reading tried within the declared ranges reproduces the paper's table "
