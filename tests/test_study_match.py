@@ -13,13 +13,12 @@ import pytest
 from afsmc.cli import main
 from afsmc.paper.choices import readings
 from afsmc.scenario.preflight import load_checked
-from afsmc.study import suite
 from afsmc.study.match import (
     CELLS,
     FIT_CELLS,
     HELD_OUT,
     PAPER_CELL,
-    MatchConfig,
+    QUICK_MATCH,
     cell_name,
     distance,
     worst_ratio,
@@ -44,10 +43,7 @@ def test_every_step_is_fitted_on_one_cell_and_judged_on_the_other():
 @pytest.fixture(scope="module")
 def match_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("match")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(suite, "QUICK_MATCH", MatchConfig(trials=3, batch=3, duration=0.6))
-        code = main(["study", "match", "--quick", "--workers", "0", "--quiet",
-                     "--out", str(out)])
+    code = main(["study", "match", "--quick", "--workers", "0", "--quiet", "--out", str(out)])
     assert code == 0
     return out
 
@@ -55,7 +51,7 @@ def match_dir(tmp_path_factory):
 def test_the_first_reading_is_ours_and_the_search_ends_no_farther_on_the_fitted_cells(match_dir):
     with (match_dir / "match" / "trials.csv").open(encoding="utf-8") as f:
         trials = list(csv.DictReader(f))
-    assert [int(t["trial"]) for t in trials] == [0, 1, 2]
+    assert [int(t["trial"]) for t in trials] == list(range(QUICK_MATCH.trials))
     for name, value in readings().items():
         got = trials[0][name]
         assert (float(got) == pytest.approx(value, rel=1e-5) if isinstance(value, float)
