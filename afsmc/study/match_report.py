@@ -42,24 +42,31 @@ def match_lines(m: MatchStudy) -> list[str]:
     h0, h1 = distance(today, HELD_OUT), distance(best, HELD_OUT)
     closed = 1.0 - d1 / d0 if d0 > 0 else 0.0
     worst = worst_ratio(best)
+    f0, f1 = distance(today, FIT_CELLS), distance(best, FIT_CELLS)
+    carried = (h0 - h1) / (f0 - f1) if f0 > f1 else 0.0
     lines = [
         f"closest reading: trial {m.best} of {len(m.trials)}; distance to the paper's table "
         f"(mean |log10(ours / paper)| over the {len(CELLS)} cells) {d1:.3g} against "
         f"{d0:.3g} for our reading: it closes {100 * closed:.0f} % of today's gap "
         f"(a typical cell off by a factor {10 ** d1:.3g} instead of {10 ** d0:.3g})",
-        f"fitted on {len(FIT_CELLS)} cells ({distance(best, FIT_CELLS):.3g}, ours "
-        f"{distance(today, FIT_CELLS):.3g}); on the {len(HELD_OUT)} held-out cells "
-        f"{h1:.3g} against {h0:.3g} for our reading: "
+        f"fitted on {len(FIT_CELLS)} cells: {f1:.3g} against {f0:.3g} for ours; on the "
+        f"{len(HELD_OUT)} held-out cells {h1:.3g} against {h0:.3g}: "
         + ("the search found no reading closer than ours on the fitted cells"
            if m.best == m.reading else
-           "the fitted reading predicts the held-out cells better than ours" if h1 < h0 else
-           "the fitted reading does not predict the held-out cells better than ours (it fits "
-           "the fitted cells alone, or noise)"),
+           f"the held-out cells gain {100 * carried:.0f} % of what the fitted cells gain, so "
+           + ("the fitted reading predicts the rest of the table" if carried >= 0.5 else
+              "the fit is mostly particular to the cells it was fitted on: it does not "
+              "predict the rest of the table")),
+        f"best held-out distance of any reading tried {min(t['held_out'] for t in m.trials):.3g}"
+        f", best over all cells {min(t['all'] for t in m.trials):.3g} (the search never saw "
+        "the held-out cells)",
     ]
     if m.within == 0:
         lines.append(f"no reading tried within the declared ranges reproduces the paper's table "
                      f"within a factor of {FACTOR:g} per cell: of {len(m.trials)} readings, "
-                     f"none; the closest is off by a factor {worst:.3g} in its worst cell")
+                     f"none; the closest is off by a factor {worst:.3g} in its worst cell, and "
+                     f"the best worst cell of any reading is a factor "
+                     f"{min(t['worst_ratio'] for t in m.trials):.3g}")
     else:
         lines.append(f"{m.within} of {len(m.trials)} readings reproduce every cell within a "
                      f"factor of {FACTOR:g}; the closest on the fitted cells is off by at most "
