@@ -175,9 +175,14 @@ def run_match(runner: StudyRunner, out: Path, cfg: MatchConfig = MatchConfig()) 
                       conditions, files, cfg)
 
 
+MIN_TRIALS_FOR_IMPORTANCE = 20  # PED-ANOVA compares the best tenth with the rest: 2 or more
+
+
 def _importances(study: Any) -> dict[str, float] | None:
     import optuna
 
+    if len(study.trials) < MIN_TRIALS_FOR_IMPORTANCE:
+        return None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
