@@ -3,7 +3,10 @@ arm), the MJCF model built from them (``mjcf``), and the paper's two-link closed
 kinematics (``kinematics``), M, V, G and the task-space transform (``dynamics``), the tip-frame
 closed forms (82)-(90) (``closed_forms``).
 
-Imports numpy and mujoco only. The two-link closed forms are one arm's model: an arm read from
-any MJCF file (its joints, tool, true and nominal versions) joins them here as modules of its
-own, and the controller's model of such an arm comes from MuJoCo on its nominal MJCF.
+Any arm: ``chain`` reads a serial chain of motor-driven joints from an MJCF file (a shipped
+arm or the user's) and refuses what cannot be driven; ``estimate`` builds its true model (with
+a payload at the tool) and its nominal, mis-estimated one. The controller's model of such an arm
+comes from MuJoCo on that nominal MJCF.
+
+Imports numpy and mujoco only.
 """

@@ -34,7 +34,13 @@ POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo still accepts as a body
 
 
 def models_dir() -> Path:
-    """The shipped MJCF models (``models/`` in the source tree, the package ``afsmc._models``)."""
+    """The shipped MJCF models (``models/`` in the source tree, the package ``afsmc._models``).
+
+    A source checkout's own ``models/`` wins, so that an editable install made from another
+    checkout never hides the files of the tree that is imported."""
+    source = Path(__file__).resolve().parents[2] / "models"
+    if (source / "__init__.py").is_file() and (source / MODEL_FILE).is_file():
+        return source
     return Path(str(resources.files("afsmc._models")))
 
 

@@ -50,6 +50,11 @@ Kind = Literal["scenario", "sweep"]
 
 
 def scenarios_dir() -> Path:
+    """``scenarios/`` of the source tree that is imported (an editable install made from another
+    checkout must not hide its files), else the installed package ``afsmc._scenarios``."""
+    source = Path(__file__).resolve().parents[2] / "scenarios"
+    if (source / "__init__.py").is_file() and (source / "paper").is_dir():
+        return source
     return Path(str(resources.files("afsmc._scenarios")))
 
 

@@ -1,0 +1,126 @@
+"""The true and the nominal (mis-estimated) model of any arm: its MJCF, edited through MjSpec.
+
+``arm_spec`` builds the plant's model of an ``ArmSource`` (the file, a payload at the tool, the
+time step) and, with a ``Misestimate``, the controller's model: the same MJCF with every body's
+mass and inertia scaled (globally and per body), lengths scaled (body, site and geom positions
+and the centres of mass: the Jacobian of the nominal model is wrong, as in the paper), centres
+of mass moved, and the payload the controller believes it holds. The inertials are first made
+explicit from the compiled file, so an MJCF whose inertia MuJoCo derives from its geoms is
+scaled as compiled, not re-derived.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from afsmc.arm.chain import ArmError, ArmSource
+
+__all__ = ["PAYLOAD_BODY", "POINT_INERTIA", "Misestimate", "Payload3", "arm_spec",
+           "explicit_inertials", "set_payload"]
+
+PAYLOAD_BODY = "afsmc_payload"
+POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo accepts as a body inertia
+
+
+@dataclass(frozen=True)
+class Payload3:
+    """A point mass ``mass`` (kg) held at ``offset`` (m) from the tool, in the tool frame."""
+
+    mass: float
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Misestimate:
+    """The controller's model error: global ``mass_scale``, ``inertia_scale`` (on top of the
+    mass scale) and ``length_scale``; ``body_mass_scale`` and ``com_offset`` (m, body frame)
+    per body name; ``payload`` it believes it holds."""
+
+    mass_scale: float = 1.0
+    inertia_scale: float = 1.0
+    length_scale: float = 1.0
+    body_mass_scale: tuple[tuple[str, float], ...] = ()
+    com_offset: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+    payload: Payload3 | None = None
+
+
+def explicit_inertials(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
+    """Write the compiled mass, centre of mass, orientation and principal inertia of every body
+    into ``spec`` as explicit inertials (in place)."""
+    for body in spec.bodies[1:]:
+        i = model.body(body.name).id
+        body.explicitinertial = True
+        body.mass = float(model.body_mass[i])
+        body.ipos = model.body_ipos[i].copy()
+        body.iquat = model.body_iquat[i].copy()
+        body.inertia = model.body_inertia[i].copy()
+        body.fullinertia = [np.nan] * 6
+
+
+def _tool_frame(spec: mujoco.MjSpec, source: ArmSource):
+    """(parent body spec, position, orientation) of the tool in its body's frame."""
+    site = spec.site(source.tool)
+    if site is not None:
+        return site.parent, np.array(site.pos, float), np.array(site.quat, float)
+    body = spec.body(source.tool)
+    if body is None:
+        raise ArmError(f"{source.mjcf}: tool {source.tool!r} is neither a site nor a body")
+    return body, np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def set_payload(spec: mujoco.MjSpec, source: ArmSource, payload: Payload3 | None) -> None:
+    """Put (or empty) the payload body at the tool: a point mass at the offset in the tool
+    frame. The body is always there (mass 0 when empty) so a grasp edits a compiled model."""
+    parent, pos, quat = _tool_frame(spec, source)
+    body = spec.body(PAYLOAD_BODY)
+    if body is None:
+        body = parent.add_body(name=PAYLOAD_BODY)
+        body.explicitinertial = True
+    offset = np.zeros(3) if payload is None else np.asarray(payload.offset, float)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat / np.linalg.norm(quat))
+    body.pos = pos + rot.reshape(3, 3) @ offset
+    mass = 0.0 if payload is None else float(payload.mass)
+    body.mass = mass
+    body.ipos = [0.0, 0.0, 0.0]
+    body.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
+
+
+def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
+             misestimate: Misestimate | None = None, timestep: float | None = None
+             ) -> mujoco.MjSpec:
+    """The MJCF of ``source`` as an MjSpec: the file with the payload body at the tool (and,
+    with ``misestimate``, the controller's model of it: ``payload`` is then ignored for the
+    misestimate's own)."""
+    spec = mujoco.MjSpec.from_file(str(source.mjcf))
+    if timestep is not None:
+        spec.option.timestep = timestep
+    if misestimate is None:
+        set_payload(spec, source, payload)
+        return spec
+    e = misestimate
+    explicit_inertials(spec, spec.compile())
+    names = {b.name for b in spec.bodies}
+    for name, _ in (*e.body_mass_scale, *e.com_offset):
+        if name not in names:
+            raise ArmError(f"nominal: no body named {name!r} in {source.mjcf}")
+    per_body = dict(e.body_mass_scale)
+    offsets = dict(e.com_offset)
+    L = e.length_scale
+    for body in spec.bodies[1:]:
+        k = e.mass_scale * per_body.get(body.name, 1.0)
+        body.pos = np.array(body.pos) * L
+        body.ipos = np.array(body.ipos) * L + np.asarray(offsets.get(body.name, (0, 0, 0)))
+        body.mass = body.mass * k
+        body.inertia = np.array(body.inertia) * k * e.inertia_scale * L * L
+    for site in spec.sites:
+        site.pos = np.array(site.pos) * L
+    for geom in spec.geoms:
+        geom.pos = np.array(geom.pos) * L
+        if not np.isnan(geom.fromto[0]):
+            geom.fromto = np.array(geom.fromto) * L
+    set_payload(spec, source, e.payload)
+    return spec
