@@ -19,7 +19,7 @@ import numpy as np
 from afsmc.arm.chain import ArmError, ArmSource
 
 __all__ = ["PAYLOAD_BODY", "POINT_INERTIA", "Misestimate", "Payload3", "arm_spec",
-           "explicit_inertials", "set_payload"]
+           "explicit_inertials", "place_payload", "set_payload"]
 
 PAYLOAD_BODY = "afsmc_payload"
 POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo accepts as a body inertia
@@ -124,3 +124,25 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
             geom.fromto = np.array(geom.fromto) * L
     set_payload(spec, source, e.payload)
     return spec
+
+
+def place_payload(model: mujoco.MjModel, data: mujoco.MjData, tool: str,
+                  payload: Payload3 | None) -> None:
+    """Grasp (``payload``) or release (None) on a compiled model in place, keeping the state:
+    the payload body moves to the offset in the tool frame and takes the mass, as
+    ``set_payload`` does on a spec; then MuJoCo's derived constants and the forward pass."""
+    body = model.body(PAYLOAD_BODY).id
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool)
+    pos, quat = ((model.site_pos[site], model.site_quat[site]) if site >= 0
+                 else (np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])))
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    offset = np.zeros(3) if payload is None else np.asarray(payload.offset, float)
+    mass = 0.0 if payload is None else float(payload.mass)
+    model.body_pos[body] = pos + rot.reshape(3, 3) @ offset
+    model.body_mass[body] = mass
+    model.body_inertia[body] = POINT_INERTIA if mass > 0 else 0.0
+    qpos, qvel = data.qpos.copy(), data.qvel.copy()
+    mujoco.mj_setConst(model, data)
+    data.qpos[:], data.qvel[:] = qpos, qvel
+    mujoco.mj_forward(model, data)
