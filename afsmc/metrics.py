@@ -24,6 +24,7 @@ import numpy as np
 __all__ = [
     "CHATTER_CUTOFF_HZ",
     "after",
+    "arm_summary",
     "chattering_index",
     "chattering_index_of",
     "control_effort",
@@ -119,3 +120,22 @@ def summary(
         "effort_2": float(eff[1]),
         "t_transient": float(t[late][0]) if late.any() else float("nan"),
     }
+
+
+def arm_summary(t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float,
+                t_transient: float | None = None, *, every: int = 1) -> dict[str, float]:
+    """``summary`` of a run of any arm (m task axes, n joints): its row, plus the third axis
+    (``max_abs_e_z``, ``rms_e_z``), each joint beyond the second (``max_abs_tau_j``,
+    ``chattering_j``) and ``max_e``, the largest |e| (Euclidean, m) after the transient."""
+    row = summary(t, e, tau, dt, t_transient, every=every)
+    late = after(t, t_transient)
+    axes = ("x", "y", "z")
+    for i in range(2, e.shape[1]):
+        row[f"max_abs_e_{axes[i]}"] = float(max_abs(e[late])[i])
+        row[f"rms_e_{axes[i]}"] = float(rms(e[late])[i])
+    mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
+    for j in range(2, tau.shape[1]):
+        row[f"max_abs_tau_{j + 1}"] = float(mt[j])
+        row[f"chattering_{j + 1}"] = float(ci[j])
+    row["max_e"] = float(np.linalg.norm(e[late], axis=1).max()) if late.any() else np.nan
+    return row

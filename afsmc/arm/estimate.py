@@ -95,7 +95,11 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
     """The MJCF of ``source`` as an MjSpec: the file with the payload body at the tool (and,
     with ``misestimate``, the controller's model of it: ``payload`` is then ignored for the
     misestimate's own)."""
-    spec = mujoco.MjSpec.from_file(str(source.mjcf))
+    try:
+        spec = mujoco.MjSpec.from_file(str(source.mjcf))
+    except ValueError as exc:
+        raise ArmError(f"{source.mjcf}: MuJoCo cannot read it: {' '.join(str(exc).split())}"
+                       ) from None
     if timestep is not None:
         spec.option.timestep = timestep
     if misestimate is None:

@@ -44,6 +44,7 @@ from afsmc.check.rounding import first_rounding_tie
 from afsmc.check.tolerances import TOLERANCES
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
+from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.events import payload_per_row
 from afsmc.sim.result import RunResult
 
@@ -73,6 +74,10 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
     r = data.result
     if r.steps < 2:
         raise UserError(f"{name}: the log holds fewer than two steps")
+    if isinstance(scn, ArmScenario):  # any other arm: checked against Pinocchio
+        from afsmc.check.arm_validate import validate_arm_log
+
+        return validate_arm_log(data, scn, name=name, trajectory=trajectory)
     every = int(r.info.get("every", 1))  # type: ignore[call-overload]
     try:
         analytic = AnalyticModel.of_scenario(scn)

@@ -107,6 +107,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 ["chattering C_j, mean |dtau_j| per step (N m)", m["chattering_1"],
                  m["chattering_2"]],
             ]))
+            if "max_e" in m:  # any arm: every axis and joint are in the log's metrics
+                print(f"max |e| (Euclidean, {len(r.x[0])} axes) after the transient: "
+                      f"{m['max_e']:.3g} m; max |tau| over {len(r.tau[0])} joints: "
+                      f"{m['max_abs_tau']:.3g} N m")
         size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
         print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")
     if r.status == "interrupted":

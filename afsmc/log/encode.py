@@ -16,6 +16,7 @@ import numpy as np
 
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
+from afsmc.log.arm_scene import arm_viewer_messages
 from afsmc.log.rows import FIXED64, LENGTH_DELIMITED, RowEncoder, tag, varint, varint_columns
 from afsmc.log.scene import viewer_messages
 from afsmc.sim.result import RunResult
@@ -115,7 +116,7 @@ def _varint_field(number: int, values: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def _joint_states(n: int, ns: np.ndarray, q: np.ndarray, qd: np.ndarray,
-                  tau: np.ndarray) -> list[bytes]:
+                  tau: np.ndarray, names: tuple[str, ...] = S.JOINT_NAMES) -> list[bytes]:
     """foxglove.JointStates {timestamp = 1 (seconds = 1, nanos = 2), joints = 2 (name = 1,
     position = 2, velocity = 3, effort = 5)} per row: the bytes foxglove-sdk's own encoder
     writes."""
@@ -124,7 +125,7 @@ def _joint_states(n: int, ns: np.ndarray, q: np.ndarray, qd: np.ndarray,
     enc = RowEncoder(n).const(tag(1, LENGTH_DELIMITED)).block(stamp_len[:, None])
     for cols, lengths in parts:
         enc.ragged(cols, lengths)
-    for i, name in enumerate(S.JOINT_NAMES):
+    for i, name in enumerate(names):
         name_field = tag(1, LENGTH_DELIMITED) + varint(len(name)) + name.encode()
         enc.const(tag(2, LENGTH_DELIMITED) + varint(len(name_field) + 27) + name_field)
         enc.double(2, q[:, i]).double(3, qd[:, i]).double(5, tau[:, i])
@@ -140,9 +141,13 @@ def _adaptation(n: int, t: np.ndarray, state: np.ndarray, labels: tuple[str, ...
     return enc.rows()
 
 
-def encode_run(result: RunResult, *, arm: ArmParams, payload0: Payload | None,
+def encode_run(result: RunResult, *, arm: ArmParams | None, payload0: Payload | None,
                every: int = 1, viewer_rate: float = 50.0) -> EncodedRun:
-    """Every message of ``result``'s log, encoded. ``arm`` and ``payload0`` draw the scene."""
+    """Every message of ``result``'s log, encoded. ``arm`` and ``payload0`` draw the scene of
+    the paper's arm; a run of any other arm (``info["engine"] == "arm"``) is drawn from its
+    model (``afsmc.log.arm_scene``), with its own joint names and m task axes."""
+    any_arm = result.info.get("engine") == "arm"
+    names = tuple(result.info["joints"]) if any_arm else S.JOINT_NAMES  # type: ignore[arg-type]
     n = finite_rows(result)
     keep = slice(0, n, max(1, every))
     t = result.t[keep]
@@ -152,7 +157,7 @@ def encode_run(result: RunResult, *, arm: ArmParams, payload0: Payload | None,
     terms = tuple(result.terms)
     labels = tuple(result.state_labels)
     data: dict[str, list[bytes]] = {topic: [] for topic in S.DATA_TOPICS} if m == 0 else {
-        S.JOINT_STATES: _joint_states(m, ns, col["q"], col["qd"], col["tau"]),
+        S.JOINT_STATES: _joint_states(m, ns, col["q"], col["qd"], col["tau"], names),
         S.TASK: _fields(RowEncoder(m), S.task_fields(), [
             t, col["x"], col["x_des"], col["xd"], col["xd_des"], col["e"], col["s"]]).rows(),
         S.CONTROL: _fields(RowEncoder(m), S.control_fields(terms), [
@@ -161,7 +166,13 @@ def encode_run(result: RunResult, *, arm: ArmParams, payload0: Payload | None,
         S.DISTURBANCE: _fields(RowEncoder(m), S.disturbance_fields(), [
             t, col["F_ext"], col["tau_ext"]]).rows(),
     }
-    viewer = viewer_messages(result, n, arm=arm, payload0=payload0, viewer_rate=viewer_rate)
+    if any_arm:
+        viewer = arm_viewer_messages(result, n, model_xml=str(result.info["model_xml"]),
+                                     viewer_rate=viewer_rate)
+    else:
+        assert arm is not None, "the paper arm's scene needs its parameters"
+        viewer = viewer_messages(result, n, arm=arm, payload0=payload0,
+                                 viewer_rate=viewer_rate)
     return EncodedRun(channels(terms, labels), ns.tolist(), data, viewer, n)
 
 

@@ -6,9 +6,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afsmc import __version__, log, metrics
+from afsmc.errors import UserError
+from afsmc.scenario.arm_build import run_arm
+from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
 from afsmc.scenario.build import run
 from afsmc.scenario.files import to_yaml
-from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 
 __all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log", "versions"]
@@ -29,25 +31,30 @@ class LoggedRun:
     write_seconds: float = 0.0
 
 
-def default_log_path(scn: Scenario, root: Path | str = "logs") -> Path:
+def default_log_path(scn: AnyScenario, root: Path | str = "logs") -> Path:
     return Path(scn.log.path) if scn.log.path else Path(root) / f"{scn.name}.mcap"
 
 
-def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
+def run_and_log(scn: AnyScenario, out: Path | str | None, *, progress=None,
                 backend: str | None = None, write=None) -> LoggedRun:
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
     a failed or interrupted run, so what happened can be inspected. ``write``: what writes it
     (default ``afsmc.log.write``; ``afsmc run --live`` passes a server's publish_and_write)."""
+    if isinstance(scn, ArmScenario):
+        if backend not in (None, "mujoco"):
+            raise UserError(f"--backend {backend}: an arm from an MJCF runs on MuJoCo only")
+        return log_result(scn, run_arm(scn, progress=progress), out, write=write)
     return log_result(scn, run(scn, progress=progress, backend=backend), out, write=write)
 
 
-def log_result(scn: Scenario, result: RunResult, out: Path | str | None, *,
+def log_result(scn: AnyScenario, result: RunResult, out: Path | str | None, *,
                write=None) -> LoggedRun:
     """The metrics row of a finished run of ``scn``, and its log written to ``out`` (None: no
     log): what ``run_and_log`` does after the run, also for the runs of a batch."""
     import time
 
-    row = metrics.summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
+    summary = metrics.arm_summary if isinstance(scn, ArmScenario) else metrics.summary
+    row = summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
     if out is None:
         return LoggedRun(result, row, None)
     t0 = time.perf_counter()

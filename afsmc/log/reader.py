@@ -111,6 +111,7 @@ def _read(p: Path) -> LogData:
     events: list[EventRecord] = []
     counts = dict.fromkeys(topics, 0)
     task_keys = [f.name for f in S.task_fields()[1:]]
+    joint_names: list[str] = []
     with _open(p) as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, msg in reader.iter_decoded_messages(topics=list(S.TOPICS)):
@@ -131,6 +132,8 @@ def _read(p: Path) -> LogData:
                 columns["F_ext"].append(list(msg.F_ext))
                 columns["tau_ext"].append(list(msg.tau_ext))
             elif topic == S.JOINT_STATES:
+                if not joint_names:
+                    joint_names = [j.name for j in msg.joints]
                 columns["q"].append([j.position for j in msg.joints])
                 columns["qd"].append([j.velocity for j in msg.joints])
             elif topic == S.EVENTS:
@@ -148,18 +151,25 @@ def _read(p: Path) -> LogData:
     lengths = {k: len(v) for k, v in columns.items()} | {"state": len(state)}
     if any(length != n for length in lengths.values()):
         raise UserError(f"{p}: topics disagree on the number of steps {lengths}")
-    series = {k: np.asarray(v, dtype=float).reshape(n, 2) for k, v in columns.items()}
+    series = {k: _rows(v, n) for k, v in columns.items()}
     result = RunResult(
         name=run.get("scenario", ""), controller=run.get("controller", ""),
         dt=float(run.get("dt", "nan")) * int(run.get("every", "1")),
         t=np.asarray(times, dtype=float), series=series,
-        terms={k: np.asarray(v, dtype=float).reshape(n, 2) for k, v in terms.items()},
+        terms={k: _rows(v, n) for k, v in terms.items()},
         state=np.asarray(state, dtype=float).reshape(n, len(labels)), state_labels=labels,
         status=run.get("status", ""), message=run.get("message", ""), events=events,
         info={"seed": run.get("seed"), "backend": run.get("backend"),
-              "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan"))})
+              "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan")),
+              "joints": tuple(joint_names)})
     _arm_from_scenario(result, attachments.get(S.ATTACHMENT_SCENARIO, b""))
     return LogData(result, metadata, attachments, topics, counts)
+
+
+def _rows(values: list, n: int) -> np.ndarray:
+    """(n, width) from n rows (the paper's arm: 2 wide; any arm: m task axes, n joints)."""
+    arr = np.asarray(values, dtype=float)
+    return arr.reshape(n, -1) if n else np.zeros((0, 2))
 
 
 def _arm_from_scenario(result: RunResult, scenario_yaml: bytes) -> None:

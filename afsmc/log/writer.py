@@ -138,7 +138,8 @@ def write(
     no file.
     """
     with ctrl_c_deferred() as pressed:
-        arm, payload0 = scene_inputs(result, arm, payload0)
+        if result.info.get("engine") != "arm":  # any other arm is drawn from its model
+            arm, payload0 = scene_inputs(result, arm, payload0)
         encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
                              viewer_rate=viewer_rate)
         log_file = LogFile(path, encoded)

@@ -17,7 +17,8 @@ from pydantic import ValidationError
 
 from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
 from afsmc.errors import UserError
-from afsmc.scenario.schema import Scenario, validate_scenario
+from afsmc.scenario.arm_schema import AnyScenario, validate_any
+from afsmc.scenario.schema import Scenario
 
 __all__ = [
     "apply_overrides",
@@ -128,13 +129,13 @@ def apply_overrides(raw: dict[str, Any], overrides: list[tuple[str, Any]]) -> di
     return data
 
 
-def scenario_from_dict(raw: Any, *, source: str = "scenario") -> Scenario:
+def scenario_from_dict(raw: Any, *, source: str = "scenario") -> AnyScenario:
     """Validate a parsed scenario; errors as ``source: field: reason``."""
     if not isinstance(raw, dict):
         kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
         raise UserError(f"{source}: the scenario is {kind}")
     try:
-        return validate_scenario(raw)
+        return validate_any(raw)
     except UnknownLaw as exc:
         raise UserError(f"{source}: controller: {exc}") from None
     except ValidationError as exc:
@@ -228,7 +229,8 @@ def _blame_override(exc: ValidationError, raw: dict[str, Any],
     return None
 
 
-def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None) -> Scenario:
+def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None
+                  ) -> AnyScenario:
     """Read, override and validate a scenario file. An error that an override causes names
     the ``--set``, one of the file names the file."""
     raw = read_yaml(path)
@@ -238,7 +240,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         return scenario_from_dict(raw, source=source)
     data = apply_overrides(raw, overrides)
     try:
-        return validate_scenario(data)
+        return validate_any(data)
     except UnknownLaw as exc:
         flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
                      if k in ("controller", "controller.type")), source)
@@ -252,7 +254,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         raise UserError(f"{flags}: {format_validation_error(exc)}") from None
 
 
-def to_yaml(scenario: Scenario) -> str:
+def to_yaml(scenario: AnyScenario) -> str:
     """The resolved scenario (every default filled in) as YAML: what runs and what is logged."""
     data = scenario.model_dump(mode="json", by_alias=True)
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)

@@ -9,6 +9,7 @@ from afsmc.arm import kinematics as kin
 from afsmc.arm.params import ArmParams, InvalidParameter, Payload
 from afsmc.control import TaskSpaceController
 from afsmc.errors import UserError
+from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
 from afsmc.scenario.objects import (
     make_controller,
     make_trajectory,
@@ -64,15 +65,20 @@ def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarra
     return trajectory, controller, q0, qd0
 
 
-def load_checked(path, overrides=None) -> Scenario:
-    """``scenario_file.load_scenario`` plus ``preflight``; errors name the file and the field."""
+def load_checked(path, overrides=None) -> AnyScenario:
+    """``scenario_file.load_scenario`` plus ``preflight`` (``arm_preflight`` for any other
+    arm); errors name the file and the field."""
     from pathlib import Path
 
+    from afsmc.scenario.arm_build import arm_preflight
     from afsmc.scenario.files import load_scenario
 
     scn = load_scenario(path, overrides)
     try:
-        preflight(scn)
+        if isinstance(scn, ArmScenario):
+            arm_preflight(scn)
+        else:
+            preflight(scn)
     except UserError as exc:
         raise UserError(f"{Path(path).name}: {exc}") from None
     return scn

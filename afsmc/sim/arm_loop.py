@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from afsmc.arm.chain import ArmSource, Chain
+from afsmc.arm.chain import ArmError, ArmSource, Chain
 from afsmc.arm.estimate import Payload3, arm_spec, place_payload
 from afsmc.arm.mjcf import exact_xml
 from afsmc.arm.task_model import NominalArm
@@ -61,7 +61,11 @@ class ArmPlant:
         self.source = source
         self.payload = payload
         self.spec = arm_spec(source, payload=payload, timestep=timestep)
-        self.model = self.spec.compile()
+        try:
+            self.model = self.spec.compile()
+        except ValueError as exc:
+            raise ArmError(f"{source.mjcf}: MuJoCo cannot compile it: "
+                           f"{' '.join(str(exc).split())}") from None
         self.chain = Chain.of(self.model, source.tool, source.joints, where=str(source.mjcf))
         self.data = mujoco.MjData(self.model)
         self.timestep = float(self.model.opt.timestep)

@@ -30,13 +30,15 @@ METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chatter
 
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     """Run one sample (in a worker or in-process); always returns a row, never raises."""
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import build
     from afsmc.scenario.files import scenario_from_dict
 
     t0 = time.perf_counter()
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
-        setup = build(scn)  # its preflight refuses a bad path or gain (UserError)
+        # its preflight refuses a bad path or gain (UserError)
+        setup = build(paper_arm_only(scn, "a sweep"))
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
@@ -72,6 +74,7 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
     alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
     from afsmc.log.logged_run import log_result
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
@@ -82,7 +85,7 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         t0 = time.perf_counter()
         try:
             scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
-            setup = build(scn)
+            setup = build(paper_arm_only(scn, "a sweep"))
             key = batch_key(setup.simulate_kwargs())
         except UserError as exc:
             rows[sample.run_id] = _error_row(sample, "invalid", str(exc))
@@ -138,13 +141,14 @@ def _row(sample: Sample, logged) -> dict[str, Any]:
 
 def _warm_engine() -> None:
     """Load the compiled engine (numba's cached machine code) in this process."""
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import build
     from afsmc.scenario.files import load_scenario
     from afsmc.scenario.shipped import scenario_path
     from afsmc.sim.batch import simulate_batch
 
     scn = load_scenario(scenario_path("paper/step3_2_afsmc80.yaml"), [("duration", 0.002)])
-    simulate_batch([build(scn).simulate_kwargs()], full=False)
+    simulate_batch([build(paper_arm_only(scn, "a sweep")).simulate_kwargs()], full=False)
 
 
 def default_batch(total: int, workers: int) -> int:

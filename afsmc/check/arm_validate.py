@@ -1,0 +1,204 @@
+"""Validate a log of any arm against Pinocchio, using nothing but the log (``afsmc validate``).
+
+Pinocchio is built from the log's own ``model.xml`` (``afsmc.check.pinocchio_model``), once per
+payload the run held (the payload body edited in the attached model, as the plant did). Checks:
+
+- model: ``model`` (M, bias, tool Jacobian, relative) and ``forward_dynamics`` (MuJoCo's qacc
+  under the logged tau and tau_ext against Pinocchio's ABA, the unexplained force relative) at
+  up to 400 logged states, with the payload held at each;
+- log: ``tip_sensor`` (the logged tool point against Pinocchio's forward kinematics, m) and
+  ``tau_ext`` (the logged tau_ext against J_pin^T F_ext, N m);
+- dynamic: ``replay_q``, ``replay_qd``: from each logged state, one classical RK4 step of
+  Pinocchio's ABA under the logged tau and tau_ext (held over the step, as the plant holds them;
+  joint damping added) must land on the next logged state; not applicable to a thinned log.
+  ``trajectory_q``, ``trajectory_tip``, ``trajectory_tau``: the attached scenario rerun,
+  compared at the logged times (``trajectory=False`` skips it).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from afsmc.arm.chain import ArmSource, Chain
+from afsmc.arm.estimate import Payload3, set_payload
+from afsmc.arm.mjcf import exact_xml
+from afsmc.check.checks import Check, ValidationReport
+from afsmc.check.pinocchio_model import PINOCCHIO_TOLERANCE, PinocchioArm
+from afsmc.errors import UserError
+from afsmc.log import LogData
+from afsmc.scenario.arm_schema import ArmScenario
+from afsmc.sim.events import is_due
+from afsmc.sim.plant import rk4_step
+
+__all__ = ["ARM_TOLERANCES", "validate_arm_log"]
+
+ARM_TOLERANCES = {"model": PINOCCHIO_TOLERANCE, "forward_dynamics": PINOCCHIO_TOLERANCE,
+                  "tip_sensor": 1e-12, "tau_ext": 1e-9, "replay_q": 1e-12, "replay_qd": 1e-9,
+                  "trajectory_q": 1e-8, "trajectory_tip": 1e-8, "trajectory_tau": 1e-5}
+MODEL_STATES = 400
+
+
+def _payload(spec) -> Payload3 | None:
+    if spec is None:
+        return None
+    o = spec.offset
+    return Payload3(float(spec.mass), (float(o[0]), float(o[1]), float(o[2])))
+
+
+def _held(scn: ArmScenario, t: np.ndarray) -> list[Payload3 | None]:
+    """The payload held over [t_k, t_k+1] at each logged row."""
+    events = sorted(scn.plant.events, key=lambda ev: ev.t)
+    out, now, i = [], _payload(scn.plant.payload), 0
+    for tk in t:
+        while i < len(events) and is_due(events[i].t, float(tk)):
+            now, i = _payload(events[i].grasp), i + 1
+        out.append(now)
+    return out
+
+
+class _Models:
+    """MuJoCo and Pinocchio of the attached model, per payload held."""
+
+    def __init__(self, model_xml: str, tool: str, joints: tuple[str, ...] | None) -> None:
+        self.xml, self.tool, self.joints = model_xml, tool, joints
+        self.cache: dict[Payload3 | None, tuple[mujoco.MjModel, Chain, PinocchioArm]] = {}
+
+    def of(self, payload: Payload3 | None):
+        if payload not in self.cache:
+            spec = mujoco.MjSpec.from_string(self.xml)
+            set_payload(spec, ArmSource("log", Path("model.xml"), self.tool), payload)
+            xml = exact_xml(spec)
+            model = mujoco.MjModel.from_xml_string(xml)
+            chain = Chain.of(model, self.tool, self.joints, where="model.xml")
+            self.cache[payload] = (model, chain, PinocchioArm.build(xml, chain))
+        return self.cache[payload]
+
+
+def _check(name: str, kind: str, res: np.ndarray, detail: str) -> Check:
+    return Check(name, kind, float(res.max()), float(np.percentile(res, 99)),
+                 ARM_TOLERANCES[name], detail)
+
+
+def validate_arm_log(data: LogData, scn: ArmScenario, *, name: str = "log",
+                     trajectory: bool = True) -> ValidationReport:
+    import pinocchio as pin
+
+    if not data.model_xml:
+        raise UserError(f"{name}: the log has no model.xml attachment")
+    r = data.result
+    every = int(r.info.get("every", 1))  # type: ignore[call-overload]
+    arm = scn.plant.arm
+    tool = arm.tool if not isinstance(arm, str) else "tool"
+    joints = None if isinstance(arm, str) or arm.joints is None else tuple(arm.joints)
+    models = _Models(data.model_xml, tool, joints)
+    held = _held(scn, r.t)
+    _, chain0, _ = models.of(held[0])
+    axes = list(chain0.axes)
+    rows = np.unique(np.linspace(0, r.steps - 1, min(MODEL_STATES, r.steps)).astype(int))
+    res = {k: np.zeros(r.steps) for k in ("model", "fd", "tip", "tau_ext")}
+    for k in range(r.steps):
+        model, chain, pa = models.of(held[k])
+        pm, pd = pa.pin_model, pa.pin_model.createData()
+        q, v = r.q[k], r.qd[k]
+        pin.forwardKinematics(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        x = pd.oMf[pa.tool_frame].translation[axes]
+        res["tip"][k] = np.abs(x - r.x[k]).max()
+        pin.computeJointJacobians(pm, pd, q)
+        J = np.reshape(pin.getFrameJacobian(pm, pd, pa.tool_frame,
+                                            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
+                       (6, pm.nv))[axes]
+        res["tau_ext"][k] = np.abs(J.T @ r.F_ext[k] - r.tau_ext[k]).max()
+        if k in rows:
+            res["model"][k], res["fd"][k] = _model_at(model, chain, pa, q, v, r.tau[k],
+                                                      r.tau_ext[k])
+    checks = [
+        _check("model", "model", res["model"][rows], "M, bias, J: Pinocchio against the "
+               "attached MuJoCo model at the logged states (relative)"),
+        _check("forward_dynamics", "model", res["fd"][rows], "MuJoCo qacc under the logged "
+               "torques against Pinocchio's ABA (relative)"),
+        _check("tip_sensor", "log", res["tip"], "logged tool point against Pinocchio's x(q) (m)"),
+        _check("tau_ext", "log", res["tau_ext"], "logged tau_ext against J_pin^T F_ext (N m)"),
+    ]
+    checks += _replay(r, models, held, every)
+    if not trajectory:
+        checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")
+                   for n in ("trajectory_q", "trajectory_tip", "trajectory_tau")]
+    else:
+        checks += _rerun(scn, r, every)
+    return ValidationReport(name, checks, ["independent model: Pinocchio " + pin.__version__])
+
+
+def _model_at(model, chain, pa: PinocchioArm, q, v, tau, tau_ext) -> tuple[float, float]:
+    """(M, bias, J residual; forward-dynamics residual) at one logged state."""
+    import pinocchio as pin
+
+    pm, pd = pa.pin_model, pa.pin_model.createData()
+    d = mujoco.MjData(model)
+    d.qpos[chain.qpos], d.qvel[chain.dof] = q, v
+    d.ctrl[chain.actuator] = tau / chain.gear
+    d.qfrc_applied[chain.dof] = tau_ext
+    mujoco.mj_forward(model, d)
+    nv = model.nv
+    M = np.zeros((nv, nv))
+    mujoco.mj_fullM(model, d, M)
+    Mp = np.reshape(pin.crba(pm, pd, q), (nv, nv))
+    Mp = np.triu(Mp) + np.triu(Mp, 1).T
+    h = pin.rnea(pm, pd, q, v, np.zeros(nv)) + pm.damping * v
+    jacp = np.zeros((3, nv))
+    mujoco.mj_jac(model, d, jacp, None, chain.tool_point(d), chain.tool_body)
+    pin.computeJointJacobians(pm, pd, q)
+    Jp = np.reshape(pin.getFrameJacobian(pm, pd, pa.tool_frame,
+                                         pin.ReferenceFrame.LOCAL_WORLD_ALIGNED), (6, nv))[:3]
+    model_res = max(np.abs(M - Mp).max() / np.abs(M).max(),
+                    np.abs(d.qfrc_bias - d.qfrc_passive - h).max() / max(np.abs(h).max(), 1.0),
+                    np.abs(jacp - Jp).max() / max(np.abs(Jp).max(), 1e-12))
+    u = tau + tau_ext
+    qdd = pin.aba(pm, pd, q, v, u - pm.damping * v)
+    scale = max(np.abs(u).max(), np.abs(h).max(), np.abs(M).max() * np.abs(d.qacc).max(), 1.0)
+    return float(model_res), float(np.abs(M @ (d.qacc - qdd)).max() / scale)
+
+
+def _replay(r, models: _Models, held, every: int) -> list[Check]:
+    import pinocchio as pin
+
+    names = {"replay_q": "one RK4 step of Pinocchio's ABA from each logged state (rad)",
+             "replay_qd": "one RK4 step of Pinocchio's ABA from each logged state (rad/s)"}
+    if every > 1:
+        why = f"log.every = {every}: the torques between logged rows are unknown"
+        return [Check.not_applicable(n, "dynamic", ARM_TOLERANCES[n], why, d)
+                for n, d in names.items()]
+    dt = float(r.info.get("control_dt", r.dt))
+    res_q, res_qd = np.zeros(r.steps - 1), np.zeros(r.steps - 1)
+    for k in range(r.steps - 1):
+        _, _, pa = models.of(held[k])
+        pm, pd = pa.pin_model, pa.pin_model.createData()
+
+        def accel(q, v, u, pm=pm, pd=pd):
+            return pin.aba(pm, pd, q, v, u - pm.damping * v)
+
+        q, qd = rk4_step(accel, r.q[k], r.qd[k], r.tau[k] + r.tau_ext[k], dt)
+        res_q[k] = np.abs(q - r.q[k + 1]).max()
+        res_qd[k] = np.abs(qd - r.qd[k + 1]).max()
+    return [_check("replay_q", "dynamic", res_q, names["replay_q"]),
+            _check("replay_qd", "dynamic", res_qd, names["replay_qd"])]
+
+
+def _rerun(scn: ArmScenario, r, every: int) -> list[Check]:
+    from afsmc.scenario.arm_build import run_arm
+
+    again = run_arm(scn)
+    idx = np.arange(r.steps) * every
+    if again.steps <= idx[-1]:
+        return [Check("trajectory_q", "dynamic", float("inf"), None, ARM_TOLERANCES[
+            "trajectory_q"], f"the rerun ended after {again.steps} steps: {again.message}")]
+    out = []
+    for name, key, what in (("trajectory_q", "q", "joint angles (rad)"),
+                            ("trajectory_tip", "x", "tool point (m)"),
+                            ("trajectory_tau", "tau", "applied torques (N m)")):
+        res = np.abs(again.series[key][idx] - r.series[key]).max(axis=1)
+        out.append(_check(name, "dynamic", res, f"the scenario rerun in MuJoCo: {what}"))
+    return out

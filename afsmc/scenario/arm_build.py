@@ -1,0 +1,174 @@
+"""An arm scenario (``ArmScenario``) as plain objects for ``simulate_arm``, checked before it
+runs, and the one call that runs it.
+
+``arm_preflight`` refuses, with one line naming the field: an arm the harness cannot drive
+(``afsmc.arm.chain``), vectors of the wrong dimension, a nominal model or gains that cannot be
+built, and a path the true arm cannot follow from its initial posture or that comes within the
+declared manipulability margin of a singular pose (``afsmc.arm.reach``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from afsmc.arm.chain import Chain, arm_source
+from afsmc.arm.estimate import Misestimate, Payload3, arm_spec
+from afsmc.arm.reach import ReachError, check_reach, inverse_kinematics
+from afsmc.arm.task_model import NominalArm
+from afsmc.control.arm_laws import ARM_LAWS, ArmLaw
+from afsmc.errors import UserError
+from afsmc.scenario.arm_schema import ArmScenario
+from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
+from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
+from afsmc.sim.result import RunResult
+from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
+
+__all__ = ["ArmSetup", "arm_preflight", "build_arm", "run_arm"]
+
+PREFLIGHT_SAMPLES = 201
+
+
+@dataclass
+class ArmSetup:
+    plant: ArmPlant
+    law: ArmLaw
+    nominal: NominalArm
+    trajectory: Trajectory
+    q0: np.ndarray
+    qd0: np.ndarray
+    F_ext: np.ndarray
+    events: tuple[ArmEvent, ...]
+    torque_limit: np.ndarray | None
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def _payload(spec) -> Payload3 | None:
+    return None if spec is None else Payload3(float(spec.mass), _xyz(spec.offset))
+
+
+def _vector(value, m: int, where: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (m,):
+        raise UserError(f"{where}: give {m} numbers (the arm's task space has {m} axes)")
+    return arr
+
+
+def _xyz(v) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _trajectory(scn: ArmScenario, m: int) -> Trajectory:
+    tr = scn.trajectory
+    if tr.type == "circle":
+        c = _vector(tr.centre, m, "trajectory.centre")
+        if m == 2:
+            return Circle((float(c[0]), float(c[1])), tr.radius, tr.period, tr.phase)
+        return Circle3(_xyz(c), _xyz(tr.normal), tr.radius, tr.period, tr.phase)
+    if tr.type == "figure_eight":
+        c = _vector(tr.centre, m, "trajectory.centre")
+        amp = (float(tr.amplitude[0]), float(tr.amplitude[1]))
+        if m == 2:
+            return FigureEight((float(c[0]), float(c[1])), amp, tr.period)
+        return FigureEight3(_xyz(c), _xyz(tr.normal), amp, tr.period)
+    if tr.type == "minimum_jerk":
+        return MinimumJerk(tuple(_vector(tr.start, m, "trajectory.start")),
+                           tuple(_vector(tr.goal, m, "trajectory.goal")), tr.move_time, tr.t0)
+    return HoldPoint(tuple(_vector(tr.point, m, "trajectory.point")))
+
+
+def _disturbance(scn: ArmScenario, t: np.ndarray, m: int) -> np.ndarray:
+    """F_ext (N, m) = -T_dX, the paper's convention: T_dX acts on the plant as -T_dX."""
+    T = np.zeros((len(t), m))
+    for i, d in enumerate(scn.disturbance):
+        where = f"disturbance.{i}"
+        if d.type == "sine":
+            amp = _vector(d.amplitude, m, f"{where}.amplitude")
+            T += amp * np.sin(d.omega * t + d.phase)[:, None]
+        else:
+            T += _vector(d.value, m, f"{where}.value")
+    return -T
+
+
+def build_arm(scn: ArmScenario) -> ArmSetup:
+    """Plain objects for ``simulate_arm``; raises ``UserError`` naming the field."""
+    arm = scn.plant.arm
+    source = arm_source(arm if isinstance(arm, str) else arm.model_dump())
+    payload0 = _payload(scn.plant.payload)
+    plant = ArmPlant(source, timestep=scn.dt, payload=payload0)
+    ch = plant.chain
+    if abs(plant.timestep - scn.dt) > 1e-15:
+        raise UserError(f"dt: {scn.dt:g} s is not the model's time step")
+    est = scn.nominal
+    misestimate = Misestimate(
+        mass_scale=est.mass_scale, inertia_scale=est.inertia_scale,
+        length_scale=est.length_scale,
+        body_mass_scale=tuple((k, b.mass_scale) for k, b in est.bodies.items()),
+        com_offset=tuple((k, _xyz(b.com_offset)) for k, b in est.bodies.items()),
+        payload=_payload(est.payload))
+    nominal_model = arm_spec(source, misestimate=misestimate, timestep=scn.dt).compile()
+    try:
+        nominal = NominalArm(nominal_model, Chain.of(nominal_model, source.tool, source.joints),
+                             rcond=scn.controller.regularisation.rcond)
+    except ValueError as exc:
+        raise UserError(f"controller.{exc}") from None
+    q0 = np.asarray(scn.initial.q, dtype=float)
+    if q0.shape != (ch.n,):
+        raise UserError(f"initial.q: give {ch.n} joint angles ({', '.join(ch.joints)})")
+    qd0 = np.zeros(ch.n) if scn.initial.qd is None else np.asarray(scn.initial.qd, dtype=float)
+    if qd0.shape != (ch.n,):
+        raise UserError(f"initial.qd: give {ch.n} joint velocities")
+    trajectory = _trajectory(scn, ch.m)
+    if scn.initial.tip_offset is not None:
+        x0 = trajectory.at(0.0)[0] + _vector(scn.initial.tip_offset, ch.m, "initial.tip_offset")
+        q0, err = inverse_kinematics(plant.model, ch, x0, q0)
+        if err > 1e-6:
+            raise UserError(f"initial.tip_offset: the tool cannot reach X_d(0) + tip_offset "
+                            f"from initial.q ({err:.3g} m away)")
+    try:
+        law = ARM_LAWS[scn.controller.type](scn.controller, m=ch.m, n=ch.n, dt=scn.dt,
+                                            posture=np.asarray(scn.initial.q, dtype=float))
+    except ValueError as exc:
+        raise UserError(f"controller.{exc}") from None
+    n = round(scn.duration / scn.dt) + 1
+    t = np.arange(n) * scn.dt
+    limit = scn.plant.torque_limit
+    events = tuple(ArmEvent(ev.t, _payload(ev.grasp), ev.update_nominal)
+                   for ev in scn.plant.events)
+    info = {"seed": scn.seed, "backend": "mujoco", "model_xml": plant.model_xml,
+            "arm_source": source.name, "tool": source.tool,
+            "payload0": None if payload0 is None else {"mass": payload0.mass,
+                                                       "offset": list(payload0.offset)},
+            "adaptive_parameters": law.state.size,
+            "fuzzy_rules": getattr(getattr(law, "rules", None), "size", 0)}
+    return ArmSetup(plant, law, nominal, trajectory, q0, qd0, _disturbance(scn, t, ch.m),
+                    events, None if limit is None else np.broadcast_to(
+                        np.asarray(limit, dtype=float), (ch.n,)).copy(), info)
+
+
+def arm_preflight(scn: ArmScenario) -> ArmSetup:
+    """``build_arm`` plus the path check: reachable from the initial posture, and a
+    manipulability margin away from singular poses, for the bare tool."""
+    setup = build_arm(scn)  # an arm it cannot drive: ArmError, a UserError
+    ts = np.linspace(0.0, scn.duration, PREFLIGHT_SAMPLES)
+    try:
+        check_reach(setup.plant.model, setup.plant.chain, setup.trajectory.sample(ts)[0], ts,
+                    setup.q0, margin=scn.trajectory.manipulability_margin)
+    except ReachError as exc:
+        raise UserError(f"trajectory: {exc}") from None
+    return setup
+
+
+def run_arm(scn: ArmScenario, *, progress=None) -> RunResult:
+    """Check, build and simulate an arm scenario."""
+    s = arm_preflight(scn)
+    result = simulate_arm(plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
+                          duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
+                          events=s.events, torque_limit=s.torque_limit,
+                          max_error=scn.max_error, name=scn.name)
+    result.info.update(s.info)
+    if progress is not None:
+        progress(result.steps, result.steps)
+    return result

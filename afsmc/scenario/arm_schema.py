@@ -1,0 +1,218 @@
+"""The scenario schema of any arm (``plant.arm``): a shipped arm or an MJCF file, its nominal
+model, an arm law in m task dimensions, 3-D paths.
+
+A scenario whose ``plant`` names an ``arm`` other than the paper's ``two_link_elbow`` is an
+``ArmScenario``; without one (or with ``arm: two_link_elbow``) it is the paper's ``Scenario``,
+unchanged. Vectors of the task space have m entries (3 for a spatial arm, 2 for a planar one);
+the number is checked against the arm when it is built (``arm_build``).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, SerializeAsAny, create_model, model_validator
+
+from afsmc.control.arm_laws import ARM_LAWS, ArmLawSpec
+from afsmc.control.registry import UnknownLaw
+from afsmc.control.spec import Finite, NonNeg, Pos, Strict
+from afsmc.scenario.schema import Log, Scenario, validate_scenario
+
+__all__ = ["AnyScenario", "ArmScenario", "arm_scenario_model", "is_arm_scenario",
+           "paper_arm_only", "validate_any", "validate_arm_scenario"]
+
+Vec = Annotated[list[Finite], Field(min_length=2, max_length=3)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+
+
+class ArmFile(Strict):
+    """An MJCF file: its ``tool`` (site or body) and optionally the driven ``joints``."""
+
+    mjcf: str
+    tool: str
+    joints: list[str] | None = None
+
+
+class Payload3Spec(Strict):
+    """A point mass (kg) held at ``offset`` (m) from the tool, in the tool frame."""
+
+    mass: NonNeg
+    offset: Vec3 = [0.0, 0.0, 0.0]
+
+
+class ArmEventSpec(Strict):
+    t: NonNeg
+    grasp: Payload3Spec | None = None
+    release: bool = False
+    update_nominal: bool = False
+
+    @model_validator(mode="after")
+    def _one_action(self) -> ArmEventSpec:
+        if (self.grasp is None) == (not self.release):
+            raise ValueError("give exactly one of grasp: {...} or release: true")
+        return self
+
+
+class ArmPlant(Strict):
+    """The true arm: ``arm`` (a shipped name or {mjcf, tool, joints}), ``payload`` held from
+    t = 0, ``events``, ``torque_limit`` (N m, one or n numbers)."""
+
+    arm: str | ArmFile
+    payload: Payload3Spec | None = None
+    events: list[ArmEventSpec] = []
+    torque_limit: Pos | list[Pos] | None = None
+
+
+class BodyEstimate(Strict):
+    mass_scale: Pos = 1.0
+    com_offset: Vec3 = [0.0, 0.0, 0.0]  # m, in the body frame
+
+
+class ArmNominal(Strict):
+    """The controller's model: the same MJCF with masses, inertias and lengths scaled, per
+    ``bodies`` mass scales and centre-of-mass offsets, and the payload it believes held."""
+
+    mass_scale: Pos = 1.0
+    inertia_scale: Pos = 1.0
+    length_scale: Pos = 1.0
+    bodies: dict[str, BodyEstimate] = {}
+    payload: Payload3Spec | None = None
+
+
+class PathBase(Strict):
+    manipulability_margin: NonNeg = 0.02  # m: the smallest singular value of J along the path
+
+
+class Circle3Spec(PathBase):
+    type: Literal["circle"]
+    centre: Vec
+    radius: Pos
+    period: Pos
+    normal: Vec3 = [0.0, 0.0, 1.0]
+    phase: Finite = 0.0
+
+
+class FigureEight3Spec(PathBase):
+    type: Literal["figure_eight"]
+    centre: Vec
+    amplitude: Annotated[list[Pos], Field(min_length=2, max_length=2)]
+    period: Pos
+    normal: Vec3 = [0.0, 0.0, 1.0]
+
+
+class MinimumJerk3Spec(PathBase):
+    type: Literal["minimum_jerk"]
+    start: Vec
+    goal: Vec
+    move_time: Pos
+    t0: NonNeg = 0.0
+
+
+class Hold3Spec(PathBase):
+    type: Literal["hold"]
+    point: Vec
+
+
+PathSpec = Annotated[Circle3Spec | FigureEight3Spec | MinimumJerk3Spec | Hold3Spec,
+                     Field(discriminator="type")]
+
+
+class ArmInitial(Strict):
+    """Initial joint angles ``q`` (rad; the posture), and optionally the tool moved to
+    X_d(0) + ``tip_offset`` (m) by inverse kinematics from there; velocities ``qd``."""
+
+    q: list[Finite]
+    qd: list[Finite] | None = None
+    tip_offset: Vec | None = None
+
+
+class ArmSine(Strict):
+    type: Literal["sine"]
+    amplitude: Vec
+    omega: Finite = 1.0
+    phase: Finite = 0.0
+
+
+class ArmConstant(Strict):
+    type: Literal["constant"]
+    value: Vec
+
+
+ArmDisturbance = Annotated[ArmSine | ArmConstant, Field(discriminator="type")]
+
+
+class ArmScenario(Strict):
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 4.0
+    dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005
+    plant: ArmPlant
+    nominal: ArmNominal = ArmNominal()
+    controller: SerializeAsAny[ArmLawSpec]
+    trajectory: PathSpec
+    initial: ArmInitial
+    disturbance: list[ArmDisturbance] = []
+    seed: Annotated[int, Field(ge=0)] = 0
+    log: Log = Log()
+    max_error: Pos = 0.5
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ArmScenario:
+        for i, ev in enumerate(self.plant.events):
+            if ev.t > self.duration:
+                raise ValueError(f"plant.events.{i}.t: {ev.t:g} s is after the end of the run "
+                                 f"({self.duration:g} s)")
+        return self
+
+
+def is_arm_scenario(raw: Any) -> bool:
+    """Does a parsed scenario name an arm other than the paper's?"""
+    plant = raw.get("plant") if isinstance(raw, dict) else None
+    return isinstance(plant, dict) and "arm" in plant and plant["arm"] != "two_link_elbow"
+
+
+@functools.cache
+def arm_scenario_model(law: str) -> type[ArmScenario]:
+    return create_model(f"ArmScenario_{law}", __base__=ArmScenario,
+                        controller=(ARM_LAWS[law].Spec, ...))
+
+
+class UnknownArmLaw(UnknownLaw):
+    """``controller.type`` names a law that does not run on an arm from an MJCF (yet)."""
+
+
+def validate_arm_scenario(raw: dict[str, Any]) -> ArmScenario:
+    """Validate an arm scenario: ``controller.type`` must be one of ``ARM_LAWS``."""
+    ctrl = raw.get("controller")
+    if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
+        if ctrl["type"] not in ARM_LAWS:
+            raise UnknownArmLaw(f"controller.type: {ctrl['type']!r} does not run on an arm "
+                                f"from an MJCF yet (these do: {', '.join(ARM_LAWS)})")
+        return arm_scenario_model(ctrl["type"]).model_validate(raw)
+    return ArmScenario.model_validate(raw)
+
+
+AnyScenario = Scenario | ArmScenario
+
+
+def paper_arm_only(scn: AnyScenario, what: str) -> Scenario:
+    """``scn`` if it is the paper arm's; else a ``UserError`` saying ``what`` runs only there."""
+    if isinstance(scn, ArmScenario):
+        from afsmc.errors import UserError
+
+        raise UserError(f"{scn.name}: plant.arm: {what} runs on the paper's two-link arm only "
+                        "(an arm from an MJCF: afsmc run and afsmc validate)")
+    return scn
+
+
+def validate_any(raw: dict[str, Any]) -> AnyScenario:
+    """The paper arm's ``Scenario``, or an ``ArmScenario`` when ``plant.arm`` names another
+    arm; ``plant.arm: two_link_elbow`` is the paper's arm (the key is dropped, so its runs and
+    logs stay those of today)."""
+    if is_arm_scenario(raw):
+        return validate_arm_scenario(raw)
+    plant = raw.get("plant")
+    if isinstance(plant, dict) and "arm" in plant:
+        raw = {**raw, "plant": {k: v for k, v in plant.items() if k != "arm"}}
+    return validate_scenario(raw)
