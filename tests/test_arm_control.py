@@ -12,7 +12,8 @@ from afsmc.arm.chain import Chain, arm_source
 from afsmc.arm.estimate import PAYLOAD_BODY, Misestimate, Payload3, arm_spec
 from afsmc.arm.params import TABLE1_TRUE
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_laws import ARM_LAWS, per_axis
+from afsmc.control.arm_laws import per_axis
+from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint, plane_basis
 from afsmc.sim.trajectories import Circle, MinimumJerk
@@ -158,3 +159,16 @@ def test_a_grasp_mid_run_changes_the_plant_as_a_model_built_with_the_payload():
     assert plant.model.body(PAYLOAD_BODY).mass[0] == 2.0
     r = _run("puma560", "afsmc80", PUMA_Q0, 0.3, events=(ArmEvent(0.1, payload),))
     assert [e.kind for e in r.events][:1] == ["grasp"] and r.events[0].step == 200
+
+
+@pytest.mark.parametrize("name", sorted(ARM_LAWS))
+def test_every_arm_law_tracks_a_3d_circle_on_the_puma_with_its_defaults(name):
+    r = _run("puma560", name, PUMA_Q0, 0.5)
+    assert r.ok, r.message
+    assert np.linalg.norm(r.e, axis=1)[500:].max() < 3e-3
+
+
+def test_on_the_puma_smc36_chatters_and_the_fuzzy_smc_does_not():
+    chatter = {name: np.abs(np.diff(_run("puma560", name, PUMA_Q0, 0.3).tau, axis=0)).mean()
+               for name in ("smc36", "fsmc")}
+    assert chatter["smc36"] > 100 * chatter["fsmc"]

@@ -153,5 +153,33 @@ def test_a_vector_of_the_wrong_dimension_names_the_field(tmp_path, capsys):
 
 
 def test_a_law_that_does_not_run_on_an_mjcf_arm_yet_is_refused_with_one_line(tmp_path, capsys):
-    raw = _raw("arms/puma_circle.yaml", controller={"type": "smc36"})
-    _refused(tmp_path, capsys, raw, "'smc36' does not run on an arm from an MJCF yet")
+    raw = _raw("arms/puma_circle.yaml", controller={"type": "shahnazi"})
+    _refused(tmp_path, capsys, raw, "'shahnazi' does not run on an arm from an MJCF yet")
+
+
+def _robosuite_panda():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("robosuite")
+    if spec is None or spec.origin is None:
+        pytest.skip("robosuite is not installed (pip install robosuite): it ships the Panda")
+    path = Path(spec.origin).parent / "models/assets/robots/panda/robot.xml"
+    if not path.is_file():
+        pytest.skip(f"robosuite ships no {path}")
+    return path
+
+
+def test_robosuites_panda_runs_and_validates_against_pinocchio(tmp_path):
+    """A real robot model from a package: meshes, joint damping, ctrl ranges, Euler."""
+    path = _robosuite_panda()
+    raw = _raw("arms/puma_circle.yaml", duration=0.3)
+    raw["plant"] = {"arm": {"mjcf": str(path), "tool": "right_hand"}}
+    raw["trajectory"] = {"type": "circle", "centre": [0.4, 0.0, 0.2], "normal": [0, 0, 1],
+                         "radius": 0.05, "period": 4}
+    raw["initial"] = {"q": [0.0, 0.196, 0.0, -2.618, 0.0, 2.94, 0.785],
+                      "tip_offset": [0.0, 0.0, 0.0]}
+    out = tmp_path / "panda.mcap"
+    assert main(["run", str(_write(tmp_path, raw)), "--out", str(out), "--quiet"]) == 0
+    report = validate_data(mcaplog.read(out), name="panda", trajectory=False)
+    assert report.verdict == "ok", report.table()

@@ -100,6 +100,9 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
     except ValueError as exc:
         raise ArmError(f"{source.mjcf}: MuJoCo cannot read it: {' '.join(str(exc).split())}"
                        ) from None
+    folder = source.mjcf.resolve().parent  # so the text of the spec finds its files anywhere
+    spec.meshdir = str(folder / spec.meshdir)
+    spec.texturedir = str(folder / spec.texturedir)
     if timestep is not None:
         spec.option.timestep = timestep
     if misestimate is None:

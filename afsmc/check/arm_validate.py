@@ -8,9 +8,11 @@ payload the run held (the payload body edited in the attached model, as the plan
   up to 400 logged states, with the payload held at each;
 - log: ``tip_sensor`` (the logged tool point against Pinocchio's forward kinematics, m) and
   ``tau_ext`` (the logged tau_ext against J_pin^T F_ext, N m);
-- dynamic: ``replay_q``, ``replay_qd``: from each logged state, one classical RK4 step of
-  Pinocchio's ABA under the logged tau and tau_ext (held over the step, as the plant holds them;
-  joint damping added) must land on the next logged state; not applicable to a thinned log.
+- dynamic: ``replay_q``, ``replay_qd``: from each logged state, one step of the model's
+  integrator on Pinocchio's dynamics under the logged tau and tau_ext (held over the step, as
+  the plant holds them; joint damping added): classical RK4 of ABA, or MuJoCo's semi-implicit
+  Euler with implicit damping, (M + h D) a = u - D v - b from CRBA and RNEA; it must land on
+  the next logged state; not applicable to a thinned log or an implicit integrator.
   ``trajectory_q``, ``trajectory_tip``, ``trajectory_tau``: the attached scenario rerun,
   compared at the logged times (``trajectory=False`` skips it).
 """
@@ -165,22 +167,39 @@ def _model_at(model, chain, pa: PinocchioArm, q, v, tau, tau_ext) -> tuple[float
 def _replay(r, models: _Models, held, every: int) -> list[Check]:
     import pinocchio as pin
 
-    names = {"replay_q": "one RK4 step of Pinocchio's ABA from each logged state (rad)",
-             "replay_qd": "one RK4 step of Pinocchio's ABA from each logged state (rad/s)"}
+    names = {"replay_q": "one step of the model's integrator on Pinocchio from each logged "
+                         "state (rad)",
+             "replay_qd": "the same, joint velocities (rad/s)"}
     if every > 1:
         why = f"log.every = {every}: the torques between logged rows are unknown"
         return [Check.not_applicable(n, "dynamic", ARM_TOLERANCES[n], why, d)
                 for n, d in names.items()]
     dt = float(r.info.get("control_dt", r.dt))
+    integrator = int(models.of(held[0])[0].opt.integrator)
+    if integrator not in (int(mujoco.mjtIntegrator.mjINT_EULER),
+                          int(mujoco.mjtIntegrator.mjINT_RK4)):
+        why = "the model's integrator is implicit: the replay steps Euler and RK4"
+        return [Check.not_applicable(n, "dynamic", ARM_TOLERANCES[n], why, d)
+                for n, d in names.items()]
     res_q, res_qd = np.zeros(r.steps - 1), np.zeros(r.steps - 1)
     for k in range(r.steps - 1):
         _, _, pa = models.of(held[k])
         pm, pd = pa.pin_model, pa.pin_model.createData()
+        u = r.tau[k] + r.tau_ext[k]
+        if integrator == int(mujoco.mjtIntegrator.mjINT_RK4):
 
-        def accel(q, v, u, pm=pm, pd=pd):
-            return pin.aba(pm, pd, q, v, u - pm.damping * v)
+            def accel(q, v, u, pm=pm, pd=pd):
+                return pin.aba(pm, pd, q, v, u - pm.damping * v)
 
-        q, qd = rk4_step(accel, r.q[k], r.qd[k], r.tau[k] + r.tau_ext[k], dt)
+            q, qd = rk4_step(accel, r.q[k], r.qd[k], u, dt)
+        else:  # MuJoCo's semi-implicit Euler, damping implicit: (M + h D) a = u - D v - b
+            q0, v0 = r.q[k], r.qd[k]
+            nv = pm.nv
+            M = np.reshape(pin.crba(pm, pd, q0), (nv, nv))
+            M = np.triu(M) + np.triu(M, 1).T + dt * np.diag(pm.damping)
+            a = np.linalg.solve(M, u - pm.damping * v0 - pin.rnea(pm, pd, q0, v0, np.zeros(nv)))
+            qd = v0 + dt * a
+            q = q0 + dt * qd
         res_q[k] = np.abs(q - r.q[k + 1]).max()
         res_qd[k] = np.abs(qd - r.qd[k + 1]).max()
     return [_check("replay_q", "dynamic", res_q, names["replay_q"]),

@@ -27,7 +27,8 @@ from afsmc.control.base import ControlOutput, Sliding
 from afsmc.control.fuzzy import RuleBase, term_names
 from afsmc.control.spec import Finite, NonNeg, Pos, RulesSpec, Strict, param
 
-__all__ = ["ARM_LAWS", "AFSMC80Arm", "ArmLaw", "ArmLawSpec", "ComputedTorqueArm", "per_axis"]
+__all__ = ["AFSMC80Arm", "AFSMC80ArmSpec", "ArmLaw", "ArmLawSpec", "ComputedTorqueArm", "Gain",
+           "NonNegGain", "gain_matrix", "per_axis"]
 
 AXIS_NAMES = ("x", "y", "z")
 Gain = Pos | list[Pos]
@@ -232,7 +233,3 @@ class AFSMC80Arm(ArmLaw):
 
     def rate(self, sl: Sliding) -> np.ndarray:
         return (self.delta[:, None] * sl.s[:, None] * self._psi).ravel()
-
-
-#: the laws that run on any arm, by the name a scenario gives
-ARM_LAWS: dict[str, type[ArmLaw]] = {cls.name: cls for cls in (ComputedTorqueArm, AFSMC80Arm)}

@@ -18,7 +18,8 @@ from afsmc.arm.chain import Chain, arm_source
 from afsmc.arm.estimate import Misestimate, Payload3, arm_spec
 from afsmc.arm.reach import ReachError, check_reach, inverse_kinematics
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_laws import ARM_LAWS, ArmLaw
+from afsmc.control.arm_laws import ArmLaw
+from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm

@@ -14,7 +14,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, SerializeAsAny, create_model, model_validator
 
-from afsmc.control.arm_laws import ARM_LAWS, ArmLawSpec
+from afsmc.control.arm_laws import ArmLawSpec
+from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.control.registry import UnknownLaw
 from afsmc.control.spec import Finite, NonNeg, Pos, Strict
 from afsmc.scenario.schema import Log, Scenario, validate_scenario

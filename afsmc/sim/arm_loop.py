@@ -8,7 +8,8 @@ control step k (t_k = k dt):
   2. observe q, qd and the tool point x, xd = J_true qd (the tool sensor);
   3. the nominal model (``NominalArm``: MuJoCo on the nominal MJCF at the measured state) gives
      J_hat, M_x_hat, H_x_hat; the law gives F (m,) and tau = J_hat^T F + the posture term (n,);
-  4. tau is clipped to the torque limits; tau_ext = J_true^T F_ext(t_k);
+  4. tau is clipped to the torque limits (the scenario's, and the ctrlrange of the file's
+     motors, so that the logged torque is the applied one); tau_ext = J_true^T F_ext(t_k);
   5. the plant advances one physics step (RK4 if the file says so) with both held.
 A non-finite value, a torque above ``max_torque`` or a tracking error beyond ``max_error`` ends
 the run as "failed", Ctrl-C as "interrupted"; what was recorded is returned. The steps where the
@@ -69,6 +70,11 @@ class ArmPlant:
         self.chain = Chain.of(self.model, source.tool, source.joints, where=str(source.mjcf))
         self.data = mujoco.MjData(self.model)
         self.timestep = float(self.model.opt.timestep)
+        ch, m = self.chain, self.model
+        #: |tau| the motors can apply (N m): gear x ctrlrange where the file limits ctrl
+        self.ctrl_limit = np.where(m.actuator_ctrllimited[ch.actuator].astype(bool),
+                                   np.abs(ch.gear) * np.abs(m.actuator_ctrlrange[ch.actuator]).min(
+                                       axis=1), np.inf)
 
     @property
     def model_xml(self) -> str:
@@ -128,7 +134,9 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
     pending = sorted(events, key=lambda ev: ev.t)
     log: list[EventRecord] = []
     status, message, regularised, k = "ok", "", 0, 0
-    lim = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
+    lim = plant.ctrl_limit if torque_limit is None else np.minimum(
+        np.asarray(torque_limit, dtype=float), plant.ctrl_limit)
+    lim = None if np.all(np.isinf(lim)) else lim
     law.reset()
     plant.reset(np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float))
     try:
