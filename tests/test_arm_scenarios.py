@@ -72,6 +72,17 @@ def test_a_puma_run_logs_its_six_joints_and_three_axes_and_validates_against_pin
     report = validate_data(data, name="puma")
     assert report.verdict == "ok", report.table()
     assert report.value("model") < 1e-12 and report.value("replay_qd") < 1e-12
+    tf = {name for name in data.topics}
+    assert {"/tf", "/scene", "/joint_states"} <= tf
+
+
+def test_an_arm_log_is_drawn_from_its_own_model_and_gets_a_layout(tmp_path):
+    from afsmc.view.animate import animate_log
+
+    _short_log(tmp_path, "arms/three_link_circle.yaml", 0.2)
+    gif = animate_log(tmp_path / "arm.mcap", tmp_path / "arm.gif", fps=10)
+    assert gif.frames == 3 and gif.path.stat().st_size > 0
+    assert main(["layout", str(tmp_path / "arm.mcap"), "--out", str(tmp_path / "l.json")]) == 0
 
 
 def test_a_grasp_on_the_ur5e_is_validated_with_the_payload_held_at_each_row(tmp_path):

@@ -147,7 +147,9 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                 if ev.update_nominal:
                     place_payload(nominal.model, nominal.data, ch.tool, ev.payload)
                 log.append(EventRecord(float(t[k]), k, "grasp" if ev.payload else "release",
-                                       ev.describe()))
+                                       ev.describe(), data={} if ev.payload is None else {
+                                           "mass": ev.payload.mass,
+                                           "offset": list(ev.payload.offset)}))
             q, qd, x, xd = plant.observe()
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
                 status, message = "failed", failure_message("non-finite state", t[k])

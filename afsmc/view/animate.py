@@ -1,4 +1,8 @@
-"""The planar arm drawn from a log, as a GIF (Pillow) or an MP4 (imageio-ffmpeg, optional).
+"""The arm drawn from a log, as a GIF (Pillow) or an MP4 (imageio-ffmpeg, optional).
+
+The paper's arm from its parameters; any other arm from the log's own model.xml (MuJoCo's
+body origins from the base to the tool), in its plane, or from the side (world x-z) for a
+spatial arm.
 
 Each frame shows the links, the elbow and the measured point, the desired path, a fading trail
 of the measured point (the last 2 s), the time, the current tracking error and the payload
@@ -12,10 +16,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from afsmc.arm.kinematics import link_points
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.errors import UserError
+from afsmc.scenario.arm_schema import is_arm_scenario
 from afsmc.sim.events import changes_from_records, payload_per_row
 from afsmc.sim.result import RunResult
 
@@ -60,13 +66,24 @@ def animate_log(log: Path | str, out: Path | str | None = None, *, fps: float = 
         raise UserError(f"--out {out}: must end in .gif or .mp4")
     if not fps > 0 or not speed > 0:
         raise UserError("--fps and --speed: must be > 0")
-    result = mcaplog.read(log).result
-    if result.steps < 2 or "arm" not in result.info:
-        raise UserError(f"{log}: no run to draw (fewer than 2 steps or no scenario attached)")
-    arm = ArmParams(**{k: float(v) for k, v in result.info["arm"].items()})  # type: ignore[attr-defined]
-    p0 = result.info.get("payload0")
-    payload0 = None if not p0 else Payload(float(p0["mass"]), tuple(p0["offset"]))  # type: ignore[index]
-    frames = _render(result, arm, payload0, fps=fps, speed=speed, size_in=size_in, dpi=dpi)
+    data = mcaplog.read(log)
+    result = data.result
+    raw = yaml.safe_load(data.scenario_yaml or "{}") or {}
+    if result.steps < 2:
+        raise UserError(f"{log}: no run to draw (fewer than 2 steps)")
+    if is_arm_scenario(raw) and data.model_xml:
+        frames = _render(result, *_any_arm(result, data.model_xml, raw), fps=fps,
+                         speed=speed, size_in=size_in, dpi=dpi)
+    elif "arm" in result.info:
+        arm = ArmParams(**{k: float(v) for k, v in result.info["arm"].items()})  # type: ignore[attr-defined]
+        p0 = result.info.get("payload0")
+        payload0 = None if not p0 else Payload(float(p0["mass"]), tuple(p0["offset"]))  # type: ignore[index]
+        events = changes_from_records(result.events)
+        frames = _render(result, _two_link(arm),
+                         lambda ts: payload_per_row(ts, payload0, events), fps=fps,
+                         speed=speed, size_in=size_in, dpi=dpi)
+    else:
+        raise UserError(f"{log}: no run to draw (no scenario attached)")
     out.parent.mkdir(parents=True, exist_ok=True)
     if out.suffix.lower() == ".gif":
         _save_gif(frames, out, fps)
@@ -75,8 +92,67 @@ def animate_log(log: Path | str, out: Path | str | None = None, *, fps: float = 
     return Animation(out, len(frames), (frames[0].shape[1], frames[0].shape[0]))
 
 
-def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps: float,
+def _two_link(arm: ArmParams):
+    """The paper arm's links at given rows: (P = 3 points: base, elbow, tip) x 2."""
+
+    def links(q: np.ndarray) -> np.ndarray:
+        elbow, tip = link_points(q, arm)
+        return np.stack([np.zeros_like(elbow), elbow, tip], axis=1)
+
+    return links
+
+
+def _any_arm(result: RunResult, model_xml: str, raw: dict):
+    """(links, payload0) of an arm from an MJCF: the origins of the bodies from the base to the
+    tool, then the tool, from MuJoCo on the log's model, in the task plane of a planar arm and
+    in the world x-z plane (a side view) of a spatial one."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(model_xml)
+    joints: tuple[str, ...] = tuple(result.info.get("joints") or ())  # type: ignore[arg-type]
+    axes = [0, 2] if result.x.shape[1] == 3 else None
+    data = mujoco.MjData(model)
+    qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+    bodies = sorted({int(model.jnt_bodyid[model.joint(j).id]) for j in joints})
+    arm = raw.get("plant", {}).get("arm")
+    tool = arm.get("tool", "tool") if isinstance(arm, dict) else "tool"
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool)
+    if axes is None:  # planar: the two world axes the tool moves in
+        data.qpos[qpos] = result.q[0]
+        mujoco.mj_kinematics(model, data)
+        spread = np.ptp(np.array([data.xpos[b] for b in bodies] + [data.xpos[0]]), axis=0)
+        axes = sorted(np.argsort(spread)[1:].tolist()) if len(bodies) > 1 else [0, 2]
+
+    def links(q: np.ndarray) -> np.ndarray:
+        out = []
+        for row in q:
+            data.qpos[qpos] = row
+            mujoco.mj_kinematics(model, data)
+            tip = data.site_xpos[site] if site >= 0 else data.xpos[bodies[-1]]
+            out.append([data.xpos[b][axes] for b in bodies] + [tip[axes]])
+        return np.array(out)
+
+    p0 = raw.get("plant", {}).get("payload")
+    marks = [(ev.t, ev.kind == "grasp", float((ev.data or {}).get("mass", 0.0)))  # type: ignore[arg-type]
+             for ev in result.events if ev.kind in ("grasp", "release")]
+
+    def held_at(ts: np.ndarray) -> list[Payload | None]:
+        out: list[Payload | None] = []
+        for t in ts:  # the payload text shows its mass; the offset is in the tool frame
+            now = None if not p0 else Payload(float(p0["mass"]), (0.0, 0.0))
+            for t_ev, grasp, mass in marks:
+                if t_ev <= t + 1e-12:
+                    now = Payload(mass, (0.0, 0.0)) if grasp else None
+            out.append(now)
+        return out
+
+    return links, held_at
+
+
+def _render(result: RunResult, links_of, held_at, *, fps: float,
             speed: float, size_in: float, dpi: int) -> list[np.ndarray]:
+    """``links_of(q rows)``: (frames, points, 2) polylines; ``held_at(times)``: the payload
+    held (or None) at each frame."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -85,10 +161,12 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
 
     times = frame_times(float(result.t[-1]), fps=fps, speed=speed)
     rows = np.minimum(np.searchsorted(result.t, times - 1e-9), result.steps - 1)
-    elbow, tip = link_points(result.q[rows], arm)
-    held = payload_per_row(result.t[rows], payload0, changes_from_records(result.events))
+    chain = links_of(result.q[rows])  # (frames, points, 2)
+    held = held_at(result.t[rows])
     x, x_des, e = result.x, result.x_des, result.e
-    xlim, ylim = _limits([x_des, elbow, tip, x])
+    if x.shape[1] == 3:  # a spatial arm, seen from the side (world x-z)
+        x, x_des, e = x[:, ::2], x_des[:, ::2], result.e
+    xlim, ylim = _limits([x_des, x, *np.moveaxis(chain, 1, 0)])
     trail_rows = max(2, round(_TRAIL_S / result.dt))
     trail_stride = max(1, trail_rows // 120)
 
@@ -97,7 +175,7 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)", fontsize=7)
-    ax.set_ylabel("y (m)", fontsize=7)
+    ax.set_ylabel("z (m)" if result.x.shape[1] == 3 else "y (m)", fontsize=7)
     ax.tick_params(labelsize=6)
     ax.plot(x_des[:, 0], x_des[:, 1], "--", color="orange", lw=1, label="desired path")
     trail = LineCollection([], linewidths=1.5)
@@ -113,8 +191,8 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
 
     def draw(i: int) -> np.ndarray:
         k = int(rows[i])
-        links.set_data([0, elbow[i, 0], tip[i, 0]], [0, elbow[i, 1], tip[i, 1]])
-        joints.set_data([0, elbow[i, 0]], [0, elbow[i, 1]])
+        links.set_data(chain[i, :, 0], chain[i, :, 1])
+        joints.set_data(chain[i, :-1, 0], chain[i, :-1, 1])
         point.set_data([x[k, 0]], [x[k, 1]])
         payload.set_data(([x[k, 0]], [x[k, 1]]) if held[i] is not None else ([], []))
         seg = x[max(0, k - trail_rows): k + 1: trail_stride]
@@ -124,7 +202,7 @@ def _render(result: RunResult, arm: ArmParams, payload0: Payload | None, *, fps:
             trail.set_color([(0.85, 0.1, 0.1, a) for a in alpha])
         else:
             trail.set_segments([])
-        text.set_text(f"t = {result.t[k]:5.2f} s\n|e| = {np.hypot(*e[k]) * 1e3:7.3f} mm\n"
+        text.set_text(f"t = {result.t[k]:5.2f} s\n|e| = {np.linalg.norm(e[k]) * 1e3:7.3f} mm\n"
                       f"{_payload_text(held[i])}")
         fig.canvas.draw()
         return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()  # type: ignore[attr-defined]
