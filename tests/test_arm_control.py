@@ -172,3 +172,20 @@ def test_on_the_puma_smc36_chatters_and_the_fuzzy_smc_does_not():
     chatter = {name: np.abs(np.diff(_run("puma560", name, PUMA_Q0, 0.3).tau, axis=0)).mean()
                for name in ("smc36", "fsmc")}
     assert chatter["smc36"] > 100 * chatter["fsmc"]
+
+
+def test_the_arm_plant_of_the_paper_arm_steps_as_its_own_plant():
+    from afsmc.sim.plant import MujocoPlant
+
+    ours = ArmPlant(arm_source("two_link_elbow"), timestep=0.0005)
+    paper = MujocoPlant(TABLE1_TRUE, timestep=0.0005)
+    q0, qd0 = np.array([0.4, 1.1]), np.array([0.2, -0.3])
+    ours.reset(q0, qd0)
+    paper.reset(q0, qd0)
+    rng = np.random.default_rng(4)
+    for _ in range(400):
+        tau = rng.uniform(-50, 50, 2)
+        ours.step(tau, np.zeros(2))
+        paper.step(tau, np.zeros(2))
+    np.testing.assert_allclose(ours.observe()[0], paper.observe().q, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(ours.observe()[2], paper.observe().x, rtol=0, atol=1e-13)

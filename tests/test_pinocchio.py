@@ -65,3 +65,25 @@ def test_friction_loss_is_refused_with_the_joint_named():
     spec.joint("q2").frictionloss = 0.1
     with pytest.raises(PinocchioError, match="joint 'q2': frictionloss"):
         PinocchioArm.build(exact_xml(spec), Chain.of(spec.compile(), "tool"))
+
+
+def test_check_model_arm_prints_each_residual_and_exits_0(capsys):
+    from afsmc.cli import main
+
+    assert main(["check-model", "--arm", "ur5e", "--samples", "20"]) == 0
+    out = capsys.readouterr().out
+    for name in ("M ", "bias", "J ", "forward_dynamics"):
+        assert name in out
+    assert out.strip().endswith("ok")
+
+
+def test_random_states_of_a_colliding_arm_compare_its_smooth_dynamics():
+    """Constraints are off for random states (they may collide); the model given is untouched."""
+    spec = arm_spec(arm_source("three_link"))
+    spec.option.disableflags = 0  # contacts on
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity = 1, 1
+    model = spec.compile()
+    arm = PinocchioArm.build(exact_xml(spec), Chain.of(model, "tool"))
+    assert max(arm.compare(states=50).values()) < PINOCCHIO_TOLERANCE
+    assert arm.model.opt.disableflags == 0

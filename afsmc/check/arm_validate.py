@@ -39,7 +39,8 @@ __all__ = ["ARM_TOLERANCES", "validate_arm_log"]
 
 ARM_TOLERANCES = {"model": PINOCCHIO_TOLERANCE, "forward_dynamics": PINOCCHIO_TOLERANCE,
                   "tip_sensor": 1e-12, "tau_ext": 1e-9, "replay_q": 1e-12, "replay_qd": 1e-9,
-                  "trajectory_q": 1e-8, "trajectory_tip": 1e-8, "trajectory_tau": 1e-5}
+                  "trajectory_t": 1e-9, "trajectory_q": 1e-8, "trajectory_tip": 1e-8,
+                  "trajectory_tau": 1e-5}
 MODEL_STATES = 400
 
 
@@ -128,7 +129,7 @@ def validate_arm_log(data: LogData, scn: ArmScenario, *, name: str = "log",
     checks += _replay(r, models, held, every)
     if not trajectory:
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")
-                   for n in ("trajectory_q", "trajectory_tip", "trajectory_tau")]
+                   for n in ("trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau")]
     else:
         checks += _rerun(scn, r, every)
     return ValidationReport(name, checks, ["independent model: Pinocchio " + pin.__version__])
@@ -214,7 +215,8 @@ def _rerun(scn: ArmScenario, r, every: int) -> list[Check]:
     if again.steps <= idx[-1]:
         return [Check("trajectory_q", "dynamic", float("inf"), None, ARM_TOLERANCES[
             "trajectory_q"], f"the rerun ended after {again.steps} steps: {again.message}")]
-    out = []
+    out = [_check("trajectory_t", "dynamic", np.abs(again.t[idx] - r.t),
+                  "the scenario rerun in MuJoCo: logged times (s)")]
     for name, key, what in (("trajectory_q", "q", "joint angles (rad)"),
                             ("trajectory_tip", "x", "tool point (m)"),
                             ("trajectory_tau", "tau", "applied torques (N m)")):

@@ -104,12 +104,18 @@ class PinocchioArm:
     def compare(self, states: int = 200, seed: int = 0, *,
                 model: mujoco.MjModel | None = None) -> dict[str, float]:
         """The largest relative residual of M, bias, J and forward dynamics over ``states``
-        random joint states (q in [-pi, pi], qd in [-2, 2] rad/s, torques of the size of the
-        bias). ``model``: the MuJoCo model to compare (default: the one Pinocchio was built
+        random joint states (q in [-pi, pi] or inside a limited joint's range, qd in [-2, 2]
+        rad/s, torques of the size of the bias, within the motors' ctrlrange); MuJoCo's
+        constraints (contacts, joint limits) are off for these states. ``model``: the MuJoCo model to compare (default: the one Pinocchio was built
         from; a negative control passes an edited one)."""
         import pinocchio as pin
 
-        m = self.model if model is None else model
+        import copy
+
+        m = copy.copy(self.model if model is None else model)
+        # random states may collide or pass a joint limit: compare the smooth dynamics, with
+        # MuJoCo's constraints off (the logged states of a run keep them: afsmc validate)
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
         pm, pd = self.pin_model, self.pin_model.createData()
         d = mujoco.MjData(m)
         rng = np.random.default_rng(seed)
@@ -117,8 +123,16 @@ class PinocchioArm:
         out = {"M": 0.0, "bias": 0.0, "J": 0.0, "forward_dynamics": 0.0}
         M = np.zeros((nv, nv))
         jacp = np.zeros((3, nv))
+        low, high = np.full(nv, -np.pi), np.full(nv, np.pi)
+        for j in range(m.njnt):  # inside a limited joint's range: no limit force to explain
+            if m.jnt_limited[j]:
+                lo, hi = m.jnt_range[j]
+                pad = 0.01 * (hi - lo)
+                low[m.jnt_dofadr[j]], high[m.jnt_dofadr[j]] = lo + pad, hi - pad
+        limit = np.where(m.actuator_ctrllimited[ch.actuator].astype(bool), np.abs(ch.gear) *
+                         np.abs(m.actuator_ctrlrange[ch.actuator]).min(axis=1), np.inf)
         for _ in range(states):
-            q, v = rng.uniform(-np.pi, np.pi, nv), rng.uniform(-2.0, 2.0, nv)
+            q, v = rng.uniform(low, high), rng.uniform(-2.0, 2.0, nv)
             d.qpos[:], d.qvel[:] = q, v
             d.ctrl[:] = 0.0
             mujoco.mj_forward(m, d)
@@ -137,6 +151,7 @@ class PinocchioArm:
             mujoco.mj_jac(m, d, jacp, None, ch.tool_point(d), ch.tool_body)
             out["J"] = max(out["J"], np.abs(jacp - Jp).max() / max(np.abs(Jp).max(), 1e-12))
             tau = rng.uniform(-1.0, 1.0, nv) * max(np.abs(h_pin).max(), 1.0)
+            tau[ch.dof] = np.clip(tau[ch.dof], -limit, limit)  # what the motors can apply
             d.ctrl[ch.actuator] = tau[ch.dof] / ch.gear
             mujoco.mj_forward(m, d)
             qdd = pin.aba(pm, pd, q, v, tau - pm.damping * v)

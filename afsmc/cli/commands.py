@@ -21,6 +21,8 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     from afsmc.arm.params import TABLE1_TRUE, InvalidParameter
     from afsmc.check.model_check import compare_model, sample_states
 
+    if args.arm:
+        return _check_arm_model(args)
     path = Path(args.model) if args.model else model_path()
     if not path.is_file():
         raise UserError(f"{path}: no such model file")
@@ -41,6 +43,33 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     verdict = "ok" if dev.ok(args.tolerance) else "FAIL"
     print(f"  worst {dev.worst:.3e} (tolerance {args.tolerance:.0e}): {verdict}")
     return EXIT_OK if dev.ok(args.tolerance) else EXIT_FAILED
+
+
+def _check_arm_model(args: argparse.Namespace) -> int:
+    """``check-model --arm``: MuJoCo against Pinocchio on random states of any arm."""
+    from afsmc.arm.chain import SHIPPED_ARMS, Chain, arm_source
+    from afsmc.arm.estimate import arm_spec
+    from afsmc.arm.mjcf import exact_xml
+    from afsmc.check.pinocchio_model import PINOCCHIO_TOLERANCE, PinocchioArm
+
+    given = args.arm if args.arm in SHIPPED_ARMS else {"mjcf": args.arm, "tool": args.tool}
+    source = arm_source(given)
+    spec = arm_spec(source)
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise UserError(f"{source.mjcf}: {' '.join(str(exc).split())}") from None
+    arm = PinocchioArm.build(exact_xml(spec), Chain.of(model, source.tool, where=source.name))
+    res = arm.compare(states=args.samples, seed=args.seed)
+    tolerance = min(args.tolerance, PINOCCHIO_TOLERANCE)
+    print(f"{source.name}: {args.samples} seeded states, MuJoCo against Pinocchio "
+          f"({len(arm.chain.joints)} joints, tool {source.tool!r})")
+    for name, value in res.items():
+        print(f"  {name:<18} max relative deviation {value:.3e}")
+    worst = max(res.values())
+    ok = worst <= tolerance
+    print(f"  worst {worst:.3e} (tolerance {tolerance:.0e}): {'ok' if ok else 'FAIL'}")
+    return EXIT_OK if ok else EXIT_FAILED
 
 
 class _Progress:

@@ -150,5 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=200, help="random states (default 200)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--tolerance", type=float, default=1e-8)
+    p.add_argument("--arm", help="instead: a shipped arm (three_link, puma560, ur5e, "
+                   "two_link_elbow) or an MJCF file, checked against Pinocchio (--tool names "
+                   "its tool site or body; tolerance 1e-9)")
+    p.add_argument("--tool", default="tool", help="the tool of --arm FILE (default: tool)")
     p.set_defaults(func=_cmd_check_model)
     return parser
