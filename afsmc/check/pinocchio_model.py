@@ -106,11 +106,12 @@ class PinocchioArm:
         """The largest relative residual of M, bias, J and forward dynamics over ``states``
         random joint states (q in [-pi, pi] or inside a limited joint's range, qd in [-2, 2]
         rad/s, torques of the size of the bias, within the motors' ctrlrange); MuJoCo's
-        constraints (contacts, joint limits) are off for these states. ``model``: the MuJoCo model to compare (default: the one Pinocchio was built
-        from; a negative control passes an edited one)."""
-        import pinocchio as pin
-
+        constraints (contacts, joint limits) are off for these states. ``model``: the MuJoCo
+        model to compare (default: the one Pinocchio was built from; a negative control passes
+        an edited one)."""
         import copy
+
+        import pinocchio as pin
 
         m = copy.copy(self.model if model is None else model)
         # random states may collide or pass a joint limit: compare the smooth dynamics, with
