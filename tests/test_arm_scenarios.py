@@ -194,3 +194,17 @@ def test_robosuites_panda_runs_and_validates_against_pinocchio(tmp_path):
     assert main(["run", str(_write(tmp_path, raw)), "--out", str(out), "--quiet"]) == 0
     report = validate_data(mcaplog.read(out), name="panda", trajectory=False)
     assert report.verdict == "ok", report.table()
+
+
+def test_a_sweep_over_an_arm_scenario_gives_one_row_per_run(tmp_path):
+    import csv
+
+    sweep = tmp_path / "arm_sweep.yaml"
+    sweep.write_text(yaml.safe_dump({
+        "name": "arm_sweep", "base": str(scenario_path("arms/three_link_circle.yaml")),
+        "set": {"duration": 0.1}, "grid": {"nominal.mass_scale": [0.8, 1.2]}}))
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--workers", "0", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert {r["nominal.mass_scale"] for r in rows} == {"0.8", "1.2"}

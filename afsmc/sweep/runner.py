@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from afsmc.errors import UserError
+from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sweep.file import Sample
 
@@ -37,6 +38,10 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     t0 = time.perf_counter()
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+        if isinstance(scn, ArmScenario):  # any other arm: the readable arm loop, alone
+            row = _run_arm(sample, scn, log_dir)
+            row["wall_s"] = time.perf_counter() - t0
+            return row
         # its preflight refuses a bad path or gain (UserError)
         setup = build(paper_arm_only(scn, "a sweep"))
     except UserError as exc:
@@ -47,6 +52,19 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
         row = _run_alone(sample, scn, setup, log_dir)
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def _run_arm(sample: Sample, scn: Any, log_dir: str | None) -> dict[str, Any]:
+    """The row of a sample of an arm from an MJCF (``run_arm``, never batched)."""
+    from afsmc.log.logged_run import log_result
+    from afsmc.scenario.arm_build import run_arm
+
+    try:
+        return _row(sample, log_result(scn, run_arm(scn), _log_path(log_dir, scn)))
+    except UserError as exc:
+        return _error_row(sample, "invalid", str(exc))
+    except Exception as exc:  # a bug in one sample must not stop the sweep
+        return _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
 
 
 def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
@@ -85,6 +103,10 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         t0 = time.perf_counter()
         try:
             scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}")
+            if isinstance(scn, ArmScenario):
+                rows[sample.run_id] = _run_arm(sample, scn, log_dir)
+                rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
+                continue
             setup = build(paper_arm_only(scn, "a sweep"))
             key = batch_key(setup.simulate_kwargs())
         except UserError as exc:
