@@ -164,8 +164,8 @@ def test_a_vector_of_the_wrong_dimension_names_the_field(tmp_path, capsys):
 
 
 def test_a_law_that_does_not_run_on_an_mjcf_arm_yet_is_refused_with_one_line(tmp_path, capsys):
-    raw = _raw("arms/puma_circle.yaml", controller={"type": "shahnazi"})
-    _refused(tmp_path, capsys, raw, "'shahnazi' does not run on an arm from an MJCF yet")
+    raw = _raw("arms/puma_circle.yaml", controller={"type": "tests.nowhere:MyLaw"})
+    _refused(tmp_path, capsys, raw, "'tests.nowhere:MyLaw' does not run on an arm from an MJCF")
 
 
 def _robosuite_panda():

@@ -1,6 +1,7 @@
 """The sliding-mode family on any arm, per task axis: SMC (19), SMC (36), SMC with a boundary
-layer, the fuzzy SMC (47)-(54), super-twisting and AFSMC (61); and ``ARM_LAWS``, the laws that
-run on an arm from an MJCF. Each is its two-link law of the same name with its gains one number
+layer, the fuzzy SMC (47)-(54), super-twisting and AFSMC (61); and ``ARM_LAWS``, the laws
+that run on an arm from an MJCF (with AFSMC (80), computed torque and the reconstructed
+Shahnazi). Each is its two-link law of the same name with its gains one number
 (every axis) or m numbers, on the nominal model of ``afsmc.arm.task_model``; the posture term
 and the torque come from ``ArmLaw``.
 """
@@ -22,6 +23,7 @@ from afsmc.control.arm_laws import (
     gain_matrix,
     per_axis,
 )
+from afsmc.control.arm_shahnazi import ShahnaziArm
 from afsmc.control.base import Sliding
 from afsmc.control.fuzzy import smf, zmf
 from afsmc.control.spec import Finite, Pos, RulesSpec, param
@@ -174,7 +176,7 @@ class AFSMC61Arm(AFSMC80Arm):
         return F + terms["robust"], {"rho": terms["rho"], "damping": terms["damping"]}
 
 
-#: the laws that run on any arm, by the name a scenario gives (not yet: shahnazi)
+#: the laws that run on any arm, by the name a scenario gives (not yet: a user's own law)
 ARM_LAWS: dict[str, type[ArmLaw]] = {cls.name: cls for cls in (
-    SMC19Arm, SMC36Arm, FSMCArm, AFSMC61Arm, AFSMC80Arm, SMCBoundaryArm, ComputedTorqueArm,
-    SuperTwistingArm)}
+    SMC19Arm, SMC36Arm, FSMCArm, AFSMC61Arm, AFSMC80Arm, ShahnaziArm, SMCBoundaryArm,
+    ComputedTorqueArm, SuperTwistingArm)}
