@@ -208,3 +208,10 @@ def test_a_sweep_over_an_arm_scenario_gives_one_row_per_run(tmp_path):
     rows = list(csv.DictReader((out / "results.csv").open()))
     assert [r["status"] for r in rows] == ["ok", "ok"]
     assert {r["nominal.mass_scale"] for r in rows} == {"0.8", "1.2"}
+
+
+def test_afsmc_laws_arm_lists_a_laws_parameters_on_any_arm(capsys):
+    assert main(["laws", "--arm", "afsmc80"]) == 0
+    out = capsys.readouterr().out
+    assert "nullspace" in out and "regularisation" in out and "AFSMC80Arm" in out
+    assert main(["laws", "--arm", "pid"]) == 2

@@ -7,6 +7,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from afsmc.errors import UserError
 
@@ -314,7 +315,15 @@ def _cmd_laws(args: argparse.Namespace) -> int:
     names = args.names or list(REGISTRY)
     for name in names:
         try:
-            law = resolve_law(name)
+            if args.arm:
+                from afsmc.control.arm_sliding import ARM_LAWS
+
+                if name not in ARM_LAWS:
+                    raise UnknownLaw(f"does not run on an arm from an MJCF (these do: "
+                                     f"{', '.join(ARM_LAWS)})")
+                law: Any = ARM_LAWS[name]
+            else:
+                law = resolve_law(name)
         except UnknownLaw as exc:
             raise UserError(f"{name}: {exc}") from None
         doc = (law.__doc__ or "").strip().splitlines()[0]

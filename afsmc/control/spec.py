@@ -75,7 +75,7 @@ class LawSpec(Strict):
         "sensor", "", "task-space feedback: the tip sensor, or the nominal kinematics of q")
 
 
-def describe(spec: type[LawSpec]) -> list[dict[str, Any]]:
+def describe(spec: type[Strict]) -> list[dict[str, Any]]:
     """One row per parameter of a law's ``Spec``: name (as written in a scenario), unit,
     default, tuning range (or None) and meaning; for the docs and ``afsmc laws``."""
     rows = []
