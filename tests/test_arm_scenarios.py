@@ -215,3 +215,13 @@ def test_afsmc_laws_arm_lists_a_laws_parameters_on_any_arm(capsys):
     out = capsys.readouterr().out
     assert "nullspace" in out and "regularisation" in out and "AFSMC80Arm" in out
     assert main(["laws", "--arm", "pid"]) == 2
+
+
+def test_sensor_noise_reaches_the_controller_only_and_the_log_still_validates(tmp_path):
+    noise = {"tip_position": 1e-4, "joint_velocity": 1e-3}
+    quiet = _short_log(tmp_path, "arms/three_link_circle.yaml", 0.1)
+    noisy = _short_log(tmp_path, "arms/three_link_circle.yaml", 0.1, noise=noise)
+    assert not np.array_equal(quiet.result.tau, noisy.result.tau)
+    # the log holds the true tool point of the true joint angles: the kinematics still agree
+    report = validate_data(noisy, name="noisy")
+    assert report.verdict == "ok", report.table()

@@ -44,6 +44,7 @@ class ArmSetup:
     events: tuple[ArmEvent, ...]
     torque_limit: np.ndarray | None
     info: dict[str, Any] = field(default_factory=dict)
+    sensor_noise: tuple[np.ndarray, ...] | None = None
 
 
 def _payload(spec) -> Payload3 | None:
@@ -146,7 +147,19 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
             "fuzzy_rules": getattr(getattr(law, "rules", None), "size", 0)}
     return ArmSetup(plant, law, nominal, trajectory, q0, qd0, _disturbance(scn, t, ch.m),
                     events, None if limit is None else np.broadcast_to(
-                        np.asarray(limit, dtype=float), (ch.n,)).copy(), info)
+                        np.asarray(limit, dtype=float), (ch.n,)).copy(), info,
+                    _noise(scn, n, ch.m, ch.n))
+
+
+def _noise(scn: ArmScenario, n: int, m: int, joints: int) -> tuple[np.ndarray, ...] | None:
+    """(x, xd, q, qd) measurement noise per control step, seeded; None when all sigmas are 0."""
+    sd = scn.noise
+    sigmas = (sd.tip_position, sd.tip_velocity, sd.joint_position, sd.joint_velocity)
+    if not any(sigmas):
+        return None
+    rng = np.random.default_rng(scn.seed)
+    return tuple(sigma * rng.standard_normal((n, width))
+                 for sigma, width in zip(sigmas, (m, m, joints, joints), strict=True))
 
 
 def arm_preflight(scn: ArmScenario) -> ArmSetup:
@@ -168,7 +181,7 @@ def run_arm(scn: ArmScenario, *, progress=None) -> RunResult:
     result = simulate_arm(plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
                           duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
                           events=s.events, torque_limit=s.torque_limit,
-                          max_error=scn.max_error, name=scn.name)
+                          max_error=scn.max_error, name=scn.name, sensor_noise=s.sensor_noise)
     result.info.update(s.info)
     if progress is not None:
         progress(result.steps, result.steps)

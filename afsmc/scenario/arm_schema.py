@@ -143,6 +143,17 @@ class ArmConstant(Strict):
 ArmDisturbance = Annotated[ArmSine | ArmConstant, Field(discriminator="type")]
 
 
+class ArmNoise(Strict):
+    """Standard deviations of Gaussian measurement noise, drawn from the scenario seed: the
+    tool point (m) and its velocity (m/s) on every task axis, the joint angles (rad) and
+    velocities (rad/s) on every joint. The controller sees them; the log keeps the truth."""
+
+    tip_position: NonNeg = 0.0
+    tip_velocity: NonNeg = 0.0
+    joint_position: NonNeg = 0.0
+    joint_velocity: NonNeg = 0.0
+
+
 class ArmScenario(Strict):
     name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -154,6 +165,7 @@ class ArmScenario(Strict):
     trajectory: PathSpec
     initial: ArmInitial
     disturbance: list[ArmDisturbance] = []
+    noise: ArmNoise = ArmNoise()
     seed: Annotated[int, Field(ge=0)] = 0
     log: Log = Log()
     max_error: Pos = 0.5

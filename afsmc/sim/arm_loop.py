@@ -5,7 +5,8 @@
 control step k (t_k = k dt):
   1. apply the payload events due at t_k (to the plant; to the nominal model too when the event
      says ``update_nominal``);
-  2. observe q, qd and the tool point x, xd = J_true qd (the tool sensor);
+  2. observe q, qd and the tool point x, xd = J_true qd (the tool sensor), plus seeded sensor
+     noise for the controller (the record keeps the truth);
   3. the nominal model (``NominalArm``: MuJoCo on the nominal MJCF at the measured state) gives
      J_hat, M_x_hat, H_x_hat; the law gives F (m,) and tau = J_hat^T F + the posture term (n,);
   4. tau is clipped to the torque limits (the scenario's, and the ctrlrange of the file's
@@ -112,9 +113,12 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                  duration: float, dt: float, q0: np.ndarray, qd0: np.ndarray,
                  F_ext: np.ndarray | None = None, events: tuple[ArmEvent, ...] = (),
                  torque_limit: np.ndarray | None = None, max_error: float = 0.5,
-                 max_torque: float = 1e5, name: str = "run") -> RunResult:
+                 max_torque: float = 1e5, name: str = "run",
+                 sensor_noise: tuple[np.ndarray, ...] | None = None) -> RunResult:
     """Run the closed loop (module docstring); series q, qd, tau, tau_ext (N, n) and x, x_des,
-    xd, xd_des, e, s, F, F_ext (N, m); the law's terms and ``nullspace`` (N, n)."""
+    xd, xd_des, e, s, F, F_ext (N, m); the law's terms and ``nullspace`` (N, n).
+    ``sensor_noise``: (x, xd, q, qd) noise per step, added to what the controller measures
+    (the series keep the true state)."""
     if abs(plant.timestep - dt) > 1e-15:
         raise ValueError(f"dt {dt:g} s: the arm's model steps {plant.timestep:g} s")
     ch = plant.chain
@@ -155,6 +159,10 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                 status, message = "failed", failure_message("non-finite state", t[k])
                 break
             rec["q"][k], rec["qd"][k], rec["x"][k], rec["xd"][k] = q, qd, x, xd
+            err = math.dist(x, x_des[k])  # the true error, before the noise
+            if sensor_noise is not None:
+                x, xd = x + sensor_noise[0][k], xd + sensor_noise[1][k]
+                q, qd = q + sensor_noise[2][k], qd + sensor_noise[3][k]
             tm = nominal.at(q, qd)
             sigma[k] = tm.sigma_min
             if tm.regularised:
@@ -179,7 +187,6 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                 status, message = "failed", failure_message("unbounded torque", t[k], tau_max,
                                                             max_torque=max_torque)
                 break
-            err = math.dist(x, x_des[k])
             if err > max_error:
                 status, message = "failed", failure_message("tracking error", t[k], err,
                                                             max_error=max_error)
