@@ -83,6 +83,13 @@ def test_an_arm_log_is_drawn_from_its_own_model_and_gets_a_layout(tmp_path):
     gif = animate_log(tmp_path / "arm.mcap", tmp_path / "arm.gif", fps=10)
     assert gif.frames == 3 and gif.path.stat().st_size > 0
     assert main(["layout", str(tmp_path / "arm.mcap"), "--out", str(tmp_path / "l.json")]) == 0
+    from afsmc.view.layouts import layout_for_log, message_paths
+
+    paths = message_paths(layout_for_log(tmp_path / "arm.mcap"))
+    # three joints, two task axes, the posture term as a joint torque
+    assert "/control.tau[2]" in paths and "/control.nullspace[2]" in paths
+    assert "/task.e[1]" in paths and "/task.e[2]" not in paths
+    assert "/joint_states.joints[2].position" in paths
 
 
 def test_a_grasp_on_the_ur5e_is_validated_with_the_payload_held_at_each_row(tmp_path):

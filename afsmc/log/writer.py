@@ -84,6 +84,10 @@ class LogFile:
             "term_names": orjson.dumps(list(result.terms)).decode(),
             "adaptive_parameters": str(result.info.get("adaptive_parameters", "")),
             "fuzzy_rules": str(result.info.get("fuzzy_rules", "")),
+            **({} if result.info.get("engine") != "arm" else {  # an arm from an MJCF
+                "arm": str(result.info.get("arm_source", "")),
+                "joints": orjson.dumps(list(result.info["joints"])).decode(),  # type: ignore[call-overload]
+                "task_axes": orjson.dumps(list(result.info["task_axes"])).decode()}),  # type: ignore[call-overload]
         })
         w.write_metadata(S.METADATA_METRICS, {k: repr(float(v)) for k, v in metrics.items()})
         w.write_metadata(S.METADATA_EVENTS, {"events": orjson.dumps([

@@ -23,8 +23,13 @@ COLUMNS = [
 def row_of(name: str, data: LogData) -> dict[str, object]:
     r = data.result
     every = int(r.info.get("every", 1))  # type: ignore[call-overload]
-    m = metrics.summary(r.t, r.e, r.tau, r.dt, every=every) if r.steps else {}
-    m["effort_total"] = m.get("effort_1", float("nan")) + m.get("effort_2", float("nan"))
+    any_arm = r.steps > 0 and (r.e.shape[1] != 2 or r.tau.shape[1] != 2)
+    summary = metrics.arm_summary if any_arm else metrics.summary
+    m = summary(r.t, r.e, r.tau, r.dt, every=every) if r.steps else {}
+    if any_arm:  # every joint's effort, the third axis and the Euclidean error
+        m["effort_total"] = float(metrics.control_effort(r.tau, r.dt).sum())
+    else:
+        m["effort_total"] = m.get("effort_1", float("nan")) + m.get("effort_2", float("nan"))
     return {"log": name, "controller": r.controller, "status": r.status, "every": every, **m}
 
 
@@ -37,9 +42,15 @@ def compare_logs(paths: list[Path]) -> list[tuple[dict[str, object], LogData]]:
     return out
 
 
+#: shown when a compared log has them (an arm from an MJCF: a third axis, the Euclidean error)
+ARM_COLUMNS = [("max|e_z| (m)", "max_abs_e_z"), ("max|e| (m)", "max_e")]
+
+
 def format_comparison(rows: list[dict[str, object]]) -> str:
-    header = [c for c, _ in COLUMNS]
-    body = [[row.get(key or c, float("nan")) for c, key in COLUMNS] for row in rows]
+    extra = [c for c in ARM_COLUMNS if any(c[1] in row for row in rows)]
+    columns = COLUMNS[:5] + extra + COLUMNS[5:]
+    header = [c for c, _ in columns]
+    body = [[row.get(key or c, float("nan")) for c, key in columns] for row in rows]
     notes = ["errors and the chattering index C_j = mean |tau_j[k+1] - tau_j[k]| per control "
              "step over the second half of each run (after the transient); peak torque and "
              "effort over the whole run"]

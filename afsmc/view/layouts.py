@@ -92,23 +92,29 @@ def make_layout(columns: list[list[Plot]]) -> dict[str, Any]:
                        "splitPercentage": 100.0 / (1 + len(stacks))}}
 
 
-def _pair(path: str, name: str) -> tuple[tuple[str, str], ...]:
-    return ((f"{path}[0]", f"{name}_x"), (f"{path}[1]", f"{name}_y"))
+def _pair(path: str, name: str, axes: int = 2) -> tuple[tuple[str, str], ...]:
+    """One series per task axis (x, y; x, y, z for a spatial arm)."""
+    return tuple((f"{path}[{i}]", f"{name}_{'xyz'[i]}") for i in range(axes))
 
 
-def _joint_pair(path: str, name: str) -> tuple[tuple[str, str], ...]:
-    return ((f"{path}[0]", f"{name}_1"), (f"{path}[1]", f"{name}_2"))
+def _joint_pair(path: str, name: str, joints: int = 2) -> tuple[tuple[str, str], ...]:
+    return tuple((f"{path}[{i}]", f"{name}_{i + 1}") for i in range(joints))
 
 
-def _common() -> list[Plot]:
-    """The plots every afsmc log has (no series twice: torque is /control.tau only)."""
-    return [
-        Plot("error", "tracking error e", "m", _pair("/task.e", "e")),
-        Plot("sliding", "sliding variable s", "m/s", _pair("/task.s", "s")),
-        Plot("torque", "joint torque tau", "N m", _joint_pair("/control.tau", "tau")),
+def _common(axes: int = 2, joints: int = 2) -> list[Plot]:
+    """The plots every afsmc log has (no series twice: torque is /control.tau only); ``axes``
+    and ``joints`` of an arm from an MJCF."""
+    plots = [
+        Plot("error", "tracking error e", "m", _pair("/task.e", "e", axes)),
+        Plot("sliding", "sliding variable s", "m/s", _pair("/task.s", "s", axes)),
+        Plot("torque", "joint torque tau", "N m", _joint_pair("/control.tau", "tau", joints)),
         Plot("disturbance", "disturbance at the tool point F_ext", "N",
-             _pair("/disturbance.F_ext", "F")),
+             _pair("/disturbance.F_ext", "F", axes)),
     ]
+    if (axes, joints) != (2, 2):
+        plots.append(Plot("joints", "joint angles q", "rad", tuple(
+            (f"/joint_states.joints[{i}].position", f"q_{i + 1}") for i in range(joints))))
+    return plots
 
 
 def generic_layout() -> dict[str, Any]:
@@ -116,11 +122,15 @@ def generic_layout() -> dict[str, Any]:
     return make_layout([_common()])
 
 
-def law_plots(term_names: tuple[str, ...], labels: tuple[str, ...]) -> list[Plot]:
-    """One plot per named term of the law, and one of its adaptive state."""
+def law_plots(term_names: tuple[str, ...], labels: tuple[str, ...], axes: int = 2,
+              joints: int = 2) -> list[Plot]:
+    """One plot per named term of the law, and one of its adaptive state (an arm's posture
+    term ``nullspace`` is a joint torque)."""
     units = {f.name: f.unit for f in S.control_fields(term_names)}
-    plots = [Plot(f"term_{name}", f"law term {name}", units[name],
-                  _pair(f"/control.{name}", name)) for name in term_names]
+    plots = [Plot(f"term_{name}", f"law term {name}", "N m" if name == "nullspace" else
+                  units[name], _joint_pair(f"/control.{name}", name, joints)
+                  if name == "nullspace" else _pair(f"/control.{name}", name, axes))
+             for name in term_names]
     if labels:
         plots.append(Plot("adaptation", "adaptive state", "", tuple(
             (f"/adaptation.state.{label}", label) for label in labels)))
@@ -163,7 +173,21 @@ def layout_for_log(path: Path | str) -> dict[str, Any]:
         terms = tuple(name for name in fields if name not in own)
     if (adaptation := schemas.get(S.ADAPTATION)) is not None:
         labels = tuple(_fields_in_file(adaptation.data, S.SCHEMA_NAMES[S.ADAPTATION])[1])
-    return make_layout([_common(), law_plots(terms, labels)])
+    axes, joints = _arm_shape(p)
+    return make_layout([_common(axes, joints), law_plots(terms, labels, axes, joints)])
+
+
+def _arm_shape(path: Path) -> tuple[int, int]:
+    """(task axes, joints) of an arm from an MJCF, from the log's run metadata; (2, 2) for the
+    paper's arm."""
+    import json
+
+    from afsmc.log import read_summary
+
+    run = read_summary(path)[1].get(S.METADATA_RUN, {})
+    if "joints" not in run:
+        return 2, 2
+    return len(json.loads(run["task_axes"])), len(json.loads(run["joints"]))
 
 
 def message_paths(layout: dict[str, Any]) -> list[str]:
