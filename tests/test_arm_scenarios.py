@@ -232,3 +232,17 @@ def test_sensor_noise_reaches_the_controller_only_and_the_log_still_validates(tm
     # the log holds the true tool point of the true joint angles: the kinematics still agree
     report = validate_data(noisy, name="noisy")
     assert report.verdict == "ok", report.table()
+
+
+def test_an_arm_run_can_be_served_live_and_writes_the_same_log(tmp_path):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    raw = _raw("arms/three_link_circle.yaml", duration=0.05)
+    out = tmp_path / "live.mcap"
+    assert main(["run", str(_write(tmp_path, raw)), "--out", str(out), "--quiet", "--live",
+                 "--port", str(port), "--speed", "10"]) == 0
+    data = mcaplog.read(out)
+    assert data.result.steps == 101 and data.result.q.shape[1] == 3
