@@ -246,3 +246,16 @@ def test_an_arm_run_can_be_served_live_and_writes_the_same_log(tmp_path):
                  "--port", str(port), "--speed", "10"]) == 0
     data = mcaplog.read(out)
     assert data.result.steps == 101 and data.result.q.shape[1] == 3
+
+
+def test_the_issues_example_runs_as_written_starting_on_its_path(tmp_path):
+    raw = {"name": "puma_circle", "duration": 0.2,
+           "plant": {"arm": "puma560", "payload": {"mass": 1.0, "offset": [0.0, 0.0, 0.05]}},
+           "nominal": {"mass_scale": 0.85, "length_scale": 1.05},
+           "controller": {"type": "afsmc80", "lambda": 30, "nullspace": {"kp": 20, "kd": 5}},
+           "trajectory": {"type": "circle", "centre": [0.5, 0.2, 0.4], "normal": [0, 0, 1],
+                          "radius": 0.1, "period": 4}}
+    out = tmp_path / "issue.mcap"
+    assert main(["run", str(_write(tmp_path, raw)), "--out", str(out), "--quiet"]) == 0
+    r = mcaplog.read(out).result
+    assert np.linalg.norm(r.e[0]) < 1e-9 and np.linalg.norm(r.e, axis=1).max() < 2e-3

@@ -116,22 +116,25 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
                              rcond=scn.controller.regularisation.rcond)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
-    q0 = np.asarray(scn.initial.q, dtype=float)
+    q0 = np.zeros(ch.n) if scn.initial.q is None else np.asarray(scn.initial.q, dtype=float)
     if q0.shape != (ch.n,):
         raise UserError(f"initial.q: give {ch.n} joint angles ({', '.join(ch.joints)})")
     qd0 = np.zeros(ch.n) if scn.initial.qd is None else np.asarray(scn.initial.qd, dtype=float)
     if qd0.shape != (ch.n,):
         raise UserError(f"initial.qd: give {ch.n} joint velocities")
     trajectory = _trajectory(scn, ch.m)
-    if scn.initial.tip_offset is not None:
-        x0 = trajectory.at(0.0)[0] + _vector(scn.initial.tip_offset, ch.m, "initial.tip_offset")
+    offset = scn.initial.tip_offset
+    if offset is None and scn.initial.q is None:
+        offset = [0.0] * ch.m  # no posture given: start on the path
+    if offset is not None:
+        x0 = trajectory.at(0.0)[0] + _vector(offset, ch.m, "initial.tip_offset")
         q0, err = inverse_kinematics(plant.model, ch, x0, q0)
         if err > 1e-6:
             raise UserError(f"initial.tip_offset: the tool cannot reach X_d(0) + tip_offset "
                             f"from initial.q ({err:.3g} m away)")
     try:
         law = ARM_LAWS[scn.controller.type](scn.controller, m=ch.m, n=ch.n, dt=scn.dt,
-                                            posture=np.asarray(scn.initial.q, dtype=float))
+                                            posture=q0)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
     n = round(scn.duration / scn.dt) + 1

@@ -120,10 +120,11 @@ PathSpec = Annotated[Circle3Spec | FigureEight3Spec | MinimumJerk3Spec | Hold3Sp
 
 
 class ArmInitial(Strict):
-    """Initial joint angles ``q`` (rad; the posture), and optionally the tool moved to
-    X_d(0) + ``tip_offset`` (m) by inverse kinematics from there; velocities ``qd``."""
+    """Initial joint angles ``q`` (rad; the posture; default all zero), and the tool moved to
+    X_d(0) + ``tip_offset`` (m) by inverse kinematics from there (default: q as given, or on
+    the path when q is not given); velocities ``qd``."""
 
-    q: list[Finite]
+    q: list[Finite] | None = None
     qd: list[Finite] | None = None
     tip_offset: Vec | None = None
 
@@ -163,7 +164,7 @@ class ArmScenario(Strict):
     nominal: ArmNominal = ArmNominal()
     controller: SerializeAsAny[ArmLawSpec]
     trajectory: PathSpec
-    initial: ArmInitial
+    initial: ArmInitial = ArmInitial()
     disturbance: list[ArmDisturbance] = []
     noise: ArmNoise = ArmNoise()
     seed: Annotated[int, Field(ge=0)] = 0
