@@ -189,3 +189,22 @@ def test_the_arm_plant_of_the_paper_arm_steps_as_its_own_plant():
         paper.step(tau, np.zeros(2))
     np.testing.assert_allclose(ours.observe()[0], paper.observe().q, rtol=0, atol=1e-13)
     np.testing.assert_allclose(ours.observe()[2], paper.observe().x, rtol=0, atol=1e-13)
+
+
+def test_a_grasp_that_updates_the_nominal_model_puts_the_payload_in_it_too():
+    from afsmc.arm.estimate import PAYLOAD_BODY
+
+    source = arm_source("puma560")
+    plant = ArmPlant(source, timestep=0.0005)
+    nominal = _nominal("puma560")
+    q0 = np.asarray(PUMA_Q0)
+    plant.reset(q0, np.zeros(6))
+    x0 = plant.observe()[2]
+    Law = ARM_LAWS["afsmc80"]
+    law = Law(Law.Spec(type="afsmc80"), m=3, n=6, dt=0.0005, posture=q0)
+    payload = Payload3(2.0, (0.0, 0.0, 0.05))
+    r = simulate_arm(plant=plant, law=law, nominal=nominal, trajectory=HoldPoint(tuple(x0)),
+                     duration=0.1, dt=0.0005, q0=q0, qd0=np.zeros(6),
+                     events=(ArmEvent(0.05, payload, update_nominal=True),))
+    assert r.ok
+    assert nominal.model.body(PAYLOAD_BODY).mass[0] == 2.0 == plant.model.body(PAYLOAD_BODY).mass[0]
