@@ -23,9 +23,9 @@ from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.files import scenario_from_dict
 from afsmc.study.runner import paper_raw
 
-ALL_CHECKS = {"model", "forward_dynamics", "tip_sensor", "tau_ext", "replay_q", "replay_qd",
-              "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}
-STATIC = {"model", "forward_dynamics", "tip_sensor", "tau_ext"}
+ALL_CHECKS = {"model", "forward_dynamics", "pinocchio", "tip_sensor", "tau_ext", "replay_q",
+              "replay_qd", "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}
+STATIC = {"model", "forward_dynamics", "pinocchio", "tip_sensor", "tau_ext"}
 DYNAMIC = ALL_CHECKS - STATIC
 
 #: One level of each effect, as the battery sets it (afsmc.study.battery.EFFECTS).
@@ -103,7 +103,9 @@ def test_the_effects_are_really_in_the_logged_runs(logs):
 def test_friction_loss_makes_the_dynamic_checks_not_applicable_and_the_verdict_incomplete(logs):
     report = validate_data(logs("joint_friction"), name="friction")
     assert report.verdict == "incomplete", report.table()
-    assert _ran(report) == STATIC and not report.failed
+    # Pinocchio has no friction-loss constraint either: its check says so and does not run
+    assert _ran(report) == STATIC - {"pinocchio"} and not report.failed
+    assert "frictionloss" in report.check("pinocchio").why
     for name in DYNAMIC:
         check = report.check(name)
         assert check.result == "n/a" and "friction loss is a constraint force" in check.why

@@ -23,8 +23,8 @@ from .helpers import shipped
 
 SCENARIOS = sorted(str(p.relative_to(scenarios_dir())) for p in scenarios_dir().rglob("*.yaml")
                    if "sweeps" not in p.parts)
-ALL_CHECKS = {"model", "forward_dynamics", "tip_sensor", "tau_ext", "replay_q", "replay_qd",
-              "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}
+ALL_CHECKS = {"model", "forward_dynamics", "pinocchio", "tip_sensor", "tau_ext", "replay_q",
+              "replay_qd", "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}
 
 
 @pytest.mark.parametrize("relative", SCENARIOS)
@@ -35,7 +35,9 @@ def test_validate_passes_on_a_fresh_log_of_every_shipped_scenario(relative, tmp_
     logged = run_and_log(scn, tmp_path / "fresh.mcap")
     report = validate_log(logged.path)
     assert report.verdict == "ok", report.table()
-    assert {c.name for c in report.checks if c.ran} == ALL_CHECKS
+    # an arm from an MJCF: its model check is Pinocchio's itself
+    expected = ALL_CHECKS - {"pinocchio"} if relative.startswith("arms/") else ALL_CHECKS
+    assert {c.name for c in report.checks if c.ran} == expected
 
 
 GRASP = {"duration": 0.6,

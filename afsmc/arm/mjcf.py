@@ -27,6 +27,7 @@ __all__ = [
     "exact_xml",
     "model_path",
     "models_dir",
+    "set_spec_payload",
 ]
 
 MODEL_FILE = "two_link_elbow.xml"
@@ -87,6 +88,19 @@ def build_spec(
     carried.mass = mass
     carried.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
     return spec
+
+
+def set_spec_payload(spec: mujoco.MjSpec, true_params: ArmParams,
+                     payload: Payload | None) -> None:
+    """On a spec of this arm (e.g. read from a log's model.xml), what ``apply_payload`` does
+    to a compiled model: the tool site and payload body at the contact point, its mass."""
+    tool = _tool_point(true_params, payload)
+    spec.site("tool").pos = tool
+    carried = spec.body("payload")
+    carried.pos = tool
+    mass = payload.mass if payload is not None else 0.0
+    carried.mass = mass
+    carried.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
 
 
 def _apply_effects(spec: mujoco.MjSpec, true_params: ArmParams, effects: PlantEffects) -> None:

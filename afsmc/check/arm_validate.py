@@ -20,6 +20,7 @@ payload the run held (the payload body edited in the attached model, as the plan
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -35,7 +36,7 @@ from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.events import is_due
 from afsmc.sim.plant import rk4_step
 
-__all__ = ["ARM_TOLERANCES", "validate_arm_log"]
+__all__ = ["ARM_TOLERANCES", "paper_arm_pinocchio", "validate_arm_log"]
 
 ARM_TOLERANCES = {"model": PINOCCHIO_TOLERANCE, "forward_dynamics": PINOCCHIO_TOLERANCE,
                   "tip_sensor": 1e-12, "tau_ext": 1e-9, "replay_q": 1e-12, "replay_qd": 1e-9,
@@ -223,3 +224,32 @@ def _rerun(scn: ArmScenario, r, every: int) -> list[Check]:
         res = np.abs(again.series[key][idx] - r.series[key]).max(axis=1)
         out.append(_check(name, "dynamic", res, f"the scenario rerun in MuJoCo: {what}"))
     return out
+
+
+def paper_arm_pinocchio(model_xml: str, params, r, held, rows) -> Check:
+    """The paper arm's log against Pinocchio too (beside the closed forms): M, bias, the tool
+    Jacobian and the forward dynamics under the logged torques at the logged ``rows``, with
+    the payload each was logged under (``held``: the paper arm's ``Payload`` per row)."""
+    from afsmc.arm.mjcf import set_spec_payload
+    from afsmc.check.pinocchio_model import PinocchioError
+
+    name = "pinocchio"
+    what = "Pinocchio from the attached model: M, bias, J, qacc vs MuJoCo at logged states (rel.)"
+    worst = 0.0
+    by_payload: dict[Any, list[int]] = {}
+    for k in rows:
+        by_payload.setdefault(held[k], []).append(int(k))
+    try:
+        for payload, ks in by_payload.items():
+            spec = mujoco.MjSpec.from_string(model_xml)
+            set_spec_payload(spec, params, payload)
+            xml = exact_xml(spec)
+            model = mujoco.MjModel.from_xml_string(xml)
+            chain = Chain.of(model, "tool", where="model.xml")
+            pa = PinocchioArm.build(xml, chain)
+            for k in ks:
+                worst = max(worst, *_model_at(model, chain, pa, r.q[k], r.qd[k], r.tau[k],
+                                              r.tau_ext[k]))
+    except PinocchioError as exc:
+        return Check.not_applicable(name, "model", PINOCCHIO_TOLERANCE, str(exc), what)
+    return Check(name, "model", worst, None, PINOCCHIO_TOLERANCE, what)

@@ -85,6 +85,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True
         raise UserError(f"{name}:scenario.yaml: {exc}") from None
     held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
     checks = _model_checks(data, analytic, r, held, name)
+    checks.append(_pinocchio_check(data, analytic, r, held))
     checks += log_kinematics_checks(r, analytic, held)
     checks += replay_checks(r, analytic, held, substeps=scn.plant.substeps, every=every)
     notes: list[str] = []
@@ -129,6 +130,15 @@ def _rerun_checks(scn, r: RunResult, every: int) -> tuple[list[Check], list[str]
         return rerun_not_applicable(why), notes
     checks, notes = rerun_checks(r, rerun, every=every, before_step=tie.step)
     return checks, [*notes, tie.describe(float(rerun.t[tie.step]))]
+
+
+def _pinocchio_check(data: LogData, analytic: AnalyticModel, r: RunResult,
+                     held: Sequence[Payload | None]) -> Check:
+    """The independent check of any arm, on the paper's arm too (``arm_validate``)."""
+    from afsmc.check.arm_validate import paper_arm_pinocchio
+
+    rows = np.unique(np.linspace(0, r.steps - 1, min(r.steps, MODEL_STATES)).astype(int))
+    return paper_arm_pinocchio(str(data.model_xml), analytic.params, r, held, rows)
 
 
 def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
