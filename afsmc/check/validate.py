@@ -50,6 +50,7 @@ from afsmc.check.tolerances import TOLERANCES
 from afsmc.control.registry import Imports
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
+from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.events import payload_per_row
 from afsmc.sim.result import RunResult
 
@@ -86,6 +87,10 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
     r = data.result
     if r.steps < 2:
         raise UserError(f"{name}: the log holds fewer than two steps")
+    if isinstance(scn, ArmScenario):  # any other arm: checked against Pinocchio
+        from afsmc.check.arm_validate import validate_arm_log
+
+        return validate_arm_log(data, scn, name=name, trajectory=trajectory)
     every = int(r.info.get("every", 1))  # type: ignore[call-overload]
     try:
         analytic = AnalyticModel.of_scenario(scn)
@@ -93,6 +98,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
         raise UserError(f"{name}:scenario.yaml: {exc}") from None
     held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
     checks = _model_checks(data, analytic, r, held, name)
+    checks.append(_pinocchio_check(data, analytic, r, held))
     checks += log_kinematics_checks(r, analytic, held)
     checks += replay_checks(r, analytic, held, substeps=scn.plant.substeps, every=every)
     notes: list[str] = []
@@ -150,6 +156,15 @@ def _parted(scn, r: RunResult, rerun: RunResult, every: int, failed: int, checks
     if failed == 0:
         return checks, notes
     return parted_rerun_checks(scn, r, rerun, every=every, parted=failed)
+
+
+def _pinocchio_check(data: LogData, analytic: AnalyticModel, r: RunResult,
+                     held: Sequence[Payload | None]) -> Check:
+    """The independent check of any arm, on the paper's arm too (``arm_validate``)."""
+    from afsmc.check.arm_validate import paper_arm_pinocchio
+
+    rows = np.unique(np.linspace(0, r.steps - 1, min(r.steps, MODEL_STATES)).astype(int))
+    return paper_arm_pinocchio(str(data.model_xml), analytic.params, r, held, rows)
 
 
 def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,

@@ -7,6 +7,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from afsmc.errors import UserError
 
@@ -22,6 +23,8 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     from afsmc.arm.params import TABLE1_TRUE, InvalidParameter
     from afsmc.check.model_check import compare_model, sample_states
 
+    if args.arm:
+        return _check_arm_model(args)
     path = Path(args.model) if args.model else model_path()
     if not path.is_file():
         raise UserError(f"{path}: no such model file")
@@ -42,6 +45,33 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     verdict = "ok" if dev.ok(args.tolerance) else "FAIL"
     print(f"  worst {dev.worst:.3e} (tolerance {args.tolerance:.0e}): {verdict}")
     return EXIT_OK if dev.ok(args.tolerance) else EXIT_FAILED
+
+
+def _check_arm_model(args: argparse.Namespace) -> int:
+    """``check-model --arm``: MuJoCo against Pinocchio on random states of any arm."""
+    from afsmc.arm.chain import SHIPPED_ARMS, Chain, arm_source
+    from afsmc.arm.estimate import arm_spec
+    from afsmc.arm.mjcf import exact_xml
+    from afsmc.check.pinocchio_model import PINOCCHIO_TOLERANCE, PinocchioArm
+
+    given = args.arm if args.arm in SHIPPED_ARMS else {"mjcf": args.arm, "tool": args.tool}
+    source = arm_source(given)
+    spec = arm_spec(source)
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise UserError(f"{source.mjcf}: {' '.join(str(exc).split())}") from None
+    arm = PinocchioArm.build(exact_xml(spec), Chain.of(model, source.tool, where=source.name))
+    res = arm.compare(states=args.samples, seed=args.seed)
+    tolerance = min(args.tolerance, PINOCCHIO_TOLERANCE)
+    print(f"{source.name}: {args.samples} seeded states, MuJoCo against Pinocchio "
+          f"({len(arm.chain.joints)} joints, tool {source.tool!r})")
+    for name, value in res.items():
+        print(f"  {name:<18} max relative deviation {value:.3e}")
+    worst = max(res.values())
+    ok = worst <= tolerance
+    print(f"  worst {worst:.3e} (tolerance {tolerance:.0e}): {'ok' if ok else 'FAIL'}")
+    return EXIT_OK if ok else EXIT_FAILED
 
 
 class _Progress:
@@ -109,6 +139,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 ["chattering C_j, mean |dtau_j| per step (N m)", m["chattering_1"],
                  m["chattering_2"]],
             ]))
+            if "max_e" in m:  # any arm: every axis and joint are in the log's metrics
+                print(f"max |e| (Euclidean, {len(r.x[0])} axes) after the transient: "
+                      f"{m['max_e']:.3g} m; max |tau| over {len(r.tau[0])} joints: "
+                      f"{m['max_abs_tau']:.3g} N m")
         size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
         print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")
     if r.status == "interrupted":
@@ -284,7 +318,15 @@ def _cmd_laws(args: argparse.Namespace) -> int:
     names = args.names or list(REGISTRY)
     for name in names:
         try:
-            law = resolve_law(name, imports=True)  # named on the command line: chosen
+            if args.arm:
+                from afsmc.control.arm_sliding import ARM_LAWS
+
+                if name not in ARM_LAWS:
+                    raise UnknownLaw(f"does not run on an arm from an MJCF (these do: "
+                                     f"{', '.join(ARM_LAWS)})")
+                law: Any = ARM_LAWS[name]
+            else:
+                law = resolve_law(name, imports=True)  # named on the command line: chosen
         except UnknownLaw as exc:
             raise UserError(f"{name}: {exc}") from None
         doc = (law.__doc__ or "").strip().splitlines()[0]

@@ -143,6 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "tuning range)")
     p.add_argument("names", nargs="*", help="law names or package.module:Class (default: all "
                    "built-in laws)")
+    p.add_argument("--arm", action="store_true", help="the laws' parameters on an arm from an "
+                   "MJCF (plant.arm): one number or one per task axis")
     p.set_defaults(func=_cmd_laws)
 
     p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies; "
@@ -175,5 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=200, help="random states (default 200)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--tolerance", type=float, default=1e-8)
+    p.add_argument("--arm", help="instead: a shipped arm (three_link, puma560, ur5e, "
+                   "two_link_elbow) or an MJCF file, checked against Pinocchio (--tool names "
+                   "its tool site or body; tolerance 1e-9)")
+    p.add_argument("--tool", default="tool", help="the tool of --arm FILE (default: tool)")
     p.set_defaults(func=_cmd_check_model)
     return parser

@@ -18,7 +18,8 @@ from pydantic import ValidationError
 
 from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
 from afsmc.errors import UserError
-from afsmc.scenario.schema import Scenario, validate_scenario
+from afsmc.scenario.arm_schema import AnyScenario, validate_any
+from afsmc.scenario.schema import Scenario
 from afsmc.scenario.yaml_io import dump_yaml, load_yaml
 
 __all__ = [
@@ -131,7 +132,7 @@ def apply_overrides(raw: dict[str, Any], overrides: list[tuple[str, Any]]) -> di
 
 
 def scenario_from_dict(raw: Any, *, source: str = "scenario",
-                       imports: Imports = False) -> Scenario:
+                       imports: Imports = False) -> AnyScenario:
     """Validate a parsed scenario; errors as ``source: field: reason``. A ``controller.type``
     import path is imported only when ``imports`` allows it (``afsmc.control.registry``): pass
     True only for the content of a file the user runs."""
@@ -139,7 +140,7 @@ def scenario_from_dict(raw: Any, *, source: str = "scenario",
         kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
         raise UserError(f"{source}: the scenario is {kind}")
     try:
-        return validate_scenario(raw, imports=imports)
+        return validate_any(raw, imports=imports)
     except UnknownLaw as exc:
         raise UserError(f"{source}: controller: {exc}") from None
     except ValidationError as exc:
@@ -234,7 +235,7 @@ def _blame_override(exc: ValidationError, raw: dict[str, Any],
 
 
 def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None, *,
-                  imports: Imports = True) -> Scenario:
+                  imports: Imports = True) -> AnyScenario:
     """Read, override and validate a scenario file the user runs (running a file is choosing
     it: its ``controller.type`` import path is imported unless ``imports`` says otherwise). An
     error that an override causes names the ``--set``, one of the file names the file."""
@@ -245,7 +246,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         return scenario_from_dict(raw, source=source, imports=imports)
     data = apply_overrides(raw, overrides)
     try:
-        return validate_scenario(data, imports=imports)
+        return validate_any(data, imports=imports)
     except UnknownLaw as exc:
         flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
                      if k in ("controller", "controller.type")), source)
@@ -259,7 +260,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         raise UserError(f"{flags}: {format_validation_error(exc)}") from None
 
 
-def to_yaml(scenario: Scenario) -> str:
+def to_yaml(scenario: AnyScenario) -> str:
     """The resolved scenario (every default filled in) as YAML: what runs and what is logged."""
     data = scenario.model_dump(mode="json", by_alias=True)
     return dump_yaml(data, sort_keys=False, default_flow_style=None, width=100)

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from afsmc.errors import UserError
+from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sweep.file import Sample
 
@@ -30,6 +31,7 @@ METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chatter
 
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     """Run one sample (in a worker or in-process); always returns a row, never raises."""
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import build
     from afsmc.scenario.files import scenario_from_dict
 
@@ -37,7 +39,12 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                  imports=True)  # a sample of the sweep file the user runs
-        setup = build(scn)  # its preflight refuses a bad path or gain (UserError)
+        if isinstance(scn, ArmScenario):  # any other arm: the readable arm loop, alone
+            row = _run_arm(sample, scn, log_dir)
+            row["wall_s"] = time.perf_counter() - t0
+            return row
+        # its preflight refuses a bad path or gain (UserError)
+        setup = build(paper_arm_only(scn, "a sweep"))
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
@@ -46,6 +53,19 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
         row = _run_alone(sample, scn, setup, log_dir)
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def _run_arm(sample: Sample, scn: Any, log_dir: str | None) -> dict[str, Any]:
+    """The row of a sample of an arm from an MJCF (``run_arm``, never batched)."""
+    from afsmc.log.logged_run import log_result
+    from afsmc.scenario.arm_build import run_arm
+
+    try:
+        return _row(sample, log_result(scn, run_arm(scn), _log_path(log_dir, scn)))
+    except UserError as exc:
+        return _error_row(sample, "invalid", str(exc))
+    except Exception as exc:  # a bug in one sample must not stop the sweep
+        return _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
 
 
 def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
@@ -73,6 +93,7 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
     alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
     from afsmc.log.logged_run import log_result
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
@@ -84,7 +105,11 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         try:
             scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                      imports=True)
-            setup = build(scn)
+            if isinstance(scn, ArmScenario):
+                rows[sample.run_id] = _run_arm(sample, scn, log_dir)
+                rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
+                continue
+            setup = build(paper_arm_only(scn, "a sweep"))
             key = batch_key(setup.simulate_kwargs())
         except UserError as exc:
             rows[sample.run_id] = _error_row(sample, "invalid", str(exc))
@@ -140,13 +165,14 @@ def _row(sample: Sample, logged) -> dict[str, Any]:
 
 def _warm_engine() -> None:
     """Load the compiled engine (numba's cached machine code) in this process."""
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import build
     from afsmc.scenario.files import load_scenario
     from afsmc.scenario.shipped import scenario_path
     from afsmc.sim.batch import simulate_batch
 
     scn = load_scenario(scenario_path("paper/step3_2_afsmc80.yaml"), [("duration", 0.002)])
-    simulate_batch([build(scn).simulate_kwargs()], full=False)
+    simulate_batch([build(paper_arm_only(scn, "a sweep")).simulate_kwargs()], full=False)
 
 
 def default_batch(total: int, workers: int) -> int:
