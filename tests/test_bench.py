@@ -65,17 +65,20 @@ def test_one_solve_ivp_per_control_period_reproduces_the_analytic_plant_run():
 
 def test_a_figure_is_its_median_and_the_spread_of_its_repeats():
     fig = Figure.of([1.2, 1.0, 1.4, 1.1, 1.3])
-    assert (fig.median, fig.low, fig.high, fig.n) == (1.2, 1.0, 1.4, 5)
-    assert fig.text() == "1.20 (1.00-1.40, n=5)"
+    assert (fig.median, fig.n, fig.min, fig.max) == (1.2, 5, 1.0, 1.4)
+    assert (fig.low, fig.high) == pytest.approx((1.1, 1.3))  # the quartiles
+    assert fig.text() == "1.20 (IQR 1.10-1.30, n=5)"
+    stalled = Figure.of([1.2, 1.2, 1.2, 1.2, 9.0])  # one repeat on a stalled VM
+    assert stalled.spread == 0 and stalled.max == 9.0
     assert Figure.from_dict(fig.as_dict()) == fig
 
 
 def test_a_target_is_met_only_when_the_spread_cannot_reach_it():
     at_most = Target(1.5)
-    assert judge(Figure.of([1.1, 1.2, 1.3]), at_most) == MET          # 0.2 spread, 0.3 away
-    assert judge(Figure.of([1.0, 1.2, 1.45]), at_most) == WITHIN_NOISE  # 0.45 spread, 0.3 away
+    assert judge(Figure.of([1.1, 1.2, 1.3]), at_most) == MET          # IQR 0.1, 0.3 away
+    assert judge(Figure.of([0.6, 1.2, 1.8]), at_most) == WITHIN_NOISE  # IQR 0.6, 0.3 away
     assert judge(Figure.of([1.6, 1.7, 1.8]), at_most) == NOT_MET
-    assert judge(Figure.of([1.4, 1.7, 1.8]), at_most) == WITHIN_NOISE  # the median misses
+    assert judge(Figure.of([1.2, 1.6, 1.9]), at_most) == WITHIN_NOISE  # the median misses
     at_least = Target(10.0, at_most=False)
     assert judge(Figure.of([70, 72, 75]), at_least) == MET
     assert judge(Figure.of([5, 6, 7]), at_least) == NOT_MET

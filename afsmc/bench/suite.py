@@ -6,7 +6,8 @@ on the paper scenarios and baselines (Table 1 arm, dt = 0.5 ms, RK4):
 - ``bare_mj_step_us``: one bare ``mj_step`` of the arm from Python (RK4, nothing between steps);
 - ``closed_loop_step_us[c]``: one step of ``simulate()`` (the compiled engine: sensor read,
   control law kernel, recording into the result arrays, physics), no file, for each of the
-  nine laws; ``loop_ratio[c]`` = it / bare step, within each repeat;
+  nine laws; ``loop_ratio[c]`` = it / the mean of the bare steps timed just before and
+  just after it;
 - ``controller_call_us[c]``, ``adaptive_parameters[c]``, ``fuzzy_rules[c]``: the readable law
   alone (``controller.step``, the paper's measure of a law's cost);
 - ``batch_step_us``, ``batch_ratio``, ``batch_size``: ``simulate_batch`` of ``batch_size``
@@ -15,7 +16,7 @@ on the paper scenarios and baselines (Table 1 arm, dt = 0.5 ms, RK4):
   (200 runs of 5 s) on a LocalCluster of ``sweep_workers`` processes, Dask start included;
 - ``logged_step_us``, ``logged_ratio``: a whole AFSMC(80) run plus writing its MCAP log at full
   rate (every data topic one message per control step), per step; the ratio is to a bare step
-  timed just before each logged run (within each repeat, as ``loop_ratio``);
+  timed just before and just after each logged run (as ``loop_ratio``);
 - ``mcap_messages_per_s``: messages in that log / the time to write it;
 - ``solve_ivp_speedup``: wall time of the 10 s AFSMC(80) paper run through ``scipy.integrate.
   solve_ivp`` (RK45, the closed loop as one ODE on the analytic model) / through ``simulate()``;
@@ -111,9 +112,9 @@ def closed_loop_step_us(scn, repeats: int) -> tuple[float, Any]:
 
 
 def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[Figure, Figure, float, int]:
-    """(µs per step of run + full-rate log, its ratio to a bare mj_step timed just before it
-    (as the loop ratios, within each repeat), seconds to write the log (median), messages in
-    it) over ``repeats``."""
+    """(µs per step of run + full-rate log, its ratio to the mean of the bare mj_steps timed
+    just before and just after it (as the loop ratios), seconds to write the log (median),
+    messages in it) over ``repeats``."""
     from mcap.reader import make_reader
 
     from afsmc.log.logged_run import run_and_log
@@ -121,12 +122,15 @@ def logged_run(scn, repeats: int, *, bare_steps: int) -> tuple[Figure, Figure, f
     totals, bare, writes, messages = [], [], [], 0
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bench.mcap"
+        after = bare_mj_step_us(bare_steps, 1)
         for _ in range(repeats):
-            bare.append(bare_mj_step_us(bare_steps, 1))
+            before = after
             t0 = time.perf_counter()
             logged = run_and_log(scn, out)
             totals.append(time.perf_counter() - t0)
             writes.append(logged.write_seconds)
+            after = bare_mj_step_us(bare_steps, 1)
+            bare.append(0.5 * (before + after))
         with out.open("rb") as f:
             summary = make_reader(f).get_summary()
             assert summary is not None and summary.statistics is not None
@@ -191,29 +195,41 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
 
     say = progress or (lambda _msg: None)
     names = controllers or tuple(LAWS)
-    loop_duration, repeats = (0.2, 1) if quick else (2.0, 5)
+    loop_duration, repeats = (0.2, 1) if quick else (2.0, 9)
     say("warm-up")  # the first seconds of a process run up to 2x slower (clocks, caches)
     closed_loop_step_us(_paper_scenario(LOGGED_CONTROLLER, 0.1 if quick else 3.0), 1)
     # the machine's speed drifts (a shared VM: +-30 % over seconds), so every repeat times the
-    # bare step, each closed loop and the batch back to back; ratios are taken within a repeat
+    # bare step between every two timings; each ratio is to the bare steps on either side
     scenarios = {name: _paper_scenario(name, loop_duration) for name in names}
     batch_scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 1.0)
     size = 8 if quick else BATCH_SIZE
     batch_step_us(batch_scn, size)  # compiles the batch model of this size once (cached)
-    bare_us: list[float] = []
+    bare_steps = 500 if quick else 4000
+    bare_us: list[float] = [bare_mj_step_us(bare_steps, 1)]
     batch_us: list[float] = []
     step_us: dict[str, list[float]] = {name: [] for name in names}
+    ratios: dict[str, list[float]] = {name: [] for name in [*names, "batch"]}
     results = {}
+
+    def bracketed(name: str, us: float, steps: int = bare_steps) -> None:
+        """A ratio to the mean of the bare steps timed just before and just after: the VM's
+        speed drifts within seconds, and a bare step on one side only reads that drift."""
+        bare_us.append(bare_mj_step_us(steps, 1))
+        ratios[name].append(us / (0.5 * (bare_us[-2] + bare_us[-1])))
+
     for r in range(repeats):
         say(f"bare mj_step, closed loops and a batch, repeat {r + 1} of {repeats}")
-        bare_us.append(bare_mj_step_us(500 if quick else 4000, 1))
         for name in names:
             us, results[name] = closed_loop_step_us(scenarios[name], 1)
             step_us[name].append(us)
+            bracketed(name, us)
         batch_us.append(batch_step_us(batch_scn, size))
+        # the batch (512,000 arm-steps, about 3 s) against bare steps of a quarter of its
+        # length on either side, so that both average the VM's speed over similar spans
+        bracketed("batch", batch_us[-1], steps=bare_steps if quick else 60_000)
     bare = float(np.median(bare_us))
     figures: dict[str, Figure] = {"bare_mj_step_us": Figure.of(bare_us),
-                                  "batch_ratio": Figure.of(np.divide(batch_us, bare_us))}
+                                  "batch_ratio": Figure.of(ratios["batch"])}
     out: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(),
@@ -226,13 +242,13 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
         "adaptive_parameters": {}, "fuzzy_rules": {},
         "batch_size": size,
         "batch_step_us": float(np.median(batch_us)),
-        "batch_ratio": float(np.median(np.divide(batch_us, bare_us))),
+        "batch_ratio": figures["batch_ratio"].median,
     }
     for name in names:
         say(f"control law {name}")
         controller = build(scenarios[name]).controller
         out["closed_loop_step_us"][name] = float(np.median(step_us[name]))
-        figures[f"loop_ratio[{name}]"] = Figure.of(np.divide(step_us[name], bare_us))
+        figures[f"loop_ratio[{name}]"] = Figure.of(ratios[name])
         out["loop_ratio"][name] = figures[f"loop_ratio[{name}]"].median
         out["engine"][name] = results[name].info.get("engine")
         out["controller_call_us"][name] = controller_call_us(
@@ -249,7 +265,7 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     say("logged run")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.2 if quick else 10.0)
     logged_us, logged_ratio, write_s, messages = logged_run(
-        scn, 1 if quick else max(repeats, 3), bare_steps=500 if quick else 4000)
+        scn, 1 if quick else 7, bare_steps=500 if quick else 4000)
     figures["logged_step_us"], figures["logged_ratio"] = logged_us, logged_ratio
     out["logged_step_us"] = logged_us.median
     out["logged_ratio"] = logged_ratio.median

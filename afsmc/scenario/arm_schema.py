@@ -16,9 +16,8 @@ from pydantic import Field, SerializeAsAny, create_model, model_validator
 
 from afsmc.control.arm_laws import ArmLawSpec
 from afsmc.control.arm_sliding import ARM_LAWS
-from afsmc.control.registry import UnknownLaw
+from afsmc.control.registry import Imports, UnknownLaw
 from afsmc.control.spec import Finite, NonNeg, Pos, Strict
-from afsmc.control.registry import Imports
 from afsmc.scenario.schema import Log, Scenario, validate_scenario
 
 __all__ = ["AnyScenario", "ArmScenario", "arm_scenario_model", "is_arm_scenario",

@@ -85,7 +85,7 @@ def _same_law(a: str, b: str) -> bool:
     from afsmc.control.registry import UnknownLaw, resolve_law
 
     try:
-        return resolve_law(a) is resolve_law(b)
+        return resolve_law(a, imports=True) is resolve_law(b, imports=True)
     except UnknownLaw:
         return a == b
 

@@ -32,6 +32,7 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None) -> tuple[str, ...]
     """The laws as ``controller.type`` resolves them, every law's base scenario validated and
     preflighted; a ``UserError`` naming ``--laws`` or ``--scenario`` otherwise (nothing run)."""
     from afsmc.control.registry import ALIASES, UnknownLaw, resolve_law
+    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.files import read_yaml, refuse_other_kind, scenario_from_dict
     from afsmc.scenario.preflight import preflight
 
@@ -48,12 +49,13 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None) -> tuple[str, ...]
     names = tuple(dict.fromkeys(ALIASES.get(law, law) for law in laws))
     for law in names:
         try:
-            resolve_law(law)
+            resolve_law(law, imports=True)  # named on the command line: chosen
         except UnknownLaw as exc:
             raise UserError(f"--laws {law}: {exc}") from None
         source = (f"--scenario {scenario}" if scenario else "--laws") + f" ({law})"
         try:
-            preflight(scenario_from_dict(law_raw(law, scenario), source=source))
+            preflight(paper_arm_only(scenario_from_dict(law_raw(law, scenario), source=source,
+                                                        imports=True), "a study"))
         except UserError as exc:
             raise UserError(str(exc) if str(exc).startswith(source) else f"{source}: {exc}"
                             ) from None

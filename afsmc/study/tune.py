@@ -82,7 +82,7 @@ def search_space(law: str) -> list[Knob]:
     from afsmc.control.registry import resolve_law
 
     knobs = []
-    spec = resolve_law(law).Spec
+    spec = resolve_law(law, imports=True).Spec  # a law the user named on the command line
     for name, f in spec.model_fields.items():
         fields = [(f.alias or name, f)]
         if isinstance(f.default, BaseModel):  # a nested section: the rule base
@@ -259,7 +259,7 @@ def _write_tuned(path: Path, law: str, p: dict[str, float], scenario: str | None
     raw = apply_overrides(law_raw(law, scenario), list(gains_overrides(law, p).items()))
     raw["name"] = f"tuned_{slug(law)}"
     raw["description"] = f"{law} with the gains found by afsmc study tune"
-    scn = scenario_from_dict(raw, source=str(path))
+    scn = scenario_from_dict(raw, source=str(path), imports=True)  # the user's --laws
     path.parent.mkdir(parents=True, exist_ok=True)
     header = (f"# {law}: the base scenario with the gains tuned by `afsmc study tune` (cost: "
               "worst error over the training arms;\n# see afsmc/study/tune.py). Run: "
