@@ -80,13 +80,7 @@ def build_spec(
     spec.site("elbow").pos = [L1, 0.0, 0.0]
     spec.site("tip").pos = [L2, 0.0, 0.0]
 
-    tool = _tool_point(true_params, payload)
-    spec.site("tool").pos = tool
-    carried = spec.body("payload")
-    carried.pos = tool
-    mass = payload.mass if payload is not None else 0.0
-    carried.mass = mass
-    carried.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
+    set_spec_payload(spec, true_params, payload)
     return spec
 
 
