@@ -17,6 +17,7 @@ from afsmc.arm.task_model import TaskModel
 from afsmc.control.arm_laws import AFSMC80ArmSpec, ArmLaw, NonNegGain, gain_matrix, per_axis
 from afsmc.control.base import ControlOutput, Sliding
 from afsmc.control.fuzzy import RuleBase, normalized_basis, term_names
+from afsmc.control.shahnazi import premise_rates
 from afsmc.control.spec import Pos, param
 
 __all__ = ["ShahnaziArm", "ShahnaziArmSpec"]
@@ -91,12 +92,8 @@ class ShahnaziArm(ArmLaw):
     def rate(self, sl: Sliding) -> np.ndarray:
         eta, c, zeta, _, _, z = self._split()
         psi, rho = self._cache  # type: ignore[misc]
-        s = sl.s[:, None]
-        d = s - c
-        common = (eta - rho[:, None]) * psi
-        d_eta = self.delta[:, None] * s * psi
-        d_c = self.delta_c[:, None] * s * common * 2.0 * d / zeta**2
-        d_zeta = self.delta_w[:, None] * s * common * 2.0 * d * d / zeta**3
+        d_eta, d_c, d_zeta = premise_rates(sl.s, eta, c, zeta, psi, rho, self.delta,
+                                           self.delta_c, self.delta_w)
         return np.concatenate([d_eta.ravel(), d_c.ravel(), d_zeta.ravel(),
                                self.gamma_p * sl.s * sl.s, self.gamma_i * sl.s * z, sl.s])
 

@@ -41,6 +41,22 @@ __all__ = ["Shahnazi", "ShahnaziSpec"]
 AXES = ("x", "y")
 
 
+
+def premise_rates(s: np.ndarray, eta: np.ndarray, c: np.ndarray, zeta: np.ndarray,
+                  psi: np.ndarray, rho: np.ndarray, delta: np.ndarray, delta_c: np.ndarray,
+                  delta_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rates of the consequents ``eta``, centres ``c`` and widths ``zeta`` (each (m, M))
+    of the adapted Gaussian premise, the gradient of s * rho with rho = sum(eta * psi):
+    one definition for the paper arm's law and the m-axis one. ``s``, ``rho``: (m,);
+    ``delta*``: (m,) rates per axis."""
+    s2 = s[:, None]
+    d = s2 - c
+    common = (eta - rho[:, None]) * psi
+    d_eta = delta[:, None] * s2 * psi
+    d_c = delta_c[:, None] * s2 * common * 2.0 * d / zeta**2
+    d_zeta = delta_w[:, None] * s2 * common * 2.0 * d * d / zeta**3
+    return d_eta, d_c, d_zeta
+
 class ShahnaziSpec(FuzzyLawSpec):
     delta_c: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise centre rate",
                                 tune=(1e-4, 1.0), log=True)
@@ -161,12 +177,8 @@ class Shahnazi(TaskSpaceController):
     def rate(self, sl: Sliding) -> np.ndarray:
         eta, c, zeta, _, _, z = self._split()
         psi, rho, _ = self._cache  # type: ignore[misc]
-        s = sl.s[:, None]
-        d = s - c
-        common = (eta - rho[:, None]) * psi
-        d_eta = self.delta[:, None] * s * psi
-        d_c = self.delta_c[:, None] * s * common * 2.0 * d / zeta**2
-        d_zeta = self.delta_w[:, None] * s * common * 2.0 * d * d / zeta**3
+        d_eta, d_c, d_zeta = premise_rates(sl.s, eta, c, zeta, psi, rho, self.delta,
+                                           self.delta_c, self.delta_w)
         d_kP = self.gamma_p * sl.s * sl.s
         d_kI = self.gamma_i * sl.s * z
         return np.concatenate([d_eta.ravel(), d_c.ravel(), d_zeta.ravel(), d_kP, d_kI, sl.s])
