@@ -110,6 +110,9 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
         return spec
     e = misestimate
     explicit_inertials(spec, spec.compile())
+    # the file compiled, so an inertia that breaks A + B >= C after scaling does so by
+    # rounding (a rod at the bound): MuJoCo's balanceinertia restores the bound
+    spec.compiler.balanceinertia = True
     names = {b.name for b in spec.bodies}
     for name, _ in (*e.body_mass_scale, *e.com_offset):
         if name not in names:
@@ -134,12 +137,13 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
 
 
 def place_payload(model: mujoco.MjModel, data: mujoco.MjData, tool: str,
-                  payload: Payload3 | None) -> None:
+                  payload: Payload3 | None, *, prefix: str = "") -> None:
     """Grasp (``payload``) or release (None) on a compiled model in place, keeping the state:
     the payload body moves to the offset in the tool frame and takes the mass, as
-    ``set_payload`` does on a spec; then MuJoCo's derived constants and the forward pass."""
-    body = model.body(PAYLOAD_BODY).id
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool)
+    ``set_payload`` does on a spec; then MuJoCo's derived constants and the forward pass.
+    ``prefix``: the names' prefix of one arm among several in the model (a batch)."""
+    body = model.body(prefix + PAYLOAD_BODY).id
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + tool)
     pos, quat = ((model.site_pos[site], model.site_quat[site]) if site >= 0
                  else (np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])))
     rot = np.zeros(9)

@@ -132,7 +132,9 @@ def validate_arm_log(data: LogData, scn: ArmScenario, *, name: str = "log",
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")
                    for n in ("trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau")]
     else:
-        checks += _rerun(scn, r, every)
+        engine = r.info.get("arm_engine")  # a log without it: the readable loop made it
+        checks += _rerun(scn, r, every, engine if engine in ("compiled", "readable")
+                         else "readable")
     return ValidationReport(name, checks, ["independent model: Pinocchio " + pin.__version__])
 
 
@@ -208,10 +210,12 @@ def _replay(r, models: _Models, held, every: int) -> list[Check]:
             _check("replay_qd", "dynamic", res_qd, names["replay_qd"])]
 
 
-def _rerun(scn: ArmScenario, r, every: int) -> list[Check]:
+def _rerun(scn: ArmScenario, r, every: int, engine: str) -> list[Check]:
+    """The scenario rerun on the loop that made the log (``engine``: its metadata's
+    ``arm_engine``): the compiled and the readable loop agree to rounding, not to the bit."""
     from afsmc.scenario.arm_build import run_arm
 
-    again = run_arm(scn)
+    again = run_arm(scn, engine=engine)
     idx = np.arange(r.steps) * every
     if again.steps <= idx[-1]:
         return [Check("trajectory_q", "dynamic", float("inf"), None, ARM_TOLERANCES[

@@ -161,7 +161,7 @@ def _read(p: Path) -> LogData:
         status=run.get("status", ""), message=run.get("message", ""), events=events,
         info={"seed": run.get("seed"), "backend": run.get("backend"),
               "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan")),
-              "joints": tuple(joint_names)})
+              "joints": tuple(joint_names), "arm_engine": run.get("arm_engine")})
     _arm_from_scenario(result, attachments.get(S.ATTACHMENT_SCENARIO, b""))
     return LogData(result, metadata, attachments, topics, counts)
 

@@ -86,6 +86,7 @@ class LogFile:
             "fuzzy_rules": str(result.info.get("fuzzy_rules", "")),
             **({} if result.info.get("engine") != "arm" else {  # an arm from an MJCF
                 "arm": str(result.info.get("arm_source", "")),
+                "arm_engine": str(result.info.get("arm_engine", "readable")),
                 "joints": orjson.dumps(list(result.info["joints"])).decode(),  # type: ignore[call-overload]
                 "task_axes": orjson.dumps(list(result.info["task_axes"])).decode()}),  # type: ignore[call-overload]
         })

@@ -10,6 +10,7 @@ declared manipulability margin of a singular pose (``afsmc.arm.reach``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,14 +23,22 @@ from afsmc.control.arm_laws import ArmLaw
 from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import ArmScenario
+from afsmc.sim.arm_compiled import (
+    ArmRun,
+    arm_engine_support,
+    simulate_arm_batch,
+    simulate_arm_compiled,
+)
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
-__all__ = ["ArmSetup", "arm_preflight", "build_arm", "run_arm"]
+__all__ = ["ARM_ENGINES", "ArmSetup", "arm_preflight", "build_arm", "run_arm", "run_arm_batch"]
 
 PREFLIGHT_SAMPLES = 201
+ARM_ENGINES = ("auto", "compiled", "readable")
+_REACHED: dict[tuple, str] = {}  # the path checks made in this process: "" or the refusal
 
 
 @dataclass
@@ -45,6 +54,7 @@ class ArmSetup:
     torque_limit: np.ndarray | None
     info: dict[str, Any] = field(default_factory=dict)
     sensor_noise: tuple[np.ndarray, ...] | None = None
+    nominal_spec: Any = None  # the MjSpec of the nominal model (a batch attaches copies)
 
 
 def _payload(spec) -> Payload3 | None:
@@ -110,7 +120,8 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
         body_mass_scale=tuple((k, b.mass_scale) for k, b in est.bodies.items()),
         com_offset=tuple((k, _xyz(b.com_offset)) for k, b in est.bodies.items()),
         payload=_payload(est.payload))
-    nominal_model = arm_spec(source, misestimate=misestimate, timestep=scn.dt).compile()
+    nominal_spec = arm_spec(source, misestimate=misestimate, timestep=scn.dt)
+    nominal_model = nominal_spec.copy().compile()
     try:
         nominal = NominalArm(nominal_model, Chain.of(nominal_model, source.tool, source.joints),
                              rcond=scn.controller.regularisation.rcond)
@@ -151,7 +162,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     return ArmSetup(plant, law, nominal, trajectory, q0, qd0, _disturbance(scn, t, ch.m),
                     events, None if limit is None else np.broadcast_to(
                         np.asarray(limit, dtype=float), (ch.n,)).copy(), info,
-                    _noise(scn, n, ch.m, ch.n))
+                    _noise(scn, n, ch.m, ch.n), nominal_spec)
 
 
 def _noise(scn: ArmScenario, n: int, m: int, joints: int) -> tuple[np.ndarray, ...] | None:
@@ -170,22 +181,65 @@ def arm_preflight(scn: ArmScenario) -> ArmSetup:
     manipulability margin away from singular poses, for the bare tool."""
     setup = build_arm(scn)  # an arm it cannot drive: ArmError, a UserError
     ts = np.linspace(0.0, scn.duration, PREFLIGHT_SAMPLES)
-    try:
-        check_reach(setup.plant.model, setup.plant.chain, setup.trajectory.sample(ts)[0], ts,
-                    setup.q0, margin=scn.trajectory.manipulability_margin)
-    except ReachError as exc:
-        raise UserError(f"trajectory: {exc}") from None
+    path = setup.trajectory.sample(ts)[0]
+    src = setup.plant.source
+    # the check depends on the arm's kinematics, the path and the start only (not on the
+    # nominal model, the law or the payload): a sweep's samples of one path check it once
+    key = (Path(src.mjcf).read_bytes(), src.tool, src.joints, path.tobytes(),
+           np.round(setup.q0, 9).tobytes(), float(scn.trajectory.manipulability_margin))
+    if key not in _REACHED:
+        try:
+            check_reach(setup.plant.model, setup.plant.chain, path, ts, setup.q0,
+                        margin=scn.trajectory.manipulability_margin)
+            found = ""
+        except ReachError as exc:
+            found = f"trajectory: {exc}"
+        if len(_REACHED) >= 64:
+            _REACHED.clear()
+        _REACHED[key] = found
+    if _REACHED[key]:
+        raise UserError(_REACHED[key])
     return setup
 
 
-def run_arm(scn: ArmScenario, *, progress=None) -> RunResult:
-    """Check, build and simulate an arm scenario."""
+def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResult:
+    """Check, build and simulate an arm scenario. ``engine``: "auto" (the compiled engine
+    where ``arm_engine_support`` allows, else the readable loop), "compiled" or "readable";
+    the choice is ``result.info["arm_engine"]``, and the reason for the readable loop
+    ``info["engine_reason"]``."""
+    if engine not in ARM_ENGINES:
+        raise ValueError(f"engine must be one of {ARM_ENGINES}")
     s = arm_preflight(scn)
-    result = simulate_arm(plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
-                          duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
-                          events=s.events, torque_limit=s.torque_limit,
-                          max_error=scn.max_error, name=scn.name, sensor_noise=s.sensor_noise)
+    reason = None if engine == "readable" else arm_engine_support(law=s.law,
+                                                                  model=s.plant.model)
+    if engine == "compiled" and reason is not None:
+        raise UserError(f"engine compiled: {reason}")
+    loop = simulate_arm if engine == "readable" or reason is not None else simulate_arm_compiled
+    kwargs = {} if loop is simulate_arm else {"progress": progress}
+    result = loop(plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
+                  duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
+                  events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
+                  name=scn.name, sensor_noise=s.sensor_noise, **kwargs)
     result.info.update(s.info)
-    if progress is not None:
-        progress(result.steps, result.steps)
+    if loop is simulate_arm:
+        result.info["engine_reason"] = reason or "asked for"
+        if progress is not None:
+            progress(result.steps, result.steps)
     return result
+
+
+def run_arm_batch(scns: list[ArmScenario], *, full: bool = True, progress=None
+                  ) -> list[RunResult]:
+    """Check and build each arm scenario and run them as one batch on the compiled engine
+    (``simulate_arm_batch``: one arm, time step and length; ``ValueError`` otherwise)."""
+    setups = [arm_preflight(scn) for scn in scns]
+    runs = [ArmRun(plant=s.plant, nominal=s.nominal, true_spec=s.plant.spec,
+                   nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
+                   duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
+                   events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
+                   name=scn.name, sensor_noise=s.sensor_noise)
+            for scn, s in zip(scns, setups, strict=True)]
+    results = simulate_arm_batch(runs, full=full, progress=progress)
+    for s, res in zip(setups, results, strict=True):
+        res.info.update(s.info)
+    return results

@@ -54,6 +54,12 @@ class ArmEvent:
         return (f"grasp {self.payload.mass:g} kg at ({o[0]:g}, {o[1]:g}, {o[2]:g}) m in the "
                 "tool frame")
 
+    def record(self, t_k: float, k: int) -> EventRecord:
+        """The event as applied at control step k (t_k, s)."""
+        return EventRecord(t_k, k, "grasp" if self.payload else "release", self.describe(),
+                           data={} if self.payload is None else {
+                               "mass": self.payload.mass, "offset": list(self.payload.offset)})
+
 
 class ArmPlant:
     """The true arm in MuJoCo: ``source``'s MJCF with ``payload`` at the tool."""
@@ -150,10 +156,7 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                 plant.set_payload(ev.payload)
                 if ev.update_nominal:
                     place_payload(nominal.model, nominal.data, ch.tool, ev.payload)
-                log.append(EventRecord(float(t[k]), k, "grasp" if ev.payload else "release",
-                                       ev.describe(), data={} if ev.payload is None else {
-                                           "mass": ev.payload.mass,
-                                           "offset": list(ev.payload.offset)}))
+                log.append(ev.record(float(t[k]), k))
             q, qd, x, xd = plant.observe()
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
                 status, message = "failed", failure_message("non-finite state", t[k])
@@ -200,7 +203,8 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
     except np.linalg.LinAlgError as exc:
         status, message = "failed", failure_message("numerical", t[k], detail=str(exc))
     kept = min(k, n) if status != "ok" else n
-    info: dict[str, object] = {"engine": "arm", "arm": plant.source.name, "joints": ch.joints,
+    info: dict[str, object] = {"engine": "arm", "arm_engine": "readable",
+                               "arm": plant.source.name, "joints": ch.joints,
                                "task_axes": ch.axes, "regularised_steps": regularised,
                                "sigma_min": float(np.nanmin(sigma[:max(kept, 1)]))}
     return assemble_result(name=name, controller=law.name, dt=dt, t=t, series=rec,

@@ -22,9 +22,23 @@ from numba.core import types
 __all__ = [
     "LIB_PATH",
     "MJSTAGE_VEL",
+    "mj_Euler",
     "mj_RungeKutta",
     "mj_checkAcc",
+    "mj_comPos",
+    "mj_comVel",
+    "mj_factorM",
     "mj_forwardSkip",
+    "mj_fwdPosition",
+    "mj_fwdVelocity",
+    "mj_implicit",
+    "mj_jac",
+    "mj_jacDot",
+    "mj_kinematics",
+    "mj_makeM",
+    "mj_mulM",
+    "mj_rne",
+    "mj_solveM",
     "mj_step",
     "mj_step1",
 ]
@@ -58,3 +72,25 @@ mj_forwardSkip = types.ExternalFunction("mj_forwardSkip",
 mj_checkAcc = types.ExternalFunction("mj_checkAcc", types.void(_P, _P))
 #: mj_RungeKutta(m, d, N): N-stage Runge-Kutta integration from the current forward pass
 mj_RungeKutta = types.ExternalFunction("mj_RungeKutta", types.void(_P, _P, types.intc))
+#: mj_Euler(m, d), mj_implicit(m, d): the other integrators of mj_step
+mj_Euler = types.ExternalFunction("mj_Euler", types.void(_P, _P))
+mj_implicit = types.ExternalFunction("mj_implicit", types.void(_P, _P))
+#: mj_fwdPosition(m, d), mj_fwdVelocity(m, d): forward dynamics' position and velocity stages
+mj_fwdPosition = types.ExternalFunction("mj_fwdPosition", types.void(_P, _P))
+mj_fwdVelocity = types.ExternalFunction("mj_fwdVelocity", types.void(_P, _P))
+#: mj_jac(m, d, jacp, jacr, point, body), mj_jacDot(...): a point's Jacobian (3 x nv) and its
+#: time derivative; jacr may be 0 (NULL); arrays by their data pointers
+mj_jac = types.ExternalFunction("mj_jac", types.void(_P, _P, _P, _P, _P, types.intc))
+mj_jacDot = types.ExternalFunction("mj_jacDot", types.void(_P, _P, _P, _P, _P, types.intc))
+#: mj_solveM(m, d, x, y, n): x = M^-1 y for n vectors (n x nv); mj_mulM(m, d, res, vec): M vec
+mj_solveM = types.ExternalFunction("mj_solveM", types.void(_P, _P, _P, _P, types.intc))
+mj_mulM = types.ExternalFunction("mj_mulM", types.void(_P, _P, _P, _P))
+#: the stages a controller's model needs, one by one (what mj_fwdPosition and mj_fwdVelocity
+#: compute of M, its factor, the Jacobians and the bias, without the rest): mj_kinematics,
+#: mj_comPos, mj_makeM, mj_factorM, mj_comVel (m, d); mj_rne(m, d, flg_acc, result)
+mj_kinematics = types.ExternalFunction("mj_kinematics", types.void(_P, _P))
+mj_comPos = types.ExternalFunction("mj_comPos", types.void(_P, _P))
+mj_makeM = types.ExternalFunction("mj_makeM", types.void(_P, _P))
+mj_factorM = types.ExternalFunction("mj_factorM", types.void(_P, _P))
+mj_comVel = types.ExternalFunction("mj_comVel", types.void(_P, _P))
+mj_rne = types.ExternalFunction("mj_rne", types.void(_P, _P, types.intc, _P))

@@ -1,0 +1,166 @@
+"""The compiled engine of any arm: its kernels against the readable laws, its runs against the
+readable loop, a batch member against the same run alone, and the validator's rerun."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from afsmc.arm import task_kernels as TK
+from afsmc.control import arm_kernels as AK
+from afsmc.control.arm_sliding import ARM_LAWS
+from afsmc.scenario.arm_build import build_arm, run_arm, run_arm_batch
+from afsmc.scenario.arm_schema import validate_any
+from afsmc.scenario.files import read_yaml
+from afsmc.scenario.shipped import scenario_path
+
+LAWS = sorted(ARM_LAWS)
+
+
+def _scenario(name: str, **changes):
+    raw = read_yaml(scenario_path(f"arms/{name}.yaml"))
+    raw["plant"].pop("events", None)
+    for key, value in changes.items():
+        target = raw
+        *path, last = key.split(".")
+        for part in path:
+            target = target.setdefault(part, {})
+        target[last] = value
+    return validate_any(raw)
+
+
+def _random_task(rng, m: int, n: int, singular: bool = False):
+    J = rng.standard_normal((m, n))
+    if singular:
+        J[-1] = J[0] * (1 + 1e-5)
+    A = rng.standard_normal((n, n))
+    M = A @ A.T + np.eye(n)
+    return J, rng.standard_normal((m, n)), M, rng.standard_normal(n), rng.standard_normal(n)
+
+
+@pytest.mark.parametrize(("m", "n"), [(3, 6), (2, 3), (3, 3), (3, 7)])
+def test_task_space_kernel_equals_numpys_algebra_including_the_pseudo_inverse(m, n):
+    rng = np.random.default_rng(m * 10 + n)
+    for trial in range(60):
+        J, Jdot, M, h, qd = _random_task(rng, m, n, singular=trial % 4 == 0)
+        MinvJT, Minv_h = np.linalg.solve(M, J.T), np.linalg.solve(M, h)
+        Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
+        reg, sigma = TK.task_space(J, Jdot, MinvJT, Minv_h, qd, 1e-2, Mx, Hx, Jbar, NT)
+        A = J @ MinvJT
+        sv = np.linalg.svd(A, compute_uv=False)
+        expected_reg = bool(sv[-1] < 1e-2 * sv[0])
+        Mx_np = np.linalg.pinv(A, rcond=1e-2) if expected_reg else np.linalg.inv(A)
+        assert reg == expected_reg
+        assert np.abs(Mx - Mx_np).max() <= 1e-12 * np.abs(Mx_np).max()
+        H_np = Mx_np @ (J @ Minv_h - Jdot @ qd)
+        assert np.abs(Hx - H_np).max() <= 1e-11 * max(1.0, np.abs(H_np).max())
+        Jbar_np = MinvJT @ Mx_np
+        assert np.allclose(NT, np.eye(n) - J.T @ Jbar_np.T, rtol=0, atol=1e-11)
+        s_np = np.linalg.svd(J, compute_uv=False)
+        assert abs(sigma - s_np[-1]) <= 1e-11 * s_np[0]
+
+
+@pytest.mark.parametrize("law_name", LAWS)
+@pytest.mark.parametrize("arm", ["puma_circle", "three_link_circle"])
+def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
+    scn = _scenario(arm, controller={"type": law_name}, duration=0.1)
+    setup = build_arm(scn)
+    law, nominal, ch = setup.law, setup.nominal, setup.plant.chain
+    rng = np.random.default_rng(len(law_name))
+    for _ in range(5):
+        q = setup.q0 + 0.1 * rng.standard_normal(ch.n)
+        qd = rng.standard_normal(ch.n)
+        x, xd = rng.standard_normal(ch.m), rng.standard_normal(ch.m)
+        ref = 0.1 * rng.standard_normal(3 * ch.m)
+        law.state = law.state + 0.5 * rng.standard_normal(law.state.size)
+        code, par, st = AK.pack_arm(law)
+        tm = nominal.at(q, qd)
+        out = law.step(tm, q=q, qd=qd, x=x, xd=xd, x_des=ref[:ch.m], xd_des=ref[ch.m:2 * ch.m],
+                       xdd_des=ref[2 * ch.m:])
+        Mv = np.zeros(ch.n)
+        AK.posture_vector(par, q, qd, Mv)
+        Mv = tm.M @ Mv
+        F, tau, s = np.zeros(ch.m), np.zeros(ch.n), np.zeros(ch.m)
+        terms, null = np.zeros((3, ch.m)), np.zeros(ch.n)
+        AK.arm_law_step(code, par, st, q, qd, x, xd, ref[:ch.m], ref[ch.m:2 * ch.m],
+                        ref[2 * ch.m:], tm.J, tm.M_x, tm.H_x, tm.N_T, Mv, tm.h.copy(), F, tau,
+                        s, terms, null)
+        scale = 1.0 + np.abs(out.tau).max()
+        assert np.abs(tau - out.tau).max() <= 1e-12 * scale
+        assert np.abs(F - out.F).max() <= 1e-12 * (1.0 + np.abs(out.F).max())
+        assert np.array_equal(s, out.s) or np.abs(s - out.s).max() <= 1e-15
+        for i, key in enumerate(law.term_names):
+            assert np.abs(terms[i] - out.terms[key]).max() <= 1e-12 * scale, key
+        assert np.abs(null - out.terms["nullspace"]).max() <= 1e-12 * scale
+        if law.state.size:
+            assert np.abs(st - law.state).max() <= 1e-12 * (1.0 + np.abs(law.state).max())
+
+
+def test_a_compiled_run_follows_the_readable_loop_through_a_grasp_and_a_release():
+    scn = _scenario("ur5e_grasp", duration=0.3, **{"plant.events": [
+        {"t": 0.1, "grasp": {"mass": 1.5, "offset": [0.0, 0.0, 0.05]}},
+        {"t": 0.2, "release": True, "update_nominal": True}]})
+    fast, slow = run_arm(scn, engine="compiled"), run_arm(scn, engine="readable")
+    assert fast.info["arm_engine"] == "compiled" and slow.info["arm_engine"] == "readable"
+    assert fast.status == slow.status == "ok"
+    assert np.abs(fast.q - slow.q).max() < 1e-12
+    assert np.abs(fast.tau - slow.tau).max() < 1e-9
+    assert np.abs(fast.state - slow.state).max() < 1e-9
+    assert [e.message for e in fast.events] == [e.message for e in slow.events]
+    assert fast.info["sigma_min"] == pytest.approx(slow.info["sigma_min"], rel=1e-12)
+
+
+def test_a_batch_member_is_bit_for_bit_the_same_run_alone():
+    scns = [_scenario("three_link_circle", duration=0.2,
+                      **{"nominal.mass_scale": scale,
+                         "plant.payload": {"mass": mass, "offset": [0.0, 0.0, 0.0]}})
+            for scale, mass in ((0.8, 0.0), (1.2, 0.5), (1.0, 0.2))]
+    batch = run_arm_batch(scns)
+    for scn, member in zip(scns, batch, strict=True):
+        alone = run_arm(scn, engine="compiled")
+        for key in ("q", "qd", "tau", "x", "F", "s"):
+            assert np.array_equal(member.series[key], alone.series[key]), key
+        assert np.array_equal(member.state, alone.state)
+    assert not np.array_equal(batch[0].tau, batch[1].tau)  # the members differ
+
+
+def test_a_failing_member_stops_alone_and_the_others_run_on():
+    good = _scenario("three_link_circle", duration=0.2)
+    bad = _scenario("three_link_circle", duration=0.2, max_error=1e-6,
+                    **{"initial.tip_offset": [0.01, 0.0]})
+    first, second = run_arm_batch([bad, good])
+    assert first.status == "failed" and "tracking error" in first.message
+    assert second.status == "ok"
+    assert np.array_equal(second.q, run_arm(good, engine="compiled").q)
+
+
+def test_a_law_with_a_replaced_method_runs_on_the_readable_loop(monkeypatch):
+    from afsmc.scenario import arm_build
+
+    scn = _scenario("three_link_circle", duration=0.05)
+    real = arm_build.build_arm
+
+    def patched(s):
+        setup = real(s)
+        names = setup.law.term_names
+        setup.law.force = lambda sl, tm: (  # type: ignore[method-assign]
+            sl.F_hat, {k: np.zeros_like(sl.s) for k in names})
+        return setup
+
+    monkeypatch.setattr(arm_build, "build_arm", patched)
+    result = run_arm(scn)
+    assert result.info["arm_engine"] == "readable"
+    assert "no compiled kernel" in result.info["engine_reason"]
+
+
+def test_validate_reruns_a_compiled_log_exactly(tmp_path):
+    from afsmc.check.validate import validate_log
+    from afsmc.log.logged_run import run_and_log
+
+    scn = _scenario("three_link_circle", duration=0.2)
+    out = tmp_path / "run.mcap"
+    assert run_and_log(scn, out).result.info["arm_engine"] == "compiled"
+    report = validate_log(out)
+    checks = {c.name: c for c in report.checks}
+    assert report.ok
+    assert checks["trajectory_q"].value == 0.0 and checks["trajectory_tau"].value == 0.0
