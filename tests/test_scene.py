@@ -114,3 +114,50 @@ def test_the_tool_point_drawn_is_the_measured_point(grasp_run):
     k = int(np.searchsorted(result.t, 0.5))
     np.testing.assert_allclose(drawn[[0, 2]], result.x[k], atol=1e-12)
     assert abs(drawn[1]) < 1e-15
+
+
+@pytest.fixture(scope="module", params=["arms/three_link_circle.yaml", "arms/puma_circle.yaml"])
+def arm_run(request):
+    from afsmc.log.arm_scene import arm_viewer_messages
+    from afsmc.scenario.arm_build import run_arm
+
+    result = run_arm(shipped(request.param, duration=0.1))
+    xml = str(result.info["model_xml"])
+    return result, xml, arm_viewer_messages(result, result.steps, model_xml=xml,
+                                            viewer_rate=50.0)
+
+
+def test_an_arms_tf_is_its_body_tree_and_composes_to_mujocos_world_poses(arm_run):
+    import mujoco
+
+    result, xml, messages = arm_run
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    names = ["world"] + [model.body(b).name for b in range(1, model.nbody)]
+    qpos = [model.jnt_qposadr[model.joint(j).id] for j in result.info["joints"]]
+    tfs = [(ns, FrameTransforms.FromString(b)) for ns, topic, b in messages if topic == S.TF]
+    assert len(tfs) == 6  # 50 Hz over [0, 0.1] s
+    for ns, msg in tfs:
+        assert [(t.parent_frame_id, t.child_frame_id) for t in msg.transforms] == [
+            (names[model.body_parentid[b]], names[b]) for b in range(1, model.nbody)]
+        assert any(t.parent_frame_id != "world" for t in msg.transforms)  # a tree, not a star
+        k = int(np.argmin(np.abs(result.t - ns * 1e-9)))
+        data.qpos[qpos] = result.q[k]
+        mujoco.mj_kinematics(model, data)
+        poses = _world_poses(msg)
+        for b in range(1, model.nbody):
+            p, r = poses[names[b]]
+            np.testing.assert_allclose(p, data.xpos[b], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(r, data.xmat[b].reshape(3, 3), rtol=0, atol=1e-12)
+
+
+def test_every_entity_of_an_arms_scene_is_drawn_in_a_frame_its_tf_gives(arm_run):
+    _, _, messages = arm_run
+    frames = {"world"}
+    for _, topic, b in messages:
+        if topic == S.TF:
+            frames |= {t.child_frame_id for t in FrameTransforms.FromString(b).transforms}
+    drawn = {e.frame_id for _, topic, b in messages if topic == S.SCENE
+             for e in SceneUpdate.FromString(b).entities}
+    assert drawn <= frames
+    assert len(drawn - {"world"}) >= 3  # the links are drawn, each in its own body's frame

@@ -1,8 +1,11 @@
-"""The viewer topics of any arm: /tf for every body from MuJoCo's poses, /scene from the
-model's geoms, the desired path and the tool trail, /events.
+"""The viewer topics of any arm: /tf, the model's kinematic tree, from MuJoCo's poses; /scene
+from the model's geoms, the desired path and the tool trail; /events.
 
 The model is the log's own (``model.xml``, as compiled): at each viewer row the logged joint
-angles are set on it and ``mj_kinematics`` gives every body's pose (world -> body name). Each
+angles are set on it and ``mj_kinematics`` gives every body's world pose (xpos, xquat). /tf is
+the tree a robot's is: one transform per body, from its parent body's frame (``world`` for a
+child of the world body) to its own, frame ids the body names, the pose relative to the parent
+inv(parent) * child; parents come first (MuJoCo numbers a parent before its children). Each
 geom is drawn in its body's frame (capsules and cylinders as cylinders, spheres, boxes), encoded
 once; the updates append the tool trail. Task-space points of a planar arm (m = 2) lie in the
 plane of its ``task_axes``.
@@ -18,7 +21,7 @@ from afsmc.log.scene import _color, _line, _ns, _stamp, event_messages
 from afsmc.sim.result import RunResult
 from foxglove import messages as fm
 
-__all__ = ["arm_viewer_messages"]
+__all__ = ["arm_viewer_messages", "body_frames", "relative_poses"]
 
 _TRAIL_S = 2.0
 
@@ -35,17 +38,39 @@ def _pose(pos, quat) -> fm.Pose:
                    orientation=fm.Quaternion(x=x, y=y, z=z, w=w))
 
 
-def _geom_entities(model: mujoco.MjModel) -> list[fm.SceneEntity]:
-    """One entity per body with geoms, in the body's frame."""
-    out = []
+def body_frames(model: mujoco.MjModel) -> list[str]:
+    """The frame id of each body, by body id: its name (``body<id>`` for an unnamed one);
+    the world body's is ``world``."""
+    return ["world"] + [model.body(b).name or f"body{b}" for b in range(1, model.nbody)]
+
+
+def relative_poses(model: mujoco.MjModel, data: mujoco.MjData
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Each body's pose in its parent body's frame from the world poses of ``data`` (after
+    ``mj_kinematics``): positions (nbody - 1, 3), quaternions w, x, y, z (nbody - 1, 4), of
+    bodies 1 .. nbody - 1; p = R_parent^T (x - x_parent), quat = conj(quat_parent) quat."""
+    pos, quat = np.zeros((model.nbody - 1, 3)), np.zeros((model.nbody - 1, 4))
+    inv = np.zeros(4)
     for b in range(1, model.nbody):
-        name = model.body(b).name
+        p = model.body_parentid[b]
+        mujoco.mju_negQuat(inv, data.xquat[p])
+        mujoco.mju_mulQuat(quat[b - 1], inv, data.xquat[b])
+        pos[b - 1] = data.xmat[p].reshape(3, 3).T @ (data.xpos[b] - data.xpos[p])
+    return pos, quat
+
+
+def _geom_entities(model: mujoco.MjModel) -> list[fm.SceneEntity]:
+    """One entity per body with geoms (the world body's too), in the body's frame."""
+    out = []
+    frames = body_frames(model)
+    for b in range(model.nbody):
+        name = frames[b]
         cylinders, spheres, cubes = [], [], []
         for g in np.flatnonzero(model.geom_bodyid == b):
             pose, size = _pose(model.geom_pos[g], model.geom_quat[g]), model.geom_size[g]
             r = model.geom_rgba[g]
             color = _color(float(r[0]), float(r[1]), float(r[2]), float(r[3]))
-            kind = model.geom_type[g]
+            kind = int(model.geom_type[g])  # an int: `np.int32 in (mjtGeom, ...)` is False
             if kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
                 d = 2 * float(size[0])
                 cylinders.append(fm.CylinderPrimitive(
@@ -84,18 +109,20 @@ def arm_viewer_messages(result: RunResult, n: int, *, model_xml: str,
         tool = _world(result.x[rows], axes)
         trail = max(2, round(_TRAIL_S / (stride * result.dt)))
         red = _color(0.9, 0.1, 0.1)
-        names = [model.body(b).name for b in range(1, model.nbody)]
+        frames = body_frames(model)
+        parents = [frames[p] for p in model.body_parentid[1:]]
         for i, k in enumerate(rows.tolist()):
             tk = float(result.t[k])
             ts = _stamp(tk)
             data.qpos[qpos] = result.q[k]
             mujoco.mj_kinematics(model, data)
             transforms = [fm.FrameTransform(
-                timestamp=ts, parent_frame_id="world", child_frame_id=name,
+                timestamp=ts, parent_frame_id=parent, child_frame_id=child,
                 translation=fm.Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2])),
                 rotation=fm.Quaternion(x=float(q[1]), y=float(q[2]), z=float(q[3]),
                                        w=float(q[0])))
-                for name, p, q in zip(names, data.xpos[1:], data.xquat[1:], strict=True)]
+                for parent, child, p, q in zip(parents, frames[1:], *relative_poses(model, data),
+                                               strict=True)]
             out.append((_ns(tk), S.TF, fm.FrameTransforms(transforms=transforms).encode()))
             out.append((_ns(tk), S.SCENE, constant + fm.SceneUpdate(entities=[
                 _line("tip_trail", tool[max(0, i - trail): i + 1], ts, red, 3.0)]).encode()))
