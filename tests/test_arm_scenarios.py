@@ -170,9 +170,12 @@ def test_a_vector_of_the_wrong_dimension_names_the_field(tmp_path, capsys):
     _refused(tmp_path, capsys, raw, "trajectory.centre: give 3 numbers")
 
 
-def test_a_law_that_does_not_run_on_an_mjcf_arm_yet_is_refused_with_one_line(tmp_path, capsys):
-    raw = _raw("arms/puma_circle.yaml", controller={"type": "tests.nowhere:MyLaw"})
-    _refused(tmp_path, capsys, raw, "'tests.nowhere:MyLaw' does not run on an arm from an MJCF")
+def test_a_law_of_the_paper_arm_named_on_an_mjcf_arm_is_refused_with_one_line(tmp_path, capsys):
+    raw = _raw("arms/puma_circle.yaml", controller={"type": "afsmc.control.smc:SMC36"})
+    _refused(tmp_path, capsys, raw, "controller.type: 'afsmc.control.smc:SMC36' is a law of the "
+             "paper's two-link arm (a TaskSpaceController)")
+    raw["controller"] = {"type": "pid"}
+    _refused(tmp_path, capsys, raw, "controller: unknown type 'pid'")
 
 
 def _robosuite_panda():

@@ -106,3 +106,21 @@ def test_a_malformed_import_path_is_refused_before_any_import():
         with pytest.raises(Exception, match="not an import path") as info:
             resolve_law(name, imports=True)
         assert not isinstance(info.value, ImportRefused)
+
+
+def test_validate_refuses_the_import_path_of_an_arm_log_as_of_a_paper_arm_log(side_effect_law,
+                                                                             capsys):
+    """The rule is the same on an arm from an MJCF: its law is an ``ArmLaw`` by import path."""
+    (side_effect_law / "arm.yaml").write_text(
+        "name: mine_arm\nduration: 0.05\nplant: {arm: three_link}\n"
+        f"controller: {{type: \"{MODULE}:AdaptiveGainArm\"}}\n"
+        "trajectory: {type: circle, centre: [0.55, 0.95], radius: 0.15, period: 4}\n"
+        "initial: {q: [0.6, 0.6, 0.6]}\n")
+    assert main(["run", "arm.yaml", "--out", "arm.mcap", "--quiet"]) == 0
+    assert _imports_seen(side_effect_law) == 1  # running a file is choosing it
+    assert main(["validate", "arm.mcap"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"--allow-import {MODULE}" in err
+    assert _imports_seen(side_effect_law) == 0
+    assert main(["validate", "--allow-import", MODULE, "--no-rerun", "arm.mcap"]) == 0
+    assert _imports_seen(side_effect_law) == 1

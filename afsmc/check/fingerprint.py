@@ -36,6 +36,7 @@ import numpy as np
 from afsmc.metrics import summary
 from afsmc.scenario.build import run
 from afsmc.scenario.files import read_yaml, scenario_from_dict
+from afsmc.scenario.schema import Scenario
 from afsmc.scenario.shipped import shipped_files
 
 __all__ = ["ARRAYS", "COMMAND", "differences", "digest", "fingerprint", "fingerprints",
@@ -73,8 +74,12 @@ def fingerprint(result: Any) -> dict[str, str]:
 
 def fingerprints() -> dict[str, dict[str, str]]:
     """Every shipped paper-arm scenario run at its shipped duration, by relative path."""
-    return {name: fingerprint(run(scenario_from_dict(read_yaml(path), source=name)))
-            for name, path in paper_arm_scenarios().items()}
+    out = {}
+    for name, path in paper_arm_scenarios().items():
+        scn = scenario_from_dict(read_yaml(path), source=name)
+        assert isinstance(scn, Scenario), f"{name}: not a scenario of the paper's arm"
+        out[name] = fingerprint(run(scn))
+    return out
 
 
 def differences(expected: dict[str, dict[str, str]],

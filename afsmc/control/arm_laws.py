@@ -17,22 +17,27 @@ m x m matrix; one fuzzy rule base per axis. The Spec of each law declares them o
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Annotated, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
 
-from afsmc.arm.task_model import TaskModel
 from afsmc.control.base import ControlOutput, Sliding
 from afsmc.control.fuzzy import RuleBase, term_names
 from afsmc.control.spec import Finite, NonNeg, Pos, RulesSpec, Strict, param
 
+if TYPE_CHECKING:  # MuJoCo's model: a law only reads its numbers
+    from afsmc.arm.task_model import TaskModel
+
 __all__ = ["AFSMC80Arm", "AFSMC80ArmSpec", "ArmLaw", "ArmLawSpec", "ComputedTorqueArm", "Gain",
-           "NonNegGain", "gain_matrix", "per_axis"]
+           "GainMatrix", "NonNegGain", "gain_matrix", "per_axis"]
 
 AXIS_NAMES = ("x", "y", "z")
+#: a per-axis gain: one number (every axis) or m numbers (``per_axis``)
 Gain = Pos | list[Pos]
 NonNegGain = NonNeg | list[NonNeg]
+#: a gain matrix: one number, m numbers (its diagonal) or m x m numbers (``gain_matrix``)
+GainMatrix = Pos | list[Pos] | list[list[Finite]]
 
 
 def per_axis(value: Any, m: int, name: str) -> np.ndarray:
@@ -174,8 +179,7 @@ class ComputedTorqueArm(ArmLaw):
 
 
 class AFSMC80ArmSpec(ArmLawSpec):
-    beta: Pos | list[Pos] | list[list[Finite]] = param(80.0, "N s/m", "damping gain",
-                                                       tune=(1.0, 1000.0), log=True)
+    beta: GainMatrix = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True)
     rules: RulesSpec = param(RulesSpec(count=5, half_range=0.2), "m/s",
                              "Gaussian rule base on s, one per axis: count, half_range")
     delta: NonNegGain = param(2000.0, "N/m", "consequent adaptation rate, eq. (77)",

@@ -9,16 +9,18 @@ with projection zeta >= zeta_min, kP, kI >= 0. State: [eta, c, zeta (m x M each)
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from afsmc.arm.task_model import TaskModel
 from afsmc.control.arm_laws import AFSMC80ArmSpec, ArmLaw, NonNegGain, gain_matrix, per_axis
 from afsmc.control.base import ControlOutput, Sliding
 from afsmc.control.fuzzy import RuleBase, normalized_basis, term_names
 from afsmc.control.shahnazi import premise_rates
 from afsmc.control.spec import Pos, param
+
+if TYPE_CHECKING:  # MuJoCo's model: a law only reads its numbers
+    from afsmc.arm.task_model import TaskModel
 
 __all__ = ["ShahnaziArm", "ShahnaziArmSpec"]
 

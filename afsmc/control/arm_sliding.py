@@ -19,6 +19,7 @@ from afsmc.control.arm_laws import (
     ArmLawSpec,
     ComputedTorqueArm,
     Gain,
+    GainMatrix,
     NonNegGain,
     gain_matrix,
     per_axis,
@@ -26,12 +27,10 @@ from afsmc.control.arm_laws import (
 from afsmc.control.arm_shahnazi import ShahnaziArm
 from afsmc.control.base import Sliding
 from afsmc.control.fuzzy import smf, zmf
-from afsmc.control.spec import Finite, Pos, RulesSpec, param
+from afsmc.control.spec import Pos, RulesSpec, param
 
 __all__ = ["ARM_LAWS", "AFSMC61Arm", "FSMCArm", "SMC19Arm", "SMC36Arm", "SMCBoundaryArm",
            "SuperTwistingArm"]
-
-Beta = Pos | list[Pos] | list[list[Finite]]
 
 
 class SMC19ArmSpec(ArmLawSpec):
@@ -39,7 +38,7 @@ class SMC19ArmSpec(ArmLawSpec):
 
 
 class SMC36ArmSpec(SMC19ArmSpec):
-    beta: Beta = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True)
+    beta: GainMatrix = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True)
 
 
 class SMCBoundaryArmSpec(SMC36ArmSpec):
@@ -52,7 +51,7 @@ class FSMCArmSpec(SMC36ArmSpec):
 
 
 class SuperTwistingArmSpec(ArmLawSpec):
-    beta: Beta = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True)
+    beta: GainMatrix = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True)
     k1: Gain = param(40.0, "N (m/s)^-1/2", "twisting gain", tune=(1.0, 500.0), log=True)
     k2: Gain = param(200.0, "N/s", "integral gain", tune=(1.0, 5000.0), log=True)
 
@@ -176,7 +175,8 @@ class AFSMC61Arm(AFSMC80Arm):
         return F + terms["robust"], {"rho": terms["rho"], "damping": terms["damping"]}
 
 
-#: the laws that run on any arm, by the name a scenario gives (not yet: a user's own law)
+#: the built-in laws that run on any arm, by the name a scenario gives (a user's own:
+#: ``afsmc.control.registry.resolve_arm_law``)
 ARM_LAWS: dict[str, type[ArmLaw]] = {cls.name: cls for cls in (
     SMC19Arm, SMC36Arm, FSMCArm, AFSMC61Arm, AFSMC80Arm, ShahnaziArm, SMCBoundaryArm,
     ComputedTorqueArm, SuperTwistingArm)}

@@ -19,9 +19,8 @@ from afsmc.arm.estimate import Misestimate, Payload3, arm_spec
 from afsmc.arm.reach import ReachError, check_reach, inverse_kinematics
 from afsmc.arm.task_model import NominalArm
 from afsmc.control.arm_laws import ArmLaw
-from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import ArmScenario
+from afsmc.scenario.arm_schema import ArmScenario, arm_law_of
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.result import RunResult
@@ -133,8 +132,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
             raise UserError(f"initial.tip_offset: the tool cannot reach X_d(0) + tip_offset "
                             f"from initial.q ({err:.3g} m away)")
     try:
-        law = ARM_LAWS[scn.controller.type](scn.controller, m=ch.m, n=ch.n, dt=scn.dt,
-                                            posture=q0)
+        law = arm_law_of(scn)(scn.controller, m=ch.m, n=ch.n, dt=scn.dt, posture=q0)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
     n = round(scn.duration / scn.dt) + 1

@@ -14,13 +14,12 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, SerializeAsAny, create_model, model_validator
 
-from afsmc.control.arm_laws import ArmLawSpec
-from afsmc.control.arm_sliding import ARM_LAWS
-from afsmc.control.registry import Imports, UnknownLaw
+from afsmc.control.arm_laws import ArmLaw, ArmLawSpec
+from afsmc.control.registry import Imports, resolve_arm_law
 from afsmc.control.spec import Finite, NonNeg, Pos, Strict
 from afsmc.scenario.schema import Log, Scenario, validate_scenario
 
-__all__ = ["AnyScenario", "ArmScenario", "arm_scenario_model", "is_arm_scenario",
+__all__ = ["AnyScenario", "ArmScenario", "arm_law_of", "arm_scenario_model", "is_arm_scenario",
            "paper_arm_only", "validate_any", "validate_arm_scenario"]
 
 Vec = Annotated[list[Finite], Field(min_length=2, max_length=3)]
@@ -186,24 +185,35 @@ def is_arm_scenario(raw: Any) -> bool:
     return isinstance(plant, dict) and "arm" in plant and plant["arm"] != "two_link_elbow"
 
 
+_LAWS: dict[type[ArmScenario], type[ArmLaw]] = {}  # arm_scenario_model's, by model
+
+
 @functools.cache
-def arm_scenario_model(law: str) -> type[ArmScenario]:
-    return create_model(f"ArmScenario_{law}", __base__=ArmScenario,
-                        controller=(ARM_LAWS[law].Spec, ...))
+def arm_scenario_model(law: type[ArmLaw]) -> type[ArmScenario]:
+    """The arm scenario schema with ``controller`` validated by ``law.Spec``."""
+    model = create_model(f"ArmScenario_{law.__name__}", __base__=ArmScenario,
+                         controller=(law.Spec, ...))
+    _LAWS[model] = law
+    return model
 
 
-class UnknownArmLaw(UnknownLaw):
-    """``controller.type`` names a law that does not run on an arm from an MJCF (yet)."""
+def arm_law_of(scn: ArmScenario) -> type[ArmLaw]:
+    """The law a validated arm scenario was validated with: building it never resolves (nor
+    imports) ``controller.type`` a second time."""
+    law = _LAWS.get(type(scn))
+    return law if law is not None else resolve_arm_law(scn.controller.type)
 
 
-def validate_arm_scenario(raw: dict[str, Any]) -> ArmScenario:
-    """Validate an arm scenario: ``controller.type`` must be one of ``ARM_LAWS``."""
+def validate_arm_scenario(raw: dict[str, Any], *, imports: Imports = False) -> ArmScenario:
+    """Validate an arm scenario: the law that ``controller.type`` names on an arm (a built-in
+    one of ``ARM_LAWS``, a registered one or ``package.module:Class`` of an ``ArmLaw``) gives
+    the schema of ``controller``; an import path is imported only when ``imports`` allows it.
+
+    Raises pydantic's ``ValidationError``, or ``afsmc.control.registry.UnknownLaw``."""
     ctrl = raw.get("controller")
     if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
-        if ctrl["type"] not in ARM_LAWS:
-            raise UnknownArmLaw(f"controller.type: {ctrl['type']!r} does not run on an arm "
-                                f"from an MJCF yet (these do: {', '.join(ARM_LAWS)})")
-        return arm_scenario_model(ctrl["type"]).model_validate(raw)
+        law = resolve_arm_law(ctrl["type"], imports=imports)
+        return arm_scenario_model(law).model_validate(raw)
     return ArmScenario.model_validate(raw)
 
 
@@ -223,10 +233,9 @@ def paper_arm_only(scn: AnyScenario, what: str) -> Scenario:
 def validate_any(raw: dict[str, Any], *, imports: Imports = False) -> AnyScenario:
     """The paper arm's ``Scenario``, or an ``ArmScenario`` when ``plant.arm`` names another
     arm; ``plant.arm: two_link_elbow`` is the paper's arm (the key is dropped, so its runs and
-    logs stay those of today). ``imports``: as ``validate_scenario`` (an arm scenario takes
-    built-in laws only, so it imports nothing)."""
+    logs stay those of today). ``imports``: as ``validate_scenario``, for either arm."""
     if is_arm_scenario(raw):
-        return validate_arm_scenario(raw)
+        return validate_arm_scenario(raw, imports=imports)
     plant = raw.get("plant")
     if isinstance(plant, dict) and "arm" in plant:
         raw = {**raw, "plant": {k: v for k, v in plant.items() if k != "arm"}}

@@ -16,9 +16,9 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
+from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_arm_law, resolve_law
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import AnyScenario, validate_any
+from afsmc.scenario.arm_schema import AnyScenario, ArmScenario, is_arm_scenario, validate_any
 from afsmc.scenario.schema import Scenario
 from afsmc.scenario.yaml_io import dump_yaml, load_yaml
 
@@ -142,7 +142,7 @@ def scenario_from_dict(raw: Any, *, source: str = "scenario",
     try:
         return validate_any(raw, imports=imports)
     except UnknownLaw as exc:
-        raise UserError(f"{source}: controller: {exc}") from None
+        raise UserError(f"{source}: {exc.field}: {exc}") from None
     except ValidationError as exc:
         raise UserError(f"{source}: {format_validation_error(exc)}") from None
 
@@ -207,11 +207,14 @@ def _unknown_key(key: str, raw: dict[str, Any], imports: Imports) -> str:
         else:
             node = node.get(part) if isinstance(node, dict) else None
     known = set(node) if isinstance(node, dict) else set()
+    arm = is_arm_scenario(raw)
     if not parents:
-        known |= {f.alias or name for name, f in Scenario.model_fields.items()}
+        known |= {f.alias or name for name, f in (ArmScenario if arm else Scenario)
+                  .model_fields.items()}
     if parents == ["controller"] and isinstance(node, dict):
+        resolve = resolve_arm_law if arm else resolve_law
         try:
-            spec = resolve_law(str(node.get("type")), imports=imports).Spec
+            spec = resolve(str(node.get("type")), imports=imports).Spec
             known |= {f.alias or name for name, f in spec.model_fields.items()}
         except UnknownLaw:
             pass
@@ -250,7 +253,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
     except UnknownLaw as exc:
         flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
                      if k in ("controller", "controller.type")), source)
-        raise UserError(f"{flag}: controller: {exc}") from None
+        raise UserError(f"{flag}: {exc.field}: {exc}") from None
     except ValidationError as exc:
         blamed = _blame_override(exc, raw, overrides, imports)
         if blamed is not None:

@@ -1,0 +1,109 @@
+"""A law of one's own runs on an arm from an MJCF: the example's ``AdaptiveGainArm``
+(docs/examples/my_law.py, an ``ArmLaw``) named by import path runs on the three-link arm and on
+the PUMA 560 with one gain per task axis, logs and validates; a law written for the other arm
+is refused with one line naming ``controller.type``."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from afsmc import log as mcaplog
+from afsmc.check.validate import validate_data
+from afsmc.cli import main
+from afsmc.scenario.shipped import scenario_path
+
+EXAMPLE = Path(__file__).parents[1] / "docs" / "examples" / "my_law.py"
+ARM_LAW = "my_law:AdaptiveGainArm"
+
+
+@pytest.fixture
+def law_dir(tmp_path, monkeypatch):
+    shutil.copy(EXAMPLE, tmp_path / "my_law.py")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    yield tmp_path
+    sys.modules.pop("my_law", None)
+
+
+def _scenario(folder: Path, relative: str, controller: dict, duration: float = 0.2) -> Path:
+    raw = yaml.safe_load(scenario_path(relative).read_text())
+    raw.update(duration=duration, controller=controller)
+    path = folder / "mine.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def _run(folder: Path, scenario: Path) -> mcaplog.LogData:
+    out = folder / "mine.mcap"
+    assert main(["run", str(scenario), "--out", str(out), "--quiet"]) == 0
+    return mcaplog.read(out)
+
+
+def _adapts_as_declared(r, gamma: np.ndarray) -> None:
+    """dk/dt = gamma |s|, one Euler step per control period: k[i+1] - k[i] = dt gamma |s[i]|."""
+    k = r.state
+    np.testing.assert_allclose(np.diff(k, axis=0), r.dt * gamma * np.abs(r.s[:-1]),
+                               rtol=1e-12, atol=1e-12)
+    assert np.all(k[-1] > k[0])
+
+
+def test_a_users_arm_law_runs_on_the_three_link_arm_and_its_log_validates(law_dir):
+    data = _run(law_dir, _scenario(law_dir, "arms/three_link_circle.yaml",
+                                   {"type": ARM_LAW, "lambda": 30,
+                                    "nullspace": {"kp": 50, "kd": 10}}))
+    r = data.result
+    assert r.controller == "adaptive_gain_smc" and r.state_labels == ("k_x", "k_y")
+    assert r.terms["switching"].shape[1] == 2 and r.terms["nullspace"].shape[1] == 3
+    _adapts_as_declared(r, np.full(2, 500.0))
+    report = validate_data(data, name="mine", imports=["my_law"])
+    assert report.verdict == "ok", report.table()
+
+
+def test_a_users_arm_law_takes_one_gain_per_axis_on_the_puma(law_dir):
+    gamma = np.array([400.0, 600.0, 800.0])
+    data = _run(law_dir, _scenario(law_dir, "arms/puma_circle.yaml", {
+        "type": ARM_LAW, "lambda": [30, 35, 40], "k0": [20, 30, 40], "gamma": gamma.tolist(),
+        "beta": [[80, 0, 0], [0, 90, 0], [0, 0, 100]]}, duration=0.1))
+    r = data.result
+    assert r.state_labels == ("k_x", "k_y", "k_z") and r.q.shape[1] == 6
+    np.testing.assert_array_equal(r.state[0], [20.0, 30.0, 40.0])
+    _adapts_as_declared(r, gamma)
+    report = validate_data(data, name="mine", imports=["my_law"], trajectory=False)
+    assert report.verdict == "ok", report.table()
+
+
+def _refused(capsys, scenario: Path, *needles: str) -> None:
+    out = scenario.with_name("never.mcap")
+    assert main(["run", str(scenario), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and all(n in err for n in needles), err
+    assert not out.exists()
+
+
+def test_a_paper_arm_law_on_an_arm_and_an_arm_law_on_the_paper_arm_are_refused(law_dir, capsys):
+    _refused(capsys, _scenario(law_dir, "arms/three_link_circle.yaml",
+                               {"type": "my_law:AdaptiveGainSMC"}),
+             "controller.type: 'my_law:AdaptiveGainSMC' is a law of the paper's two-link arm",
+             "ArmLaw")
+    _refused(capsys, _scenario(law_dir, "paper/step1_smc.yaml", {"type": ARM_LAW}),
+             f"controller.type: '{ARM_LAW}' is a law of an arm from an MJCF",
+             "TaskSpaceController")
+
+
+def test_an_arm_laws_gains_are_checked_against_the_arms_task_axes(law_dir, capsys):
+    _refused(capsys, _scenario(law_dir, "arms/puma_circle.yaml", {"type": ARM_LAW,
+                                                                 "k0": [20, 30]}),
+             "controller.k0: give one number or 3 (one per task axis)")
+    _refused(capsys, _scenario(law_dir, "arms/puma_circle.yaml", {"type": ARM_LAW,
+                                                                 "gama": 3.0}),
+             "controller.gama", "unknown key")
+    scenario = _scenario(law_dir, "arms/puma_circle.yaml", {"type": ARM_LAW})
+    assert main(["run", str(scenario), "--set", "controller.gama=1", "--quiet"]) == 2
+    assert "unknown key 'gama' (did you mean 'gamma'?)" in capsys.readouterr().err
+
