@@ -107,3 +107,15 @@ def test_an_arm_laws_gains_are_checked_against_the_arms_task_axes(law_dir, capsy
     assert main(["run", str(scenario), "--set", "controller.gama=1", "--quiet"]) == 2
     assert "unknown key 'gama' (did you mean 'gamma'?)" in capsys.readouterr().err
 
+
+def test_afsmc_laws_says_which_arms_each_law_runs_on(law_dir, capsys):
+    assert main(["laws", "smc36", "my_law:AdaptiveGainSMC", ARM_LAW]) == 0
+    said = [line for line in capsys.readouterr().out.splitlines()
+            if line.startswith("runs on:")]
+    assert len(said) == 3
+    assert "any arm from an MJCF" in said[0] and "afsmc laws --arm smc36" in said[0]
+    assert "the paper's two-link arm only" in said[1]
+    assert said[2].startswith("runs on: an arm from an MJCF")
+    assert main(["laws", "--arm", ARM_LAW]) == 0
+    assert "initial switching gain" in capsys.readouterr().out
+    assert main(["laws", "--arm", "my_law:AdaptiveGainSMC"]) == 2
