@@ -126,7 +126,8 @@ def arm_summary(t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float,
                 t_transient: float | None = None, *, every: int = 1) -> dict[str, float]:
     """``summary`` of a run of any arm (m task axes, n joints): its row, plus the third axis
     (``max_abs_e_z``, ``rms_e_z``), each joint beyond the second (``max_abs_tau_j``,
-    ``chattering_j``) and ``max_e``, the largest |e| (Euclidean, m) after the transient."""
+    ``max_abs_tau_j_late``, ``chattering_j``) and ``max_e``, the largest |e| (Euclidean, m)
+    after the transient."""
     row = summary(t, e, tau, dt, t_transient, every=every)
     late = after(t, t_transient)
     axes = ("x", "y", "z")
@@ -134,8 +135,10 @@ def arm_summary(t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float,
         row[f"max_abs_e_{axes[i]}"] = float(max_abs(e[late])[i])
         row[f"rms_e_{axes[i]}"] = float(rms(e[late])[i])
     mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
+    mt_late = max_abs(tau[late])
     for j in range(2, tau.shape[1]):
         row[f"max_abs_tau_{j + 1}"] = float(mt[j])
+        row[f"max_abs_tau_{j + 1}_late"] = float(mt_late[j])
         row[f"chattering_{j + 1}"] = float(ci[j])
     row["max_e"] = float(np.linalg.norm(e[late], axis=1).max()) if late.any() else np.nan
     return row

@@ -175,3 +175,16 @@ def test_the_nominal_model_scales_masses_inertias_and_lengths():
 def test_a_nominal_edit_of_a_missing_body_names_it():
     with pytest.raises(ArmError, match="no body named 'link9'"):
         arm_spec(arm_source("puma560"), misestimate=Misestimate(body_mass_scale=(("link9", 1),)))
+
+
+def test_a_scaled_inertia_on_the_triangle_inequalitys_edge_still_compiles():
+    """The PUMA's link3 has A + C = B (to the last digit); a scale of 1.5 x 1.056 x 0.942 x
+    0.871^2 rounds B one ulp above A + C, which MuJoCo refuses unless it is kept on the edge."""
+    source = arm_source("puma560")
+    true = arm_spec(source).compile().body_inertia[3]
+    assert true[0] + true[2] == pytest.approx(true[1], abs=1e-15)
+    e = Misestimate(mass_scale=1.0559652662860617, inertia_scale=0.9419669337238605,
+                    length_scale=0.8709412767292195, body_mass_scale=(("link3", 1.5),))
+    nominal = arm_spec(source, misestimate=e).compile().body_inertia[3]
+    k = 1.5 * 1.0559652662860617 * 0.9419669337238605 * 0.8709412767292195**2
+    np.testing.assert_allclose(nominal, k * true, rtol=1e-12)

@@ -89,6 +89,14 @@ def set_payload(spec: mujoco.MjSpec, source: ArmSource, payload: Payload3 | None
     body.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
 
 
+def _triangle(inertia: np.ndarray) -> np.ndarray:
+    """Principal inertias scaled from a body on the boundary of the triangle inequality (a
+    planar body: A + C = B, as the PUMA's link3) kept on it: rounding the product can leave one
+    an ulp above the sum of the other two, which MuJoCo refuses."""
+    a, b, c = (float(v) for v in inertia)
+    return np.array([min(a, b + c), min(b, a + c), min(c, a + b)])
+
+
 def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
              misestimate: Misestimate | None = None, timestep: float | None = None
              ) -> mujoco.MjSpec:
@@ -122,7 +130,7 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
         body.pos = np.array(body.pos) * L
         body.ipos = np.array(body.ipos) * L + np.asarray(offsets.get(body.name, (0, 0, 0)))
         body.mass = body.mass * k
-        body.inertia = np.array(body.inertia) * k * e.inertia_scale * L * L
+        body.inertia = _triangle(np.array(body.inertia) * k * e.inertia_scale * L * L)
     for site in spec.sites:
         site.pos = np.array(site.pos) * L
     for geom in spec.geoms:

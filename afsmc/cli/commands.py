@@ -213,7 +213,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from afsmc.scenario.shipped import resolve
     from afsmc.sweep.file import expand, load_sweep
     from afsmc.sweep.output import CsvRows, columns_for, summarize, write_outputs
-    from afsmc.sweep.runner import run_sweep
+    from afsmc.sweep.runner import metric_columns, run_sweep
 
     spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
     samples = list(expand(spec, bases))
@@ -221,7 +221,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if workers < 0:
         raise UserError("--workers: must be >= 0")
     out = Path(args.out or f"reports/sweeps/{spec.name}")
-    columns = columns_for(spec.varied)
+    columns = columns_for(spec.varied, metric_columns(samples))
     live = CsvRows(out / "results.csv", columns)
     log_dir = str(out / "logs") if args.logs else None
     engine = (args.scheduler or (f"a LocalCluster of {workers} worker processes" if workers

@@ -10,15 +10,16 @@ from typing import Any
 
 import numpy as np
 
-from afsmc.sweep.runner import METRIC_COLUMNS
+from afsmc.sweep.runner import METRIC_COLUMNS, row_error
 from afsmc.tables import markdown_table
 
 __all__ = ["CsvRows", "columns_for", "summarize", "write_outputs"]
 
 
-def columns_for(varied: Sequence[str]) -> list[str]:
-    return ["run_id", "base", *varied, "controller", "status", *METRIC_COLUMNS, "wall_s",
-            "message"]
+def columns_for(varied: Sequence[str], metrics: Sequence[str] = METRIC_COLUMNS) -> list[str]:
+    """results.csv's columns; ``metrics``: ``runner.metric_columns`` of the samples (an arm
+    from an MJCF adds its third axis and joints)."""
+    return ["run_id", "base", *varied, "controller", "status", *metrics, "wall_s", "message"]
 
 
 class CsvRows:
@@ -59,16 +60,16 @@ def summarize(rows: list[dict[str, Any]], *, title: str, interrupted: bool, tota
     body = []
     for name, rs in sorted(groups.items()):
         ok = [r for r in rs if r["status"] == "ok"]
-        err = _finite(max(r.get("max_abs_e_x", math.nan), r.get("max_abs_e_y", math.nan))
-                      for r in ok)
+        err = _finite(row_error(r) for r in ok)
         pct = ([*np.percentile(err, [50, 90, 99]).tolist(), float(err.max())] if len(err)
                else [math.nan] * 4)
         body.append([name, len(rs), f"{100 * len(ok) / len(rs):.1f} %", *pct])
     lines = [f"# Sweep {title}", "",
              f"{len(rows)} of {total} runs finished" + (" (interrupted)" if interrupted else "")
              + f"; {throughput:.1f} runs per minute on {workers}.", "",
-             "Percentiles over the runs that ended ok of max |e| = max(max |e_x|, max |e_y|), "
-             "the largest tracking error over the second half of each run (m).", "",
+             "Percentiles over the runs that ended ok of max |e| = max(max |e_x|, max |e_y|"
+             + (", max |e_z|" if any("max_abs_e_z" in r for r in rows) else "")
+             + "), the largest tracking error over the second half of each run (m).", "",
              markdown_table(["controller", "runs", "success", "p50 (m)", "p90 (m)", "p99 (m)",
                              "max (m)"],
                             body), ""]
@@ -121,7 +122,7 @@ def _plots(out: Path, rows: list[dict[str, Any]], varied: list[str]) -> list[Pat
                 by.setdefault(str(r.get("controller")), []).append(r)
         for name, rs in sorted(by.items()):
             ax.scatter([r[key] for r in rs],
-                       [max(r["max_abs_e_x"], r["max_abs_e_y"]) for r in rs], s=10, label=name)
+                       [row_error(r) for r in rs], s=10, label=name)
         ax.set_yscale("log")
         ax.set_xlabel(field_label(key))
         ax.set_ylabel("max |e| after the transient (m)")

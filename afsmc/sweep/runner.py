@@ -23,10 +23,53 @@ from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sweep.file import Sample
 
-__all__ = ["METRIC_COLUMNS", "default_batch", "run_sample", "run_samples", "run_sweep"]
+__all__ = ["METRIC_COLUMNS", "arm_metric_columns", "default_batch", "metric_columns",
+           "row_error", "run_sample", "run_samples", "run_sweep"]
 
 METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering_1",
                   "chattering_2", "max_abs_tau_1_late", "max_abs_tau_2_late")
+
+
+def arm_metric_columns(m: int, n: int) -> tuple[str, ...]:
+    """The columns a row of an arm from an MJCF (m task axes, n joints) has beside
+    ``METRIC_COLUMNS``: the third axis, every joint beyond the second, and ``max_e``, the
+    largest Euclidean |e| after the transient (``afsmc.metrics.arm_summary``)."""
+    joints = range(3, n + 1)
+    return (*(("max_abs_e_z",) if m == 3 else ()), *(f"chattering_{j}" for j in joints),
+            *(f"max_abs_tau_{j}_late" for j in joints), "max_e")
+
+
+def metric_columns(samples: list[Sample]) -> tuple[str, ...]:
+    """The metric columns of the rows of ``samples``: ``METRIC_COLUMNS``, and those of every
+    arm from an MJCF that a sample runs (an arm that cannot be loaded adds none: its rows say
+    why)."""
+    import json
+
+    from afsmc.arm.chain import arm_source, load_arm
+    from afsmc.scenario.arm_schema import is_arm_scenario
+
+    arms = {json.dumps(s.scenario["plant"]["arm"], sort_keys=True): s.scenario["plant"]["arm"]
+            for s in samples if is_arm_scenario(s.scenario)}
+    extra: dict[str, None] = {}
+    for arm in arms.values():
+        try:
+            _, chain = load_arm(arm_source(arm))
+        except (UserError, KeyError, TypeError):
+            continue
+        extra.update(dict.fromkeys(arm_metric_columns(chain.m, chain.n)))
+    return (*METRIC_COLUMNS, *extra)
+
+
+def _num(row: dict[str, Any], key: str) -> float:
+    v = row.get(key)
+    return float(v) if isinstance(v, (int, float)) else math.nan
+
+
+def row_error(row: dict[str, Any]) -> float:
+    """The larger of a row's max |e_x|, max |e_y| after the transient, and max |e_z| on a
+    spatial arm (m); NaN where they are missing."""
+    axes = ["max_abs_e_x", "max_abs_e_y", *(["max_abs_e_z"] if "max_abs_e_z" in row else [])]
+    return max(_num(row, k) for k in axes)
 
 
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
@@ -61,7 +104,12 @@ def _run_arm(sample: Sample, scn: Any, log_dir: str | None) -> dict[str, Any]:
     from afsmc.scenario.arm_build import run_arm
 
     try:
-        return _row(sample, log_result(scn, run_arm(scn), _log_path(log_dir, scn)))
+        logged = log_result(scn, run_arm(scn), _log_path(log_dir, scn))
+        row = _row(sample, logged)
+        r = logged.result
+        for key in arm_metric_columns(r.e.shape[1], r.tau.shape[1]) if r.steps else ():
+            row[key] = float(logged.metrics.get(key, math.nan))
+        return row
     except UserError as exc:
         return _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
