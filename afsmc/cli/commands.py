@@ -369,10 +369,12 @@ def _cmd_study(args: argparse.Namespace) -> int:
         res, report = run_studies(args.which, out, quick=args.quick, workers=workers,
                                   scheduler=args.scheduler, trials=args.trials,
                                   logs=args.logs, quiet=args.quiet, laws=laws,
-                                  scenario=scenario)
+                                  scenario=scenario, arm=args.arm)
     except StudyInterrupted:
         print(f"interrupted: finished results and {out / 'report.md'} kept", file=sys.stderr)
         return EXIT_INTERRUPTED
+    if res.arm is not None:
+        print(f"the paper's claims, judged on {res.arm}'s runs:")
     print(count_table(res.conditions))
     if res.match is not None:
         from afsmc.study.match_report import match_lines

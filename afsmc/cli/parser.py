@@ -21,6 +21,7 @@ from afsmc.cli.commands import (
     _cmd_validate,
 )
 from afsmc.errors import UserError
+from afsmc.scenario.shipped import ARM_SCENARIOS
 
 USAGE = """\
 Run the paper's robust task-space controllers (SMC, fuzzy SMC, adaptive fuzzy SMC) on a simulated
@@ -40,11 +41,14 @@ exit codes: 0 ok, 1 the run or check failed, 2 bad input (nothing written), 130 
 141 the output pipe closed (afsmc laws | head).
 afsmc COMMAND --help shows a command's options."""
 
-STUDY_EPILOG = """\
+STUDY_EPILOG = f"""\
 A law that is not the paper's gets the paper's path, start and disturbance (or --scenario's)
 and its own Spec's defaults; the report then has its table against each paper law studied.
-The arm is the scenario's, the shipped two-link arm: an --arm NAME choice is not offered yet
-(it comes when arms are a choice; it will be one more override of each law's base scenario).
+The arm is the scenario's, the shipped two-link arm, unless --arm NAME: then every run drives
+that arm from an MJCF, on its shipped scenario or an arm scenario file, each law with its arm
+Spec's defaults, and the claims are judged on its runs; the battery skips the effects with no
+meaning on such an arm. The shipped arms' scenarios:
+  {"; ".join(f"{arm}: {file}" for arm, file in ARM_SCENARIOS.items())}
 The paper's claims are judged on the paper's laws only."""
 
 
@@ -165,6 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "the paper's five")
     p.add_argument("--scenario", metavar="FILE", help="the base condition instead of the "
                    "paper's scenarios: a scenario file or a shipped scenario's name")
+    p.add_argument("--arm", metavar="NAME", help="dt, tune and battery on an arm from an MJCF: "
+                   f"{', '.join(ARM_SCENARIOS)} (its shipped scenario) or an arm scenario file")
     p.add_argument("--logs", action="store_true", help="keep the battery's MCAP logs")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_study)

@@ -5,7 +5,9 @@ A condition (paper gains, tuned gains, one control period, one battery level) gi
 index (mean |Delta tau| per control step after convergence, the larger of the two joints'
 C_j of afsmc.metrics, N m),
 and peak torque after convergence (max |tau_i|, N m). A law whose run failed has no metrics
-(None). The claims (section 7 of the paper):
+(None). On an arm from an MJCF (``afsmc study --arm``) a condition's metrics are that arm's
+runs', each the largest over its task axes or its joints: the claims are the same tests, judged
+on another arm. The claims (section 7 of the paper):
 
 - ``error_order``: error SMC > FSMC > AFSMC (61) > AFSMC (80) (Figs. 4, 6, 8, 12);
 - ``afsmc80_beats_shahnazi``: error AFSMC (80) < Shahnazi [38] (Figs. 12, 15);

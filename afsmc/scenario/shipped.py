@@ -20,6 +20,7 @@ from afsmc.errors import UserError
 from afsmc.scenario.yaml_io import load_yaml
 
 __all__ = [
+    "ARM_SCENARIOS",
     "ShippedFile",
     "baseline_scenarios",
     "law_scenarios",
@@ -43,6 +44,13 @@ PAPER_STEPS: dict[str, tuple[str, str]] = {
 #: The shipped baselines: law -> scenario (each file is named after its law).
 BASELINES: dict[str, str] = {law: f"baselines/{law}.yaml" for law in
                              ("smc19", "smc_boundary", "computed_torque", "super_twisting")}
+#: The shipped scenario of each shipped arm from an MJCF (``afsmc study --arm NAME`` runs it);
+#: the paper's two_link_elbow has the paper steps.
+ARM_SCENARIOS: dict[str, str] = {
+    "three_link": "arms/three_link_circle.yaml",
+    "puma560": "arms/puma_circle.yaml",
+    "ur5e": "arms/ur5e_grasp.yaml",
+}
 SWEEPS_FOLDER = "sweeps"
 
 Kind = Literal["scenario", "sweep"]

@@ -4,7 +4,9 @@ The paper scenario of each law, with the control period dt (= the physics step: 
 per control period, zero-order hold) varied. Writes dt.csv (one row per law and period) and
 dt.png (log-log error against period, the paper's values as dashed lines), and says for each
 paper law the largest period at which both axes are within the paper's errors, or "not
-reached" (a law that is not the paper's has no paper value to reach).
+reached" (a law that is not the paper's has no paper value to reach). On an arm from an MJCF
+(``--arm``) dt is the time step of its MuJoCo model, dt.csv has max |e_z| for a spatial arm, and
+nothing is compared with the paper's errors, which are its two-link arm's.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from afsmc.paper.claims import Condition
 from afsmc.study.runner import (
     PAPER_LAWS,
     StudyRunner,
+    arm_of,
     late_torque_of,
     law_metrics,
     law_raw,
@@ -51,6 +54,7 @@ class DtStudy:
     reached: dict[str, float | None]  # paper law -> largest period within the paper's error
     conditions: list[Condition]
     files: list[Path]
+    arm: str | None = None  # an arm from an MJCF (None: the paper's two-link arm)
 
 
 def reached_period(rows: list[dict[str, Any]], paper: tuple[float, float]) -> float | None:
@@ -61,9 +65,10 @@ def reached_period(rows: list[dict[str, Any]], paper: tuple[float, float]) -> fl
 
 
 def run_dt(runner: StudyRunner, out: Path, cfg: DtConfig = DtConfig()) -> DtStudy:
+    arm = arm_of(cfg.scenario)
+    physics = {} if arm else {"plant.substeps": 1}  # an arm: dt is its model's time step
     items = [({"law": law, "control_period": dt},
-              law_raw(law, cfg.scenario, duration=cfg.duration, dt=dt,
-                      **{"plant.substeps": 1}))
+              law_raw(law, cfg.scenario, duration=cfg.duration, dt=dt, **physics))
              for law in cfg.laws for dt in cfg.periods]
     runner.say(f"study dt: {len(items)} runs ({len(cfg.laws)} laws x {len(cfg.periods)} "
                f"periods, {cfg.duration:g} s each)")
@@ -71,22 +76,33 @@ def run_dt(runner: StudyRunner, out: Path, cfg: DtConfig = DtConfig()) -> DtStud
     for r in rows:
         r["max_abs_tau_late"] = late_torque_of(r)
     reached = {law: reached_period([r for r in rows if r["law"] == law], paper)
-               for law in cfg.laws if (paper := paper_error(law)) is not None}
+               for law in cfg.laws if (paper := _paper_error(law, arm)) is not None}
     conditions = [Condition("control period", f"{dt * 1e3:g} ms",
                             {law: law_metrics([r for r in rows if r["law"] == law
                                                and r["control_period"] == dt])
                              for law in cfg.laws})
                   for dt in cfg.periods]
-    files = [write_csv(out / "dt.csv", rows, DT_COLUMNS), _figure(rows, cfg, out / "dt.png")]
-    return DtStudy(rows, reached, conditions, files)
+    columns = DT_COLUMNS
+    if any("max_abs_e_z" in r for r in rows):
+        i = DT_COLUMNS.index("max_abs_e_y") + 1
+        columns = (*DT_COLUMNS[:i], "max_abs_e_z", *DT_COLUMNS[i:])
+    files = [write_csv(out / "dt.csv", rows, columns), _figure(rows, cfg, arm, out / "dt.png")]
+    return DtStudy(rows, reached, conditions, files, arm)
 
 
-def _figure(rows: list[dict[str, Any]], cfg: DtConfig, path: Path) -> Path:
+def _paper_error(law: str, arm: str | None) -> tuple[float, float] | None:
+    """The paper's errors of a law, where they can be compared: on the paper's arm only."""
+    return None if arm else paper_error(law)
+
+
+def _figure(rows: list[dict[str, Any]], cfg: DtConfig, arm: str | None, path: Path) -> Path:
     from afsmc.view.plots import plt, save
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    axes_of = "xyz" if any("max_abs_e_z" in r for r in rows) else "xy"
+    fig, axes = plt.subplots(1, len(axes_of), figsize=(5.5 * len(axes_of), 4.2), sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for ax, axis, key in zip(axes, "xy", ("max_abs_e_x", "max_abs_e_y"), strict=True):
+    for ax, axis in zip(axes, axes_of, strict=True):
+        key = f"max_abs_e_{axis}"
         for i, law in enumerate(cfg.laws):
             pts = [(r["control_period"], r[key]) for r in rows if r["law"] == law
                    and r.get("status") == "ok" and math.isfinite(r.get(key, math.nan))]
@@ -94,10 +110,11 @@ def _figure(rows: list[dict[str, Any]], cfg: DtConfig, path: Path) -> Path:
             if pts:
                 ax.loglog([p[0] * 1e3 for p in pts], [p[1] for p in pts], "o-", color=c,
                           label=law)
-            if (paper := paper_error(law)) is not None:
+            if (paper := _paper_error(law, arm)) is not None:
                 ax.axhline(paper["xy".index(axis)], color=c, ls="--", lw=0.9)
         ax.set_xlabel("control period (ms)")
-        ax.set_title(f"max |e_{axis}| after convergence (dashed: the paper's)")
+        ax.set_title(f"max |e_{axis}| after convergence" + (f" on {arm}" if arm
+                                                             else " (dashed: the paper's)"))
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("m")
     axes[0].legend(fontsize=8)

@@ -1,6 +1,7 @@
 """reports/study/report.md: each paper claim's verdict in every condition the studies measured.
 
-Every number in the report is computed from the studies' rows; nothing is typed in.
+Every number in the report is computed from the studies' rows; nothing is typed in. A study on
+an arm from an MJCF (``--arm``) judges the claims on that arm's runs, and the report says so.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ from afsmc.study.battery import EFFECTS, TRACKS_WITHIN, BatteryStudy, level_labe
 from afsmc.study.dt import DtStudy
 from afsmc.study.match import MatchStudy
 from afsmc.study.match_report import match_section
-from afsmc.study.runner import paper_error
-from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneStudy
+from afsmc.study.runner import error_of, paper_error
+from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneStudy, base_gains, draws_file
 from afsmc.study.versus import versus, versus_table
 from afsmc.tables import fmt, markdown_table
 
@@ -36,6 +37,7 @@ class StudyResults:
     battery: BatteryStudy | None = None
     match: MatchStudy | None = None
     notes: list[str] = field(default_factory=list)
+    arm: str | None = None  # the arm from an MJCF studied (None: the paper's two-link arm)
 
     @property
     def conditions(self) -> list[Condition]:
@@ -75,7 +77,8 @@ def write_report(res: StudyResults, out: Path) -> Path:
     lines: list[str] = []
     add = lines.append
     conditions = res.conditions
-    add("# Do the paper's claims hold? Studies of sampling, tuning and unmodelled effects")
+    on = f" on {res.arm}" if res.arm else ""
+    add(f"# Do the paper's claims hold{on}? Studies of sampling, tuning and unmodelled effects")
     add("")
     add(f"Written by `{res.command}` in {res.seconds:.0f} s. Every number below is computed "
         "from the runs of this invocation.")
@@ -85,11 +88,7 @@ def write_report(res: StudyResults, out: Path) -> Path:
     add("")
     add("## Verdicts")
     add("")
-    add("Each claim is judged on the laws' numbers in each condition: error = the larger of "
-        "max |e_x|, max |e_y| after convergence (the second half of each run); chattering = "
-        "mean |Delta tau| per control step after convergence, the larger of the two joints' "
-        "C_j; peak "
-        "torque = max |tau_i| after convergence. \"SMC chatters\" means SMC's chattering index "
+    add(_measures(res.arm) + "\"SMC chatters\" means SMC's chattering index "
         f"is at least {CHATTER_RATIO:g} times that of each of FSMC, AFSMC (61), AFSMC (80). "
         "\"Smaller torques\": the peak torques of both AFSMC laws below those of SMC and FSMC. "
         "A claim is n/a in a condition where a law it compares failed its run (a failed law "
@@ -100,7 +99,7 @@ def write_report(res: StudyResults, out: Path) -> Path:
     add("")
     add(verdict_table(conditions))
     add("")
-    _versus_section(conditions, add)
+    _versus_section(conditions, add, res.arm)
     if res.dt is not None:
         _dt_section(res.dt, out, add)
     if res.tune is not None:
@@ -115,17 +114,34 @@ def write_report(res: StudyResults, out: Path) -> Path:
     return path
 
 
-def _versus_section(conditions: Sequence[Condition], add) -> None:
+def _measures(arm: str | None) -> str:
+    """What a law's error, chattering and peak torque are, on the arm studied."""
+    if arm is None:
+        return ("Each claim is judged on the laws' numbers in each condition: error = the "
+                "larger of max |e_x|, max |e_y| after convergence (the second half of each "
+                "run); chattering = mean |Delta tau| per control step after convergence, the "
+                "larger of the two joints' C_j; peak torque = max |tau_i| after convergence. ")
+    return (f"Each claim is judged on the laws' numbers on {arm}, the arm every run of these "
+            "studies drives (not the paper's two-link arm), in each condition: error = the "
+            "largest of max |e_i| over its task axes after convergence (the second half of "
+            "each run); chattering = mean |Delta tau| per control step after convergence, the "
+            "largest of its joints' C_j; peak torque = max |tau_i| over its joints after "
+            "convergence. ")
+
+
+def _versus_section(conditions: Sequence[Condition], add, arm: str | None) -> None:
     pairs = versus(conditions)
     if not pairs:
         return
     add("## Your laws against the paper's")
     add("")
     add("Each law that is not the paper's against each paper law studied, in every condition: "
-        "error, chattering and peak torque as above (\"paper gains\": each law's gains of the "
-        "base scenario, its Spec's defaults for a law not the paper's; \"tuned gains\": tuned "
-        "on the same budget and cost), and whether it tracks better (a lower error, or ok "
-        "where the reference failed).")
+        f"error, chattering and peak torque as above (\"{base_gains(arm)} gains\": each law's "
+        + ("gains of the base scenario, its Spec's defaults for a law not the paper's"
+           if arm is None else "gains of the base scenario, the file's for its own law and "
+           "the arm Spec's defaults for every other")
+        + "; \"tuned gains\": tuned on the same budget and cost), and whether it tracks "
+        "better (a lower error, or ok where the reference failed).")
     add("")
     for v in pairs:
         add(f"### {v.law} against {v.reference}: beats {v.reference} in {v.wins} of "
@@ -140,23 +156,30 @@ def _dt_section(dt: DtStudy, out: Path, add) -> None:
     periods = sorted({r["control_period"] for r in dt.rows}, reverse=True)
     add("## Sampling: error against the control period (`afsmc study dt`)")
     add("")
-    add("The paper scenario of each law with the control period (= the physics step) varied. "
-        "Largest error after convergence (m) per period, and the largest period at which both "
-        "axes are within the paper's errors:")
+    if dt.arm is None:
+        add("The paper scenario of each law with the control period (= the physics step) "
+            "varied. Largest error after convergence (m) per period, and the largest period at "
+            "which both axes are within the paper's errors:")
+    else:
+        add(f"The base scenario of each law on {dt.arm} with the control period (= the time "
+            "step of its MuJoCo model) varied. Largest error after convergence (m) per period "
+            "(the paper's errors are its two-link arm's: not compared here):")
     add("")
     rows = []
     for law in laws:
         by_dt = {r["control_period"]: r for r in dt.rows if r["law"] == law}
-        cells = [fmt(float(max(by_dt[p]["max_abs_e_x"], by_dt[p]["max_abs_e_y"])))
-                 if by_dt[p].get("status") == "ok" else by_dt[p].get("status", "?")
-                 for p in periods]
+        cells = [fmt(error_of(by_dt[p])) if by_dt[p].get("status") == "ok"
+                 else by_dt[p].get("status", "?") for p in periods]
+        if dt.arm is not None:
+            rows.append([law, *cells])
+            continue
         paper = paper_error(law)
         reach = dt.reached.get(law)
         rows.append([law, *cells, "-" if paper is None else f"{fmt(paper[0])} / {fmt(paper[1])}",
                      "-" if paper is None else "not reached" if reach is None
                      else f"{reach * 1e3:g} ms"])
-    add(markdown_table(["law", *(f"{p * 1e3:g} ms" for p in periods),
-                        "paper e_x / e_y", "reaches the paper at"], rows))
+    paper_columns = ["paper e_x / e_y", "reaches the paper at"] if dt.arm is None else []
+    add(markdown_table(["law", *(f"{p * 1e3:g} ms" for p in periods), *paper_columns], rows))
     add("")
     add(f"![error against control period]({_rel(dt.files[1], out)})")
     add("")
@@ -165,11 +188,16 @@ def _dt_section(dt: DtStudy, out: Path, add) -> None:
 def _tune_section(tune: TuneStudy, out: Path, add) -> None:
     add("## Tuning: every law on the same budget (`afsmc study tune`)")
     add("")
-    add("Cost = the worst max error after convergence over a set of arms (nominal parameters "
-        "within +-20 % of the truth, an unknown payload of 0-2 kg, drawn as in "
-        f"scenarios/sweeps/robustness.yaml), if the chattering index stays <= {CHATTER_LIMIT:g} "
-        f"N m/step and the peak torque <= {TORQUE_LIMIT:g} N m; 1 + the relative violation "
-        "otherwise; 100 + failures if a run failed. Held-out arms, paper and tuned gains:")
+    if tune.arm is None:
+        drawn = ("a set of arms (nominal parameters within +-20 % of the truth, an unknown "
+                 "payload of 0-2 kg, drawn as in scenarios/sweeps/robustness.yaml)")
+    else:
+        drawn = (f"a set of variants of {tune.arm} (the controller's model and the payload "
+                 f"drawn as in scenarios/sweeps/{draws_file(True).name}: {_draws(True)})")
+    add(f"Cost = the worst max error after convergence over {drawn}, if the chattering index "
+        f"stays <= {CHATTER_LIMIT:g} N m/step and the peak torque <= {TORQUE_LIMIT:g} N m; 1 + "
+        "the relative violation otherwise; 100 + failures if a run failed. Held-out arms, "
+        f"{base_gains(tune.arm)} and tuned gains:")
     add("")
     add(markdown_table(["law", "gains", "cost", "worst error (m)", "chattering (N m/step)",
                         "peak |tau| (N m)", "failed runs"],
@@ -179,20 +207,30 @@ def _tune_section(tune: TuneStudy, out: Path, add) -> None:
     add("The tuned gains are scenario files: " + ", ".join(
         f"`{_rel(p, out)}`" for p in tune.files if p.suffix == ".yaml") + ".")
     add("")
-    add(f"![held-out cost, paper and tuned gains]({_rel(tune.files[-1], out)})")
+    add(f"![held-out cost, {base_gains(tune.arm)} and tuned gains]({_rel(tune.files[-1], out)})")
     add("")
+
+
+def _draws(arm: bool) -> str:
+    """The tuning's draws, from the sweep file they are drawn from."""
+    from afsmc.sweep.file import load_sweep
+
+    spec, _ = load_sweep(draws_file(arm))
+    return ", ".join(f"{key} {next(f'{k} {v}' for k, v in d.model_dump().items() if v)}"
+                     for key, d in spec.random.items())
 
 
 def _battery_section(bat: BatteryStudy, out: Path, add) -> None:
     laws = list(dict.fromkeys(r["law"] for r in bat.rows))
+    effects = bat.effects
     add("## Unmodelled effects (`afsmc study battery`)")
     add("")
     add(f"The most severe level up to which every level still tracks within "
         f"{TRACKS_WITHIN * 1e3:g} mm after convergence (\"none\": not even the mildest):")
     add("")
-    add(markdown_table(["law", *(e.name for e in EFFECTS)],
+    add(markdown_table(["law", *(e.name for e in effects)],
                        [[law, *(level_label(bat.rows, e.name, bat.up_to[(law, e.name)])
-                                for e in EFFECTS)] for law in laws]))
+                                for e in effects)] for law in laws]))
     add("")
     add(markdown_table(["effect", "unit", "levels", "what"],
                        [[e.name, e.unit or "-", ", ".join(
@@ -200,7 +238,15 @@ def _battery_section(bat: BatteryStudy, out: Path, add) -> None:
                                   key=lambda v: next(r["severity"] for r in bat.rows
                                                      if str(r["level"]) == v
                                                      and r["effect"] == e.name))),
-                         e.what] for e in EFFECTS]))
+                         e.what if bat.arm is None else e.what_on_arm or e.what]
+                        for e in effects]))
     add("")
+    skipped = [e for e in EFFECTS if e not in effects]
+    if skipped:
+        add(f"Not run on {bat.arm}: they have no meaning on an arm from an MJCF:")
+        add("")
+        add(markdown_table(["effect", "on the paper's arm", "why not here"],
+                           [[e.name, e.what, e.not_on_arm] for e in skipped]))
+        add("")
     add(f"![battery heat map]({_rel(bat.files[1], out)})")
     add("")

@@ -18,16 +18,18 @@ from typing import Any
 
 from afsmc.paper.claims import LawMetrics
 from afsmc.paper.results import PAPER_RESULTS, STEP_SCENARIOS
+from afsmc.scenario.arm_schema import is_arm_scenario
 from afsmc.scenario.files import apply_overrides, read_yaml
 from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
 from afsmc.sweep.file import Sample
-from afsmc.sweep.runner import run_sweep
+from afsmc.sweep.runner import row_error, run_sweep
 
 __all__ = [
     "PAPER_LAWS",
     "PAPER_STEP",
     "StudyInterrupted",
     "StudyRunner",
+    "arm_of",
     "error_of",
     "late_torque_of",
     "law_metrics",
@@ -65,7 +67,10 @@ def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str
     ``scenario`` (a file): everything but the controller is that file's; a law gets the file's
     controller section when it is the file's law, a paper law otherwise its paper gains, any
     other law its Spec's defaults. The arm is the scenario's (the shipped two-link arm unless
-    the file says otherwise); an ``--arm`` choice would be one more override here.
+    the file says otherwise). On an arm from an MJCF (``plant.arm``, ``afsmc study --arm``)
+    there are no paper gains: a law that is not the file's gets its arm Spec's defaults with
+    the file's keys that every arm law shares (lambda, nullspace, regularisation), and an event
+    after the run's end is left out (the run ends before it happens).
     """
     if scenario is None and law in PAPER_STEP:
         return paper_raw(law, **overrides)
@@ -74,11 +79,45 @@ def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str
     own = base.get("controller") if isinstance(base.get("controller"), dict) else None
     if scenario is not None and own is not None and _same_law(str(own.get("type")), law):
         controller = own
+    elif is_arm_scenario(base):
+        controller = {"type": law, **{k: v for k, v in (own or {}).items()
+                                      if k in _arm_shared_keys()}}
     elif law in PAPER_STEP:
         controller = paper_raw(law)["controller"]
     else:
         controller = {"type": law}
-    return apply_overrides(dict(base, controller=controller), list(overrides.items()))
+    raw = apply_overrides(dict(base, controller=controller), list(overrides.items()))
+    return _events_within(raw) if is_arm_scenario(raw) else raw
+
+
+def _arm_shared_keys() -> set[str]:
+    """The keys of an arm law's section that every arm law has (not gains of its own)."""
+    from afsmc.control.arm_laws import ArmLawSpec
+
+    return {f.alias or name for name, f in ArmLawSpec.model_fields.items() if name != "type"}
+
+
+def _events_within(raw: dict[str, Any]) -> dict[str, Any]:
+    """An arm scenario without the ``plant.events`` that come after its run ends."""
+    plant, end = raw.get("plant"), raw.get("duration")
+    events = plant.get("events") if isinstance(plant, dict) else None
+    if not isinstance(events, list) or not isinstance(end, (int, float)):
+        return raw
+    kept = [ev for ev in events if not (isinstance(ev, dict) and isinstance(ev.get("t"), (
+        int, float)) and ev["t"] > end)]
+    return raw if len(kept) == len(events) else dict(raw, plant=dict(plant, events=kept))
+
+
+def arm_of(scenario: str | None) -> str | None:
+    """The arm from an MJCF that a base scenario file names (a shipped arm's name, or its
+    MJCF file's stem); None for the paper's two-link arm."""
+    if scenario is None:
+        return None
+    raw = read_yaml(scenario)
+    if not is_arm_scenario(raw):
+        return None
+    arm = raw["plant"]["arm"]
+    return arm if isinstance(arm, str) else Path(str(arm.get("mjcf", "arm"))).stem
 
 
 def _same_law(a: str, b: str) -> bool:
@@ -109,24 +148,34 @@ def _num(row: dict[str, Any], key: str) -> float:
     return float(v) if isinstance(v, (int, float)) else math.nan
 
 
+def _over_joints(row: dict[str, Any], key: str) -> float:
+    """The largest of a per-joint metric (``key`` with {} for the joint's number) over a row's
+    joints: the paper arm's two, every joint of an arm from an MJCF."""
+    values = [_num(row, key.format(1)), _num(row, key.format(2))]
+    while key.format(len(values) + 1) in row:
+        values.append(_num(row, key.format(len(values) + 1)))
+    return max(values)
+
+
 def error_of(row: dict[str, Any]) -> float:
-    """The larger of max |e_x|, max |e_y| after convergence (m); NaN unless the run was ok."""
+    """The larger of max |e_x|, max |e_y| (and max |e_z| on a spatial arm) after convergence
+    (m); NaN unless the run was ok."""
     if row.get("status") != "ok":
         return math.nan
-    return max(_num(row, "max_abs_e_x"), _num(row, "max_abs_e_y"))
+    return row_error(row)
 
 
 def with_chattering(row: dict[str, Any]) -> dict[str, Any]:
-    """The row with ``chattering``: the larger of the two joints' chattering indices C_1, C_2
+    """The row with ``chattering``: the largest of the joints' chattering indices C_j
     (afsmc.metrics, N m per control step), the one number a study ranks laws by."""
-    return dict(row, chattering=max(_num(row, "chattering_1"), _num(row, "chattering_2")))
+    return dict(row, chattering=_over_joints(row, "chattering_{}"))
 
 
 def late_torque_of(row: dict[str, Any]) -> float:
-    """The peak |tau| over both joints after convergence (N m); NaN unless the run was ok."""
+    """The peak |tau| over every joint after convergence (N m); NaN unless the run was ok."""
     if row.get("status") != "ok":
         return math.nan
-    return max(_num(row, "max_abs_tau_1_late"), _num(row, "max_abs_tau_2_late"))
+    return _over_joints(row, "max_abs_tau_{}_late")
 
 
 def law_metrics(rows: Sequence[dict[str, Any]]) -> LawMetrics | None:

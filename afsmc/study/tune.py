@@ -15,6 +15,12 @@ Arms are drawn as in scenarios/sweeps/robustness.yaml (nominal parameters within
 true ones, an unknown payload of 0-2 kg), a training set and a separate held-out set. Writes
 trials.csv (each finished trial, as it finishes: a Ctrl-C keeps them), tune.csv (held-out cost
 of the paper's and the tuned gains per law), tune.png and tuned/<law>.yaml (``afsmc run``).
+
+On an arm from an MJCF (``--arm``): the free parameters are those of the law's arm Spec
+(``afsmc.control.arm_sliding.ARM_LAWS``), the arms are drawn as in
+scenarios/sweeps/arm_robustness.yaml (the nominal model's mass, inertia and length scales, an
+unknown payload), and the untuned gains are the base scenario's ("default": there are no paper
+gains for another arm).
 """
 
 from __future__ import annotations
@@ -34,6 +40,7 @@ from afsmc.study.runner import (
     PAPER_LAWS,
     StudyInterrupted,
     StudyRunner,
+    arm_of,
     error_of,
     law_metrics,
     law_raw,
@@ -50,6 +57,7 @@ __all__ = [
     "TuneStudy",
     "cost_of",
     "draw_arms",
+    "draws_file",
     "gains_overrides",
     "run_tune",
     "search_space",
@@ -57,7 +65,8 @@ __all__ = [
 
 CHATTER_LIMIT = 50.0  # N m per control step after convergence, the larger joint's C_j
 TORQUE_LIMIT = 2000.0  # N m, peak |tau_i| over the whole run (the transient included)
-
+#: the sweep files whose random draws are the tuning's arms: the paper's arm, any other arm
+DRAWS = {False: "sweeps/robustness.yaml", True: "sweeps/arm_robustness.yaml"}
 
 
 @dataclass(frozen=True)
@@ -77,12 +86,15 @@ class Knob:
         return (self.key,) if self.shape == "scalar" else (f"{self.key}_x", f"{self.key}_y")
 
 
-def search_space(law: str) -> list[Knob]:
-    """A law's free parameters and their ranges, as its Spec declares them (``tune=``)."""
+def search_space(law: str, *, arm: bool = False) -> list[Knob]:
+    """A law's free parameters and their ranges, as its Spec declares them (``tune=``); ``arm``:
+    its arm Spec's (an arm from an MJCF)."""
+    from afsmc.control.arm_sliding import ARM_LAWS
     from afsmc.control.registry import resolve_law
 
     knobs = []
-    spec = resolve_law(law, imports=True).Spec  # a law the user named on the command line
+    spec = (ARM_LAWS[law].Spec if arm  # else a law the user named on the command line
+            else resolve_law(law, imports=True).Spec)
     for name, f in spec.model_fields.items():
         fields = [(f.alias or name, f)]
         if isinstance(f.default, BaseModel):  # a nested section: the rule base
@@ -120,12 +132,13 @@ class TuneStudy:
     best: dict[str, dict[str, float]]  # law -> tuned parameters
     conditions: list[Condition]
     files: list[Path]
+    arm: str | None = None  # an arm from an MJCF (None: the paper's two-link arm)
 
 
-def gains_overrides(law: str, p: dict[str, float]) -> dict[str, Any]:
+def gains_overrides(law: str, p: dict[str, float], *, arm: bool = False) -> dict[str, Any]:
     """Dotted scenario overrides for a law's searched parameters (``Knob.names``)."""
     out: dict[str, Any] = {}
-    for knob in search_space(law):
+    for knob in search_space(law, arm=arm):
         values = [p[n] for n in knob.names]
         out[f"controller.{knob.key}"] = (
             values[0] if knob.shape == "scalar"
@@ -133,11 +146,17 @@ def gains_overrides(law: str, p: dict[str, float]) -> dict[str, Any]:
     return out
 
 
-def draw_arms(n: int, seed: int) -> list[dict[str, Any]]:
-    """n arms as dotted overrides, drawn with the distributions of the robustness sweep."""
+def draws_file(arm: bool = False) -> Path:
+    """The shipped sweep file whose random section the tuning's arms are drawn from."""
+    return scenario_path(DRAWS[arm])
+
+
+def draw_arms(n: int, seed: int, *, arm: bool = False) -> list[dict[str, Any]]:
+    """n arms as dotted overrides, drawn with the distributions of the robustness sweep
+    (``arm``: of the arm sweep, for an arm from an MJCF)."""
     import numpy as np
 
-    spec, _ = load_sweep(scenario_path("sweeps/robustness.yaml"))
+    spec, _ = load_sweep(draws_file(arm))
     rng = np.random.default_rng(seed)
     arms: list[dict[str, Any]] = [{} for _ in range(n)]
     for key, dist in spec.random.items():
@@ -173,14 +192,16 @@ def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[st
         warnings.simplefilter("ignore")  # constant_liar is "experimental"
         sampler = optuna.samplers.TPESampler(seed=cfg.seed, constant_liar=True)
     study = optuna.create_study(direction="minimize", sampler=sampler)
-    space = {n: k for k in search_space(law) for n in k.names}
+    on_arm = arm_of(cfg.scenario) is not None
+    space = {n: k for k in search_space(law, arm=on_arm) for n in k.names}
     done = 0
     while done < cfg.trials:
         trials = [study.ask() for _ in range(min(cfg.batch, cfg.trials - done))]
         params = [{n: t.suggest_float(n, k.low, k.high, log=k.log) for n, k in space.items()}
                   for t in trials]
         items = [it for j, p in enumerate(params)
-                 for it in _items(law, gains_overrides(law, p), arms, cfg, {"trial": j})]
+                 for it in _items(law, gains_overrides(law, p, arm=on_arm), arms, cfg,
+                                  {"trial": j})]
         try:
             rows = runner.run(items, label=f"tune_{law}")
         except StudyInterrupted:
@@ -192,22 +213,29 @@ def _tune_law(runner: StudyRunner, law: str, cfg: TuneConfig, arms: list[dict[st
             study.tell(t, cost)
             trials_csv.append({"law": law, "trial": t.number, "cost": cost, **p})
         done += len(trials)
-        write_csv(out / "trials.csv", trials_csv, _trial_columns(cfg.laws))
+        write_csv(out / "trials.csv", trials_csv, _trial_columns(cfg.laws, on_arm))
         runner.say(f"study tune {law}: {done}/{cfg.trials} trials, best cost "
                    f"{study.best_value:.3g}")
     return dict(study.best_params) if done else None
 
 
-def _trial_columns(laws: tuple[str, ...]) -> list[str]:
+def _trial_columns(laws: tuple[str, ...], arm: bool) -> list[str]:
     names: list[str] = []
     for law in laws:
-        names += [n for k in search_space(law) for n in k.names if n not in names]
+        names += [n for k in search_space(law, arm=arm) for n in k.names if n not in names]
     return ["law", "trial", "cost", *names]
 
 
+def base_gains(arm: str | None) -> str:
+    """What the untuned gains are called: the paper's on its arm, the defaults on another."""
+    return "paper" if arm is None else "default"
+
+
 def run_tune(runner: StudyRunner, out: Path, cfg: TuneConfig = TuneConfig()) -> TuneStudy:
-    train, heldout = draw_arms(cfg.train_arms, cfg.seed), draw_arms(cfg.heldout_arms,
-                                                                    cfg.seed + 1)
+    arm = arm_of(cfg.scenario)
+    on_arm = arm is not None
+    train = draw_arms(cfg.train_arms, cfg.seed, arm=on_arm)
+    heldout = draw_arms(cfg.heldout_arms, cfg.seed + 1, arm=on_arm)
     runner.say(f"study tune: {len(cfg.laws)} laws x {cfg.trials} trials x {len(train)} arms, "
                f"then {len(heldout)} held-out arms")
     trials_csv: list[dict[str, Any]] = []
@@ -219,25 +247,24 @@ def run_tune(runner: StudyRunner, out: Path, cfg: TuneConfig = TuneConfig()) -> 
                 best[law] = found
     finally:  # a Ctrl-C keeps what was found: the tuned scenario files of the finished laws
         for law, p in best.items():
-            _write_tuned(out / "tuned" / f"{slug(law)}.yaml", law, p, cfg.scenario)
-    items = [it for law in cfg.laws for gains, which in (({}, "paper"),
-                                                         (gains_overrides(law, best[law]),
-                                                          "tuned"))
+            _write_tuned(out / "tuned" / f"{slug(law)}.yaml", law, p, cfg.scenario, on_arm)
+    items = [it for law in cfg.laws for gains, which in (
+        ({}, base_gains(arm)), (gains_overrides(law, best[law], arm=on_arm), "tuned"))
              for it in _items(law, gains, heldout, cfg, {"law": law, "gains": which})]
     rows = runner.run(items, label="tune_heldout")
-    table, conditions = _summarize(rows, cfg)
+    table, conditions = _summarize(rows, cfg, base_gains(arm))
     files = [write_csv(out / "tune.csv", table, ("law", "gains", "cost", "worst_error",
                                                  "chattering", "max_abs_tau", "failed")),
              out / "trials.csv", *(out / "tuned" / f"{slug(law)}.yaml" for law in best),
-             _figure(table, out / "tune.png")]
-    return TuneStudy(table, best, conditions, files)
+             _figure(table, base_gains(arm), out / "tune.png")]
+    return TuneStudy(table, best, conditions, files, arm)
 
 
-def _summarize(rows: list[dict[str, Any]], cfg: TuneConfig
+def _summarize(rows: list[dict[str, Any]], cfg: TuneConfig, untuned: str
                ) -> tuple[list[dict[str, Any]], list[Condition]]:
     table = []
     conditions = []
-    for which in ("paper", "tuned"):
+    for which in (untuned, "tuned"):
         laws = {}
         for law in cfg.laws:
             rs = [r for r in rows if r["law"] == law and r["gains"] == which]
@@ -255,8 +282,10 @@ def _summarize(rows: list[dict[str, Any]], cfg: TuneConfig
     return table, conditions
 
 
-def _write_tuned(path: Path, law: str, p: dict[str, float], scenario: str | None) -> Path:
-    raw = apply_overrides(law_raw(law, scenario), list(gains_overrides(law, p).items()))
+def _write_tuned(path: Path, law: str, p: dict[str, float], scenario: str | None,
+                 arm: bool) -> Path:
+    raw = apply_overrides(law_raw(law, scenario),
+                          list(gains_overrides(law, p, arm=arm).items()))
     raw["name"] = f"tuned_{slug(law)}"
     raw["description"] = f"{law} with the gains found by afsmc study tune"
     scn = scenario_from_dict(raw, source=str(path), imports=True)  # the user's --laws
@@ -268,7 +297,7 @@ def _write_tuned(path: Path, law: str, p: dict[str, float], scenario: str | None
     return path
 
 
-def _figure(table: list[dict[str, Any]], path: Path) -> Path:
+def _figure(table: list[dict[str, Any]], untuned: str, path: Path) -> Path:
     import numpy as np
 
     from afsmc.view.plots import plt, save
@@ -276,7 +305,7 @@ def _figure(table: list[dict[str, Any]], path: Path) -> Path:
     laws = list(dict.fromkeys(r["law"] for r in table))
     fig, ax = plt.subplots(figsize=(7.5, 4))
     x = np.arange(len(laws))
-    for off, which in ((-0.2, "paper"), (0.2, "tuned")):
+    for off, which in ((-0.2, untuned), (0.2, "tuned")):
         vals = [next(r["cost"] for r in table if r["law"] == law and r["gains"] == which)
                 for law in laws]
         ax.bar(x + off, vals, 0.4, label=f"{which} gains")
