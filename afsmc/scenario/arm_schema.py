@@ -216,7 +216,7 @@ def paper_arm_only(scn: AnyScenario, what: str) -> Scenario:
         from afsmc.errors import UserError
 
         raise UserError(f"{scn.name}: plant.arm: {what} runs on the paper's two-link arm only "
-                        "(an arm from an MJCF: afsmc run and afsmc validate)")
+                        "(an arm from an MJCF: afsmc run, validate, sweep and study --arm)")
     return scn
 
 

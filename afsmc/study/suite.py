@@ -42,7 +42,7 @@ def arm_base(arm: str) -> str:
     if arm in ARM_SCENARIOS:
         return str(scenario_path(ARM_SCENARIOS[arm]))
     if arm in SHIPPED_ARMS:  # the paper's two-link arm
-        raise UserError(f"--arm {arm}: the paper's arm is the studies' own: leave --arm out")
+        raise UserError(f"--arm {arm}: the paper's arm is the studies' default: leave --arm out")
     try:
         path = resolve(arm)
     except UserError:
