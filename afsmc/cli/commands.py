@@ -213,7 +213,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from afsmc.scenario.shipped import resolve
     from afsmc.sweep.file import expand, load_sweep
     from afsmc.sweep.output import CsvRows, columns_for, summarize, write_outputs
-    from afsmc.sweep.runner import run_sweep
+    from afsmc.sweep.runner import metric_columns, run_sweep
 
     spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
     samples = list(expand(spec, bases))
@@ -221,7 +221,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if workers < 0:
         raise UserError("--workers: must be >= 0")
     out = Path(args.out or f"reports/sweeps/{spec.name}")
-    columns = columns_for(spec.varied)
+    columns = columns_for(spec.varied, metric_columns(samples))
     live = CsvRows(out / "results.csv", columns)
     log_dir = str(out / "logs") if args.logs else None
     engine = (args.scheduler or (f"a LocalCluster of {workers} worker processes" if workers
@@ -373,10 +373,12 @@ def _cmd_study(args: argparse.Namespace) -> int:
         res, report = run_studies(args.which, out, quick=args.quick, workers=workers,
                                   scheduler=args.scheduler, trials=args.trials,
                                   logs=args.logs, quiet=args.quiet, laws=laws,
-                                  scenario=scenario)
+                                  scenario=scenario, arm=args.arm)
     except StudyInterrupted:
         print(f"interrupted: finished results and {out / 'report.md'} kept", file=sys.stderr)
         return EXIT_INTERRUPTED
+    if res.arm is not None:
+        print(f"the paper's claims, judged on {res.arm}'s runs:")
     print(count_table(res.conditions))
     if res.match is not None:
         from afsmc.study.match_report import match_lines
