@@ -1,20 +1,27 @@
-"""What the README's arm section shows works as shown: the spatial arm's figure is drawn from a
-log."""
+"""What the README's arm section shows and tells works as shown: the spatial arm's figure is
+drawn from a log, and the snippet that swaps a MuJoCo Menagerie arm's servos for motors gives a
+model that afsmc drives and that Pinocchio and MuJoCo agree on."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 import yaml
 from PIL import Image
 
 from afsmc import log as mcaplog
+from afsmc.arm.chain import ArmError, ArmSource, load_arm
+from afsmc.check.pinocchio_model import PinocchioArm
 from afsmc.cli import main
 from afsmc.errors import UserError
 from afsmc.scenario.shipped import scenario_path
 from afsmc.view.arm_figure import arm_figure, chain_points
+
+README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def _short_log(tmp_path, relative: str, duration: float, **plant) -> Path:
@@ -56,3 +63,78 @@ def test_the_figure_refuses_a_planar_arms_log(tmp_path):
     log = _short_log(tmp_path, "arms/three_link_circle.yaml", 0.05)
     with pytest.raises(UserError, match="not a spatial arm"):
         arm_figure(log, tmp_path / "arm.png")
+
+
+# A Menagerie-style arm: servos from default classes (<position> with a forcerange, an affine
+# <general>, a <position> limited by its joint's actuatorfrcrange), a rotated base without joints
+MENAGERIE_LIKE = """<mujoco model="like">
+  <compiler angle="radian" autolimits="true"/>
+  <default>
+    <joint axis="0 1 0" damping="1" armature="0.1"/>
+    <position kp="500" ctrlrange="-3 3"/>
+    <default class="big"><position forcerange="-150 150"/></default>
+    <default class="small">
+      <general dyntype="none" biastype="affine" gainprm="300" biasprm="0 -300 -30"
+               forcerange="-28 28" ctrlrange="-3 3"/>
+    </default>
+  </default>
+  <worldbody>
+    <body name="base" euler="0 0 1.2" pos="0.1 0 0">
+      <inertial mass="4" pos="0 0 0" diaginertia="0.01 0.01 0.01"/>
+      <body name="shoulder" pos="0.05 0.02 0.16">
+        <inertial mass="3" pos="0 0 0.05" diaginertia="0.02 0.02 0.01"/>
+        <joint name="pan" axis="0 0 1"/>
+        <body name="upper" pos="0 0.1 0.05">
+          <inertial mass="4" pos="0.2 0 0" diaginertia="0.01 0.1 0.1"/>
+          <joint name="lift" actuatorfrcrange="-100 100"/>
+          <body name="fore" pos="0.4 0 0">
+            <inertial mass="2" pos="0.15 0 0" diaginertia="0.005 0.05 0.05"/>
+            <joint name="elbow"/>
+            <site name="tool" pos="0.35 0 0"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <position class="big" name="pan" joint="pan"/>
+    <position name="lift" joint="lift"/>
+    <general class="small" name="elbow" joint="elbow"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def _readme_snippet() -> str:
+    text = README.read_text(encoding="utf-8")
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "set_to_motor" in b]
+    assert len(blocks) == 1, "one python block in the README swaps servos for motors"
+    return blocks[0]
+
+
+def test_the_readmes_menagerie_snippet_swaps_every_servo_for_a_motor(tmp_path, monkeypatch):
+    snippet = _readme_snippet()
+    src, dst = re.search(r'src, dst = "([^"]+)", "([^"]+)"', snippet).groups()
+    (tmp_path / src).write_text(MENAGERIE_LIKE)
+    with pytest.raises(ArmError, match="is not a torque motor"):
+        load_arm(ArmSource("like", tmp_path / src, "tool"))
+    monkeypatch.chdir(tmp_path)
+    exec(compile(snippet, "README.md", "exec"), {})
+    model, chain = load_arm(ArmSource("like", tmp_path / dst, "tool"))
+    assert chain.joints == ("pan", "lift", "elbow")
+    np.testing.assert_array_equal(model.actuator_ctrlrange, [[-150, 150], [-100, 100],
+                                                             [-28, 28]])
+    assert not model.actuator_biastype.any() and not model.actuator_dyntype.any()
+    np.testing.assert_array_equal(model.actuator_gainprm[:, 0], 1.0)
+    # the same arm in the world: every body where it was, at any joint angles
+    before = mujoco.MjModel.from_xml_string(MENAGERIE_LIKE)
+    da, db = mujoco.MjData(before), mujoco.MjData(model)
+    for q in np.random.default_rng(0).uniform(-2, 2, (5, 3)):
+        da.qpos[:], db.qpos[:] = q, q
+        mujoco.mj_kinematics(before, da)
+        mujoco.mj_kinematics(model, db)
+        np.testing.assert_allclose(db.xpos[2:], da.xpos[2:], atol=1e-6)
+        np.testing.assert_allclose(db.site_xpos, da.site_xpos, atol=1e-6)
+    # and Pinocchio reads it as MuJoCo does (the base's rotation folded into its child)
+    pin = PinocchioArm.build((tmp_path / dst).read_text(), chain)
+    assert max(pin.compare(states=20).values()) < 1e-9
