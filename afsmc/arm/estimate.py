@@ -118,9 +118,6 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
         return spec
     e = misestimate
     explicit_inertials(spec, spec.compile())
-    # the file compiled, so an inertia that breaks A + B >= C after scaling does so by
-    # rounding (a rod at the bound): MuJoCo's balanceinertia restores the bound
-    spec.compiler.balanceinertia = True
     names = {b.name for b in spec.bodies}
     for name, _ in (*e.body_mass_scale, *e.com_offset):
         if name not in names:
