@@ -2,7 +2,9 @@
 
     .venv/bin/python bench/check_targets.py [--json bench/results/latest.json]
 
-Runs ``afsmc bench`` (afsmc/bench/suite.py) and checks the targets of the performance issue:
+Runs ``afsmc bench`` (afsmc/bench/suite.py) and checks the targets of the performance issue
+(and, per spatial arm, afsmc/bench/arms.py: loop_ratio <= 1.5, batch_ratio <= 0.5, logged_ratio
+<= 3 to that arm's bare mj_step):
 loop_ratio <= 1.5 for AFSMC (80) and <= 2 for every other law, logged_ratio <= 3, batch_ratio
 <= 0.5 (batch of 256), the robustness sweep (200 runs of 5 s, 2 workers) <= 15 s,
 solve_ivp_speedup >= 10. Each is judged on its median and its spread over the repeats

@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
+from afsmc.bench.arms import arm_checks, arm_figures, arm_table
 from afsmc.bench.figures import MET, NOT_MET, WITHIN_NOISE, Figure, Target, judge
 from afsmc.bench.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.scenario.shipped import law_scenarios, scenario_path
@@ -274,6 +275,10 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     out["mcap_write_s"] = write_s
     out["mcap_messages_per_s"] = messages / write_s
 
+    say("the spatial arms")
+    out["arms"], arm_figs = arm_figures(quick=quick, repeats=repeats, say=say)
+    figures.update(arm_figs)
+
     say("solve_ivp")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 10.0)
     ours_s = [_median_time(lambda: closed_loop_step_us(scn, 1), 1) for _ in
@@ -340,6 +345,7 @@ def target_checks(res: dict[str, Any]) -> dict[str, str]:
             judge(fig["sweep_wall_s"], TARGETS["sweep_wall_s"]) if real_sweep else NOT_MET,
         f"solve_ivp_speedup {TARGETS['solve_ivp_speedup']}":
             judge(fig["solve_ivp_speedup"], TARGETS["solve_ivp_speedup"]),
+        **arm_checks(res),
     }
 
 
@@ -373,7 +379,8 @@ def format_table(res: dict[str, Any]) -> str:
         f"RK4): {res['solve_ivp_per_period_s']:.2f} s "
         f"({res['solve_ivp_per_period_rhs_evaluations']} rhs calls): simulate() is "
         f"{res['solve_ivp_per_period_speedup']:.1f} times faster",
-        "",
+        "", "the spatial arms (AFSMC (80), each ratio to that arm's bare mj_step):", "",
+        arm_table(res), "",
         *(f"{verdict:<12}  {name}" for name, verdict in res["verdicts"].items()),
     ]
     return "\n".join(lines)
