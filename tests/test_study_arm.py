@@ -131,7 +131,7 @@ def test_tuning_on_an_arm_searches_its_arm_spec_on_drawn_variants_and_writes_run
     (["dt", "--arm", "three_link", "--scenario", "step1_smc"], "not both"),
     (["match", "--arm", "three_link"], "--arm: study match reproduces the paper's table"),
     (["dt", "--arm", "three_link", "--laws", "paper_only:PaperOnly"],
-     "does not run on an arm from an MJCF"),
+     "is a law of the paper"),
 ])
 def test_bad_arm_studies_are_one_line_exit_2_and_nothing_written(args, why, tmp_path, capsys,
                                                                  monkeypatch):
