@@ -45,7 +45,8 @@ def test_task_space_kernel_equals_numpys_algebra_including_the_pseudo_inverse(m,
         J, Jdot, M, h, qd = _random_task(rng, m, n, singular=trial % 4 == 0)
         MinvJT, Minv_h = np.linalg.solve(M, J.T), np.linalg.solve(M, h)
         Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
-        reg, sigma = TK.task_space(J, Jdot, MinvJT, Minv_h, qd, 1e-2, Mx, Hx, Jbar, NT)
+        reg, sigma = TK.task_space(J, Jdot, MinvJT, Minv_h, qd, 1e-2, Mx, Hx, Jbar, NT,
+                                   np.zeros((7, m, m)))
         A = J @ MinvJT
         sv = np.linalg.svd(A, compute_uv=False)
         expected_reg = bool(sv[-1] < 1e-2 * sv[0])
@@ -84,7 +85,8 @@ def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
         terms, null = np.zeros((3, ch.m)), np.zeros(ch.n)
         AK.arm_law_step(code, par, st, q, qd, x, xd, ref[:ch.m], ref[ch.m:2 * ch.m],
                         ref[2 * ch.m:], tm.J, tm.M_x, tm.H_x, tm.N_T, Mv, tm.h.copy(), F, tau,
-                        s, terms, null)
+                        s, terms, null, np.zeros((5, ch.m)), np.zeros((ch.m, max(1, int(par[6])))),
+                        np.zeros(max(1, st.size)))
         scale = 1.0 + np.abs(out.tau).max()
         assert np.abs(tau - out.tau).max() <= 1e-12 * scale
         assert np.abs(F - out.F).max() <= 1e-12 * (1.0 + np.abs(out.F).max())

@@ -20,10 +20,12 @@ __all__ = ["matvec", "mv", "task_space", "tmatvec"]
 
 
 @nb.njit(cache=True)
-def _sym_eig(A, m, w, V):
+def _sym_eig(A, m, w, V, S):
     """Eigenvalues ``w`` (m,) and eigenvectors (columns of ``V``) of a symmetric m x m matrix,
-    by cyclic Jacobi rotations (m <= 3: a few sweeps reach rounding)."""
-    S = A[:m, :m].copy()
+    by cyclic Jacobi rotations (m <= 3: a few sweeps reach rounding); ``S``: scratch (m, m)."""
+    for i in range(m):
+        for j in range(m):
+            S[i, j] = A[i, j]
     for i in range(m):
         for j in range(m):
             V[i, j] = 1.0 if i == j else 0.0
@@ -84,9 +86,11 @@ def _sym_eigvals(A, m):
 
 
 @nb.njit(cache=True)
-def _spd_inverse(A, m, out):
-    """The inverse of a symmetric positive definite m x m matrix, by Cholesky."""
-    L = np.zeros((m, m))
+def _spd_inverse(A, m, out, L, Li):
+    """The inverse of a symmetric positive definite m x m matrix, by Cholesky (``L``, ``Li``:
+    scratch (m, m))."""
+    L[:, :] = 0.0
+    Li[:, :] = 0.0
     for j in range(m):
         d = A[j, j]
         for k in range(j):
@@ -97,7 +101,7 @@ def _spd_inverse(A, m, out):
             for k in range(j):
                 v -= L[i, k] * L[j, k]
             L[i, j] = v / L[j, j]
-    Li = np.zeros((m, m))  # L^-1, then A^-1 = L^-T L^-1
+    # L^-1, then A^-1 = L^-T L^-1
     for j in range(m):
         Li[j, j] = 1.0 / L[j, j]
         for i in range(j + 1, m):
@@ -114,13 +118,14 @@ def _spd_inverse(A, m, out):
 
 
 @nb.njit(cache=True)
-def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT):
+def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws):
     """M_x = (J M^-1 J^T)^-1 (a pseudo-inverse dropping eigenvalues at or below ``rcond`` x
     the largest, as numpy's pinv), H_x = M_x (J M^-1 h - Jdot qd), Jbar = M^-1 J^T M_x,
     N^T = I - J^T Jbar^T, in place; returns (regularised, sigma_min of J).
-    Shapes: J, Jdot (m, n), MinvJT (n, m), Minv_h, qd (n,)."""
+    Shapes: J, Jdot (m, n), MinvJT (n, m), Minv_h, qd (n,); ``ws``: scratch (7, m, m)."""
     m, n = J.shape
-    A, V, w, r = np.zeros((m, m)), np.zeros((m, m)), np.zeros(m), np.zeros(m)
+    A, V, S, L, Li = ws[0], ws[1], ws[2], ws[3], ws[4]
+    w, r = ws[5, 0], ws[6, 0]
     for i in range(m):
         for j in range(m):
             v = 0.0
@@ -133,7 +138,7 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT):
     small, big = _sym_eigvals(A, m)
     regularised = abs(small) < rcond * abs(big) or not small > 0.0
     if regularised:  # the eigenvectors too (numpy's pinv of a symmetric matrix)
-        _sym_eig(A, m, w, V)
+        _sym_eig(A, m, w, V, S)
         wmax = np.abs(w).max()
         for i in range(m):
             for j in range(m):
@@ -143,7 +148,7 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT):
                         v += V[i, k] * V[j, k] / w[k]
                 Mx[i, j] = v
     else:
-        _spd_inverse(A, m, Mx)
+        _spd_inverse(A, m, Mx, L, Li)
     for i in range(m):
         v = 0.0
         for k in range(n):

@@ -115,15 +115,16 @@ def _basis(s, cen, wid, M, psi):
 
 @nb.njit(cache=True)
 def arm_law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, tau, s,
-                 terms, null):
+                 terms, null, lv, psi, rate):
     """One step of arm law ``code`` (``ArmLaw.step``): F (m), tau (n), s (m), terms (3, m)
     and the posture term ``null`` (n), written in place; the state ``st`` advances (after F
     used the old state). ``Mv`` = M_hat (kp (posture - q) - kd qd) (n,), from ``posture_vector``
-    through MuJoCo; ``h`` = h_hat (n,), used as scratch (overwritten)."""
+    through MuJoCo; ``h`` = h_hat (n,), used as scratch (overwritten). Scratch: ``lv`` (5, m),
+    ``psi`` (m, M) and ``rate`` (the state's size)."""
     m, n, dt, M = int(par[0]), int(par[1]), par[2], int(par[6])
     lam = par[HEADER:HEADER + m]
     i = HEADER + m + n
-    e, ed, xr_dd, Fh, dm = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    e, ed, xr_dd, Fh, dm = lv[0], lv[1], lv[2], lv[3], lv[4]
     for a in range(m):
         e[a], ed[a] = x[a] - xr[a], xd[a] - vr[a]
         s[a] = ed[a] + lam[a] * e[a]
@@ -170,7 +171,6 @@ def arm_law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, 
         delta, Gamma, tanh_mode, width = par[j:j + m], par[j + m:j + 2 * m], par[j + 2 * m], \
             par[j + 2 * m + 1]
         cen, wid = par[j + 2 * m + 2:j + 2 * m + 2 + m * M], par[j + 2 * m + 2 + m * M:]
-        psi = np.empty((m, M))
         for a in range(m):
             _basis(s[a], cen[a * M:(a + 1) * M], wid[a * M:(a + 1) * M], M, psi[a])
             rho = 0.0
@@ -187,7 +187,7 @@ def arm_law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, 
             for r in range(M):
                 st[a * M + r] = st[a * M + r] + dt * (delta[a] * s[a] * psi[a, r])
     elif code == SHAHNAZI_:
-        _shahnazi(par, st, i, m, M, s, Fh, dt, F, terms)
+        _shahnazi(par, st, i, m, M, s, Fh, dt, F, terms, dm, psi, xr_dd, rate)
     else:  # super-twisting
         matvec(par[i:i + m * m], s, dm)
         j = i + m * m
@@ -219,18 +219,15 @@ def posture_vector(par, q, qd, out):
 
 
 @nb.njit(cache=True)
-def _shahnazi(par, st, i, m, M, s, Fh, dt, F, terms):
+def _shahnazi(par, st, i, m, M, s, Fh, dt, F, terms, dm, psi, rho, rate):
     """ShahnaziArm.force, .rate and the projection of .step (state [eta, c, zeta, kP, kI,
-    z])."""
-    dm = np.empty(m)
+    z]); ``dm``, ``psi``, ``rho``, ``rate``: scratch."""
     matvec(par[i:i + m * m], s, dm)
     j = i + m * m
     delta, delta_c, delta_w = par[j:j + m], par[j + m:j + 2 * m], par[j + 2 * m:j + 3 * m]
     gamma_p, gamma_i, zeta_min = par[j + 3 * m:j + 4 * m], par[j + 4 * m:j + 5 * m], \
         par[j + 5 * m]
     N = m * M
-    psi = np.empty((m, M))
-    rho = np.empty(m)
     for a in range(m):
         _basis(s[a], st[N + a * M:N + (a + 1) * M], st[2 * N + a * M:2 * N + (a + 1) * M], M,
                psi[a])
@@ -241,7 +238,6 @@ def _shahnazi(par, st, i, m, M, s, Fh, dt, F, terms):
         pi = st[3 * N + a] * s[a] + st[3 * N + m + a] * st[3 * N + 2 * m + a]
         F[a] = Fh[a] - dm[a] - rho[a] - pi
         terms[0, a], terms[1, a], terms[2, a] = rho[a], pi, dm[a]
-    rate = np.empty(3 * N + 3 * m)
     for a in range(m):
         for r in range(M):
             k = a * M + r

@@ -103,6 +103,8 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
     Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
     F, tau, s, null = np.zeros(m), np.zeros(n), np.zeros(m), np.zeros(n)
     terms, te = np.zeros((3, m)), np.zeros(n)
+    ws, lv = np.zeros((7, m, m)), np.zeros((5, m))  # the kernels' scratch
+    psi, rate = np.zeros((m, max(1, int(par[:, 6].max())))), np.zeros(state.shape[1])
     for k in range(k0, k1):
         mjc.mj_step1(ma, da)
         for b in range(B):  # 1. the measurement
@@ -111,7 +113,10 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
             q, qd = qm[b], qdm[b]
             for j in range(n):
                 q[j], qd[j] = qpos[lay[b, QP, j]], qvel[lay[b, DV, j]]
-            if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
+            finite = True
+            for j in range(n):
+                finite = finite and math.isfinite(q[j]) and math.isfinite(qd[j])
+            if not finite:
                 status[b], kept[b] = 1, k
                 continue
             pt[:] = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
@@ -174,7 +179,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                     MinvJT[j, a] = X[a, dj]
             J[:, :] = Jn[b]
             regularised, sigma = TK.task_space(J, Jd[b], MinvJT, Minv_h, qdm[b], par[b, 5], Mx,
-                                               Hx, Jbar, NT)
+                                               Hx, Jbar, NT, ws)
             if regularised:
                 if reg[b, 0] == 0:
                     reg[b, 1] = k
@@ -182,7 +187,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
             r = ref[b, k]
             AK.arm_law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r[0:m],
                             r[m:2 * m], r[2 * m:3 * m], J, Mx, Hx, NT, Mv, h, F, tau, s,
-                            terms, null)
+                            terms, null, lv, psi, rate)
             raw_max, finite = 0.0, True
             for j in range(n):
                 raw_max = max(raw_max, abs(tau[j]))
