@@ -49,3 +49,33 @@ def test_the_shipped_arm_sweep_samples_the_pumas_model_and_a_paper_sweep_keeps_i
     spec, bases = load_sweep(scenario_path("sweeps/robustness.yaml"))
     paper = list(expand(spec, bases))[:2]
     assert "max_abs_e_z" not in metric_columns(paper) and "max_e" not in metric_columns(paper)
+
+
+def test_a_sweep_steps_an_arms_samples_as_one_batch_with_the_rows_each_gives_alone(
+        tmp_path, monkeypatch):
+    from afsmc.sim import arm_compiled
+    from afsmc.sweep.runner import run_sample, run_samples
+
+    sizes: list[int] = []
+    real = arm_compiled.simulate_arm_batch
+
+    def counted(runs, **kwargs):
+        sizes.append(len(runs))
+        return real(runs, **kwargs)
+
+    monkeypatch.setattr(arm_compiled, "simulate_arm_batch", counted)
+
+    sweep = tmp_path / "three.yaml"
+    sweep.write_text(yaml.safe_dump({
+        "name": "three", "base": str(scenario_path("arms/three_link_circle.yaml")),
+        "set": {"duration": 0.2}, "grid": {"nominal.mass_scale": [0.8, 1.0, 1.3]}}))
+    spec, bases = load_sweep(sweep)
+    samples = list(expand(spec, bases))
+    together = run_samples(samples)
+    assert sizes == [3]
+    columns = metric_columns(samples)
+    for sample, row in zip(samples, together, strict=True):
+        alone = run_sample(sample)
+        assert row["status"] == alone["status"] == "ok"
+        assert all(row[c] == alone[c] for c in columns), sample.values
+    assert len({row["rms_e"] for row in together}) == 3  # the samples differ

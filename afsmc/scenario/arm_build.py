@@ -33,7 +33,8 @@ from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
-__all__ = ["ARM_ENGINES", "ArmSetup", "arm_preflight", "build_arm", "run_arm", "run_arm_batch"]
+__all__ = ["ARM_ENGINES", "ArmSetup", "arm_preflight", "arm_run_of", "build_arm", "run_arm",
+           "run_arm_batch"]
 
 PREFLIGHT_SAMPLES = 201
 ARM_ENGINES = ("auto", "compiled", "readable")
@@ -230,14 +231,19 @@ def run_arm_batch(scns: list[ArmScenario], *, full: bool = True, progress=None
                   ) -> list[RunResult]:
     """Check and build each arm scenario and run them as one batch on the compiled engine
     (``simulate_arm_batch``: one arm, time step and length; ``ValueError`` otherwise)."""
-    setups = [arm_preflight(scn) for scn in scns]
-    runs = [ArmRun(plant=s.plant, nominal=s.nominal, true_spec=s.plant.spec,
-                   nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
-                   duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
-                   events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-                   name=scn.name, sensor_noise=s.sensor_noise)
-            for scn, s in zip(scns, setups, strict=True)]
-    results = simulate_arm_batch(runs, full=full, progress=progress)
-    for s, res in zip(setups, results, strict=True):
+    built = [arm_run_of(scn) for scn in scns]
+    results = simulate_arm_batch([run for _, run in built], full=full, progress=progress)
+    for (s, _), res in zip(built, results, strict=True):
         res.info.update(s.info)
     return results
+
+
+def arm_run_of(scn: ArmScenario) -> tuple[ArmSetup, ArmRun]:
+    """The checked setup of an arm scenario and its run as one member of a batch
+    (``afsmc.sim.arm_compiled.ArmRun``; ``arm_batch_key`` says which runs can share one)."""
+    s = arm_preflight(scn)
+    return s, ArmRun(plant=s.plant, nominal=s.nominal, true_spec=s.plant.spec,
+                     nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
+                     duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
+                     events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
+                     name=scn.name, sensor_noise=s.sensor_noise)

@@ -82,7 +82,7 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                  imports=True)  # a sample of the sweep file the user runs
-        if isinstance(scn, ArmScenario):  # any other arm: the readable arm loop, alone
+        if isinstance(scn, ArmScenario):  # an arm from an MJCF, alone (run_samples batches)
             row = _run_arm(sample, scn, log_dir)
             row["wall_s"] = time.perf_counter() - t0
             return row
@@ -99,21 +99,47 @@ def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
 
 
 def _run_arm(sample: Sample, scn: Any, log_dir: str | None) -> dict[str, Any]:
-    """The row of a sample of an arm from an MJCF (``run_arm``, never batched)."""
+    """The row of a sample of an arm from an MJCF run alone (``run_arm``)."""
     from afsmc.log.logged_run import log_result
     from afsmc.scenario.arm_build import run_arm
 
     try:
-        logged = log_result(scn, run_arm(scn), _log_path(log_dir, scn))
-        row = _row(sample, logged)
-        r = logged.result
-        for key in arm_metric_columns(r.e.shape[1], r.tau.shape[1]) if r.steps else ():
-            row[key] = float(logged.metrics.get(key, math.nan))
-        return row
+        return _arm_row(sample, log_result(scn, run_arm(scn), _log_path(log_dir, scn)))
     except UserError as exc:
         return _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
         return _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+
+
+def _arm_row(sample: Sample, logged) -> dict[str, Any]:
+    """The results.csv row of a finished run of an arm from an MJCF: its extra columns too."""
+    row = _row(sample, logged)
+    r = logged.result
+    for key in arm_metric_columns(r.e.shape[1], r.tau.shape[1]) if r.steps else ():
+        row[key] = float(logged.metrics.get(key, math.nan))
+    return row
+
+
+def _run_arm_group(group: list[tuple[Sample, Any, Any]], rows: dict[int, dict[str, Any]],
+                   log_dir: str | None) -> None:
+    """Runs of one arm that share a batch (``arm_batch_key``), stepped together."""
+    from afsmc.log.logged_run import log_result
+    from afsmc.sim.arm_compiled import simulate_arm_batch
+
+    t0 = time.perf_counter()
+    results = simulate_arm_batch([run for _, _, (_, run) in group], full=log_dir is not None)
+    if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
+        raise KeyboardInterrupt
+    for (sample, scn, (setup, _)), result in zip(group, results, strict=True):
+        try:
+            result.info.update(setup.info)
+            rows[sample.run_id] = _arm_row(sample, log_result(scn, result,
+                                                              _log_path(log_dir, scn)))
+        except Exception as exc:
+            rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+    share = (time.perf_counter() - t0) / len(group)
+    for sample, _, _ in group:
+        rows[sample.run_id]["wall_s"] = share
 
 
 def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
@@ -141,19 +167,27 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
     alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
     from afsmc.log.logged_run import log_result
+    from afsmc.scenario.arm_build import arm_run_of
     from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
+    from afsmc.sim.arm_compiled import arm_batch_key
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
 
     rows: dict[int, dict[str, Any]] = {}
     groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
+    arm_groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
     for sample in samples:
         t0 = time.perf_counter()
         try:
             scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                      imports=True)
-            if isinstance(scn, ArmScenario):
+            if isinstance(scn, ArmScenario):  # an arm from an MJCF: batched where it can be
+                built = arm_run_of(scn)
+                arm_key = arm_batch_key(built[1])
+                if arm_key is not None:
+                    arm_groups.setdefault(arm_key, []).append((sample, scn, built))
+                    continue
                 rows[sample.run_id] = _run_arm(sample, scn, log_dir)
                 rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
                 continue
@@ -193,6 +227,8 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         share = (time.perf_counter() - t0) / len(group)
         for sample, _, _ in group:
             rows[sample.run_id]["wall_s"] = share
+    for arm_group in arm_groups.values():
+        _run_arm_group(arm_group, rows, log_dir)
     return [rows[s.run_id] for s in samples]
 
 
