@@ -87,3 +87,28 @@ def test_random_states_of_a_colliding_arm_compare_its_smooth_dynamics():
     arm = PinocchioArm.build(exact_xml(spec), Chain.of(model, "tool"))
     assert max(arm.compare(states=50).values()) < PINOCCHIO_TOLERANCE
     assert arm.model.opt.disableflags == 0
+
+
+FIXED_BASE = """<mujoco><option gravity="0 0 -9.81"/><worldbody>
+<body name="base" pos="0.1 0.05 0.2" euler="0 30 90"><geom size="0.05" mass="2"/>
+ <body name="l1" pos="0 0.1 0.1" euler="90 0 0"><joint name="j1" axis="0 0 1"/>
+  <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.03" mass="1"/>
+  <body name="l2" pos="0.3 0 0"><joint name="j2" axis="0 1 0"/>
+   <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.03" mass="1"/>
+   <site name="tool" pos="0.3 0 0"/></body></body></body></worldbody>
+<actuator><motor joint="j1"/><motor joint="j2"/></actuator></mujoco>"""
+
+
+def test_a_rotated_fixed_base_agrees_with_mujoco_though_the_parser_drops_its_rotation(
+        monkeypatch):
+    import mujoco
+
+    from afsmc.arm.chain import Chain
+    from afsmc.check import pinocchio_model as P
+
+    chain = Chain.of(mujoco.MjModel.from_xml_string(FIXED_BASE), "tool")
+    folded = P.PinocchioArm.build(FIXED_BASE, chain).compare(states=30)
+    assert max(folded.values()) < 1e-12, folded
+    monkeypatch.setattr(P, "_fold_fixed_bases", lambda spec, model: None)
+    raw = P.PinocchioArm.build(FIXED_BASE, chain).compare(states=30)
+    assert raw["J"] > 1e-3  # the parser's limit is real: without the fold they disagree

@@ -126,10 +126,11 @@ def build_model(
 
 
 #: Numeric attributes ``exact_xml`` rewrites, by element: XML attribute -> MjSpec field.
-_EXACT = {"body": {"pos": "pos"},
-          "inertial": {"pos": "ipos", "mass": "mass", "diaginertia": "inertia"},
+_EXACT = {"body": {"pos": "pos", "quat": "quat"},
+          "inertial": {"pos": "ipos", "quat": "iquat", "mass": "mass",
+                       "diaginertia": "inertia"},
           "joint": {"damping": "damping", "armature": "armature", "frictionloss": "frictionloss"},
-          "site": {"pos": "pos"}}
+          "site": {"pos": "pos", "quat": "quat"}}
 
 
 def exact_xml(spec: mujoco.MjSpec) -> str:
@@ -158,7 +159,8 @@ def exact_xml(spec: mujoco.MjSpec) -> str:
         body = spec.body(element.get("name", ""))
         if body is None:
             continue
-        put(element, "pos", body.pos)
+        for attr, name in _EXACT["body"].items():
+            put(element, attr, getattr(body, name))
         inertial = element.find("inertial")
         if inertial is not None:
             for attr, name in _EXACT["inertial"].items():

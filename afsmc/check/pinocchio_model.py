@@ -12,6 +12,8 @@ What the parser cannot read, and what is done about it:
   differ): every body gets the inertial MuJoCo compiled, explicitly;
 - numbers: the spec is written at full precision (``exact_xml``), not MuJoCo's 6 digits;
 - gravity: Pinocchio's default is -9.81 z whatever the file says: MuJoCo's is copied;
+- a fixed base (a body without joints under the world) loses its orientation in the parser:
+  its pose is composed into its children (``_fold_fixed_bases``);
 - joint friction loss (a constraint), springs (stiffness) and gravity compensation have no
   counterpart in Pinocchio's algorithms: refused with a message naming the joint or body.
 """
@@ -47,7 +49,46 @@ def pinocchio_xml(xml: str) -> tuple[str, mujoco.MjModel]:
     spec = mujoco.MjSpec.from_string(xml)
     model = spec.compile()
     explicit_inertials(spec, model)
+    _fold_fixed_bases(spec, model)
     return exact_xml(spec), model
+
+
+def _compose(pos_b, quat_b, pos, quat) -> tuple[np.ndarray, np.ndarray]:
+    """The pose (pos, quat) given in a frame (pos_b, quat_b), in that frame's parent."""
+    rotated, q = np.zeros(3), np.zeros(4)
+    mujoco.mju_rotVecQuat(rotated, np.asarray(pos, float), quat_b)
+    mujoco.mju_mulQuat(q, quat_b, np.asarray(quat, float))
+    return pos_b + rotated, q
+
+
+def _set_pose(element, pos, quat) -> None:
+    element.pos, element.quat = pos, quat
+    element.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
+
+
+def _fold_fixed_bases(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
+    """Pinocchio's MJCF parser drops the orientation of a body without joints directly under
+    the world (a robot's fixed base, e.g. Menagerie's UR5e): its pose is composed into its
+    children, sites and geoms, and the body itself put at the world's origin (a fixed body's
+    placement does not enter the dynamics)."""
+    for body in spec.worldbody.bodies:
+        b = model.body(body.name).id
+        if model.body_jntnum[b] or (not np.any(model.body_pos[b])
+                                    and np.allclose(model.body_quat[b], [1, 0, 0, 0])):
+            continue
+        pos_b, quat_b = model.body_pos[b].copy(), model.body_quat[b].copy()
+        for child in body.bodies:
+            c = model.body(child.name).id
+            _set_pose(child, *_compose(pos_b, quat_b, model.body_pos[c], model.body_quat[c]))
+        for site in body.sites:
+            i = model.site(site.name).id
+            _set_pose(site, *_compose(pos_b, quat_b, model.site_pos[i], model.site_quat[i]))
+        for geom in body.geoms:
+            i = model.geom(geom.name).id if geom.name else None
+            if i is not None:
+                _set_pose(geom, *_compose(pos_b, quat_b, model.geom_pos[i], model.geom_quat[i]))
+        body.ipos, body.iquat = _compose(pos_b, quat_b, model.body_ipos[b], model.body_iquat[b])
+        _set_pose(body, np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]))
 
 
 def _refuse_unmodelled(model: mujoco.MjModel) -> None:
