@@ -7,8 +7,8 @@ just before and just after, as the paper arm's ratios are):
   scenario, the model build outside the timing);
 - ``batch_ratio``: an arm-step of a batch of ``ARM_BATCH`` runs of it (each its own nominal
   mass scale and payload), from the built runs to the results, metrics record;
-- ``logged_ratio``: a control step of ``run_and_log`` (the run, its checks and a full-rate
-  log).
+- ``logged_ratio``: a control step of ``run_and_log`` of the shipped scenario (puma 8 s, ur5e
+  4 s: the run, its checks and a full-rate log).
 
 Targets (``ARM_TARGETS``): loop_ratio <= 1.5, batch_ratio <= 0.5, logged_ratio <= 3.
 """
@@ -34,13 +34,13 @@ ARM_TARGETS = {"loop_ratio": Target(1.5), "batch_ratio": Target(0.5),
 ARM_BATCH = 64
 
 
-def _scenario(arm: str, duration: float, **nominal: float):
+def _scenario(arm: str, duration: float | None, **nominal: float):
     from afsmc.scenario.arm_schema import validate_any
     from afsmc.scenario.files import read_yaml
     from afsmc.scenario.shipped import scenario_path
 
     raw = read_yaml(scenario_path(ARM_SCENARIO[arm]))
-    raw["duration"] = duration
+    raw["duration"] = duration or raw["duration"]
     raw["plant"]["events"] = [ev for ev in raw["plant"].get("events", []) if ev["t"] < duration]
     raw["nominal"] = {**raw.get("nominal", {}), **nominal}
     return validate_any(raw)
@@ -116,6 +116,7 @@ def arm_figures(*, quick: bool = False, repeats: int = 5, arms=tuple(ARM_SCENARI
     figures: dict[str, Figure] = {}
     for arm in arms:
         scn = _scenario(arm, duration)
+        logged_scn = _scenario(arm, 0.2 if quick else None)  # the shipped run, 4-8 s
         _loop_us(scn)  # compiles (or loads) the kernels outside the timing
         _batch_us(arm, 0.02, 2)
         times: dict[str, list[float]] = {"bare": [bare_arm_step_us(arm, bare_steps)]}
@@ -123,7 +124,7 @@ def arm_figures(*, quick: bool = False, repeats: int = 5, arms=tuple(ARM_SCENARI
         for r in range(1 if quick else repeats):
             say(f"arm {arm}: closed loop, batch of {size}, logged run, repeat {r + 1}")
             for key in ARM_TARGETS:
-                us = (_loop_us(scn) if key == "loop_ratio" else _logged_us(scn)
+                us = (_loop_us(scn) if key == "loop_ratio" else _logged_us(logged_scn)
                       if key == "logged_ratio" else _batch_us(arm, batch_duration, size))
                 times.setdefault(key, []).append(us)
                 times["bare"].append(bare_arm_step_us(arm, bare_steps))
