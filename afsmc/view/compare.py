@@ -46,9 +46,23 @@ def compare_logs(paths: list[Path]) -> list[tuple[dict[str, object], LogData]]:
 ARM_COLUMNS = [("max|e_z| (m)", "max_abs_e_z"), ("max|e| (m)", "max_e")]
 
 
+def _joint_columns(rows: list[dict[str, object]]) -> list[tuple[str, str]]:
+    """max |tau_j| and C_j of every joint beyond the second that a compared log has."""
+    j, out = 3, []
+    while any(f"max_abs_tau_{j}" in row for row in rows):
+        out += [(f"max|tau{j}| (Nm)", f"max_abs_tau_{j}"), (f"C_{j} (Nm/step)", f"chattering_{j}")]
+        j += 1
+    return sorted(out, key=lambda c: c[1].startswith("chattering"))
+
+
 def format_comparison(rows: list[dict[str, object]]) -> str:
     extra = [c for c in ARM_COLUMNS if any(c[1] in row for row in rows)]
-    columns = COLUMNS[:5] + extra + COLUMNS[5:]
+    rms_z = [("rms e_z (m)", "rms_e_z")] if any("rms_e_z" in row for row in rows) else []
+    joints = _joint_columns(rows)
+    taus = [c for c in joints if c[1].startswith("max_abs")]
+    chats = [c for c in joints if c[1].startswith("chattering")]
+    columns = (COLUMNS[:5] + extra + COLUMNS[5:7] + rms_z + COLUMNS[7:9] + taus
+               + COLUMNS[9:11] + chats + COLUMNS[11:])
     header = [c for c, _ in columns]
     body = [[row.get(key or c, float("nan")) for c, key in columns] for row in rows]
     notes = ["errors and the chattering index C_j = mean |tau_j[k+1] - tau_j[k]| per control "

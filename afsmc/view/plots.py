@@ -81,9 +81,10 @@ def tip_path(results: Sequence[RunResult], path: Path | str, *, title: str = "",
 
 
 def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
-                 names: tuple[str, str], unit: str, title: str, labels: Sequence[str] | None,
+                 names: tuple[str, ...], unit: str, title: str, labels: Sequence[str] | None,
                  zoom_after: float | None, detail: float | None = None) -> Path:
-    """Two columns (one per axis or joint) of ``series`` against time: the whole run, a row
+    """A column per axis or joint (``names``: 2 on the paper's arm, up to every joint of another
+    arm) of ``series`` against time: the whole run, a row
     after ``zoom_after`` s, and a row of ``detail`` s from the middle of that window (or of the
     run) drawn step by step, where a band of switching resolves into single steps. The first
     run is drawn a little stronger; every y axis is labelled with its unit."""
@@ -95,14 +96,16 @@ def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
         t0 = 0.5 * ((zoom_after if zoom_after is not None else 0.0) + end)
         t0 = max(0.0, min(t0, end - detail))
         windows.append((f", detail t = {t0:.3g}..{t0 + detail:.3g} s", t0, t0 + detail))
-    fig, axes = plt.subplots(len(windows), 2, figsize=(10, 3.0 * len(windows)), squeeze=False)
+    cols = len(names)
+    fig, axes = plt.subplots(len(windows), cols, figsize=(max(10.0, 3.6 * cols),
+                                                          3.0 * len(windows)), squeeze=False)
     for i, r in enumerate(results):
         values = r.series[series]
         style = {"lw": 0.8, "alpha": 0.9 if i == 0 else 0.75}
         for row, (_, lo, hi) in enumerate(windows):
             inside = (r.t >= lo) & (r.t <= hi)
             step = {"drawstyle": "steps-post"} if np.isfinite(hi) else {}
-            for j in range(2):
+            for j in range(min(cols, values.shape[1])):
                 axes[row, j].plot(r.t[inside], values[inside, j], label=_label(r, labels, i),
                                   **style, **step)
     for j, name in enumerate(names):
@@ -120,17 +123,22 @@ def _series_pair(results: Sequence[RunResult], path: Path | str, *, series: str,
 
 def tracking_errors(results: Sequence[RunResult], path: Path | str, *, title: str = "",
                     labels: Sequence[str] | None = None, zoom_after: float | None = None) -> Path:
-    """e_x, e_y against time (paper Figs. 4, 6, 8, 12, 15); a zoomed row after the transient."""
-    return _series_pair(results, path, series="e", names=("e_x", "e_y"), unit="m",
+    """e_x, e_y (and e_z on a spatial arm) against time (paper Figs. 4, 6, 8, 12, 15); a zoomed
+    row after the transient."""
+    names = ("e_x", "e_y", "e_z")[:max(2, max(r.e.shape[1] for r in results))]
+    return _series_pair(results, path, series="e", names=names, unit="m",
                         title=title or "Tracking error", labels=labels, zoom_after=zoom_after)
 
 
 def joint_torques(results: Sequence[RunResult], path: Path | str, *, title: str = "",
                   labels: Sequence[str] | None = None, zoom_after: float | None = None,
                   detail: float | None = DETAIL_S) -> Path:
-    """tau_1, tau_2 against time (paper Figs. 5, 7, 9, 13, 16); a row after the transient and
-    a ``detail`` s window step by step (SMC's torque is a solid band at full scale)."""
-    return _series_pair(results, path, series="tau", names=("tau_1", "tau_2"), unit="N m",
+    """tau_1, tau_2 (every joint of another arm) against time (paper Figs. 5, 7, 9, 13, 16); a
+    row after the transient and a ``detail`` s window step by step (SMC's torque is a solid
+    band at full scale)."""
+    joints = max(2, max(r.tau.shape[1] for r in results))
+    names = tuple(f"tau_{j + 1}" for j in range(joints))
+    return _series_pair(results, path, series="tau", names=names, unit="N m",
                         title=title or "Joint torques", labels=labels, zoom_after=zoom_after,
                         detail=detail)
 
