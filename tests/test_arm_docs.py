@@ -135,6 +135,6 @@ def test_the_readmes_menagerie_snippet_swaps_every_servo_for_a_motor(tmp_path, m
         mujoco.mj_kinematics(model, db)
         np.testing.assert_allclose(db.xpos[2:], da.xpos[2:], atol=1e-6)
         np.testing.assert_allclose(db.site_xpos, da.site_xpos, atol=1e-6)
-    # and Pinocchio reads it as MuJoCo does (the base's rotation folded into its child)
+    # and Pinocchio reads it as MuJoCo does (the check folds the base's rotation into its child)
     pin = PinocchioArm.build((tmp_path / dst).read_text(), chain)
     assert max(pin.compare(states=20).values()) < 1e-9
