@@ -31,8 +31,9 @@ def test_compare_of_puma_logs_has_the_third_axis_and_all_six_joints(tmp_path):
     three["duration"] = 0.1
     run_and_log(validate_any(three), tmp_path / "three.mcap")
     (_, planar), = compare_logs([tmp_path / "three.mcap"])
-    six = mpimg.imread(plots.joint_torques(results, tmp_path / "t6.png"))
-    three_joints = mpimg.imread(plots.joint_torques([planar.result], tmp_path / "t3.png"))
+    six = mpimg.imread(plots.joint_torques(results, tmp_path / "t6.png", detail=None))
+    three_joints = mpimg.imread(plots.joint_torques([planar.result], tmp_path / "t3.png",
+                                                    detail=None))
     assert six.shape[1] > 1.5 * three_joints.shape[1]  # a column per joint
     e3 = mpimg.imread(plots.tracking_errors(results, tmp_path / "e3.png"))
     e2 = mpimg.imread(plots.tracking_errors([planar.result], tmp_path / "e2.png"))
