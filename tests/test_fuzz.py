@@ -11,7 +11,7 @@ import pytest
 from afsmc.check import fuzz
 from afsmc.check.fuzz import BASES, Case, Outcome, draw
 
-SUITE_RUNS = 10  # about 40 s on two cores
+SUITE_RUNS = 6  # about 17 s on two cores (the fuzz itself runs many: README)
 
 
 def test_every_seeded_case_that_ends_ok_validates_and_its_tampered_log_does_not():

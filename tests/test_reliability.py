@@ -104,7 +104,7 @@ def test_an_interrupted_run_finalizes_a_readable_log_and_exits_130(sig, tmp_path
     marker = tmp_path / "running"
     out = work / "long.mcap"
     cmd = [sys.executable, "-c", RUN_WITH_MARKER, str(marker), "run",
-           str(scenario_path("paper/step1_smc.yaml")), "--set", "duration=600", "--out", str(out),
+           str(scenario_path("paper/step1_smc.yaml")), "--set", "duration=120", "--out", str(out),
            "--quiet"]
     proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             env=dict(os.environ, PYTHONUNBUFFERED="1"),
@@ -123,7 +123,7 @@ def test_an_interrupted_run_finalizes_a_readable_log_and_exits_130(sig, tmp_path
     data = mcaplog.read(out)  # the README's promise: the log so far, finalized and readable
     meta = data.metadata["afsmc.run"]
     assert meta["status"] == "interrupted" and "interrupted at t = " in meta["message"]
-    assert 0 < data.result.steps < 1_200_001
+    assert 0 < data.result.steps < 240_001
     assert data.result.events[-1].kind == "status"
     assert np.all(np.isfinite(data.result.tau))
 

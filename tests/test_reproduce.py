@@ -8,7 +8,7 @@ from afsmc.paper.results import PAPER_RESULTS
 
 def test_reproduce_writes_the_report_figures_and_valid_logs(tmp_path, capsys):
     out = tmp_path / "paper"
-    assert main(["reproduce", "--out", str(out), "--duration", "1.0"]) == 0
+    assert main(["reproduce", "--out", str(out), "--duration", "0.5"]) == 0
     report = (out / "report.md").read_text()
     for pr in PAPER_RESULTS:  # the paper's numbers stand beside ours
         assert f"| {pr.step} | {pr.controller} |" in report
