@@ -38,6 +38,10 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     assert res["fuzzy_rules"]["afsmc61"] == 7
     assert res["mcap_messages"] > 0 and res["solve_ivp_finished"]
     assert "loop_ratio" in capsys.readouterr().out
+    assert set(res["arms"]) == {"puma560", "ur5e"}  # the spatial arms, each to its own step
+    for row in res["arms"].values():
+        assert row["bare_mj_step_us"] > 0 and row["loop_step_us"] > row["bare_mj_step_us"]
+        assert row["batch_step_us"] > 0 and row["logged_step_us"] > row["loop_step_us"]
 
 
 def test_the_solve_ivp_alternative_integrates_the_same_closed_loop():
@@ -94,6 +98,16 @@ def test_the_quick_bench_judges_every_target_and_a_quick_run_passes_none(tmp_pat
     # a quick bench runs 8 members and 5 sweep runs: those targets cannot be met by it
     assert res["verdicts"][next(k for k in res["verdicts"] if k.startswith("batch_ratio"))] \
         == NOT_MET
+    arm_verdicts = [v for k, v in res["verdicts"].items() if k.startswith(("puma560", "ur5e"))]
+    assert len(arm_verdicts) == 6 and set(arm_verdicts) == {NOT_MET}  # quick: nothing real
+
+
+def test_the_arms_logged_run_is_the_shipped_scenario_whole_with_its_events():
+    from afsmc.bench.arms import _scenario
+
+    whole, short = _scenario("ur5e", None), _scenario("ur5e", 1.0)
+    assert whole.duration == 4.0 and len(whole.plant.events) == 2
+    assert short.duration == 1.0 and not short.plant.events
 
 
 def test_the_outside_figure_is_the_per_step_difference_of_two_whole_runs(monkeypatch):

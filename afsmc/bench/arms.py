@@ -41,7 +41,8 @@ def _scenario(arm: str, duration: float | None, **nominal: float):
 
     raw = read_yaml(scenario_path(ARM_SCENARIO[arm]))
     raw["duration"] = duration or raw["duration"]
-    raw["plant"]["events"] = [ev for ev in raw["plant"].get("events", []) if ev["t"] < duration]
+    raw["plant"]["events"] = [ev for ev in raw["plant"].get("events", [])
+                              if ev["t"] < raw["duration"]]
     raw["nominal"] = {**raw.get("nominal", {}), **nominal}
     return validate_any(raw)
 
