@@ -56,13 +56,14 @@ class MemberModels:
 
     def __init__(self, *, name: str, chain: Chain, true_model: mujoco.MjModel,
                  true_data: mujoco.MjData, nominal_model: mujoco.MjModel,
-                 nominal_data: mujoco.MjData, prefixes: Sequence[str]) -> None:
+                 nominal_data: mujoco.MjData, prefixes: Sequence[str],
+                 actuators: Sequence[str] | None = None) -> None:
+        """``actuators``: the chain's motor names, for members under ``prefixes`` in a batch
+        (None: one member, the plant's own model, ``chain``'s indices)."""
         self.name, self.chain = name, chain
         self.true_model, self.true_data = true_model, true_data
         self.nominal_model, self.nominal_data = nominal_model, nominal_data
         nominal_model.opt.disableflags |= _NOMINAL_OFF
-        actuators = [mujoco.mj_id2name(_single_model(self), mujoco.mjtObj.mjOBJ_ACTUATOR, int(a))
-                     for a in chain.actuator] if len(prefixes) > 1 else None
         self.prefixes = tuple(prefixes)
         lay, tools = [], []
         for p in prefixes:
@@ -93,13 +94,13 @@ class MemberModels:
         model, ``nominal_specs[b]`` (its controller's model) in another. ``chain``: the
         chain of one member's model alone (joint, tool and actuator names)."""
         true_model, nominal_model = _side_by_side(true_specs), _side_by_side(nominal_specs)
-        self = cls.__new__(cls)
-        self._single = true_specs[0].copy().compile()
-        cls.__init__(self, name=name, chain=chain, true_model=true_model,
-                     true_data=mujoco.MjData(true_model), nominal_model=nominal_model,
-                     nominal_data=mujoco.MjData(nominal_model),
-                     prefixes=[f"m{b}_" for b in range(len(true_specs))])
-        return self
+        one = true_specs[0].copy().compile()
+        actuators = [mujoco.mj_id2name(one, mujoco.mjtObj.mjOBJ_ACTUATOR, int(a))
+                     for a in chain.actuator]
+        return cls(name=name, chain=chain, true_model=true_model,
+                   true_data=mujoco.MjData(true_model), nominal_model=nominal_model,
+                   nominal_data=mujoco.MjData(nominal_model),
+                   prefixes=[f"m{b}_" for b in range(len(true_specs))], actuators=actuators)
 
     def reset(self, states: Sequence[tuple[np.ndarray, np.ndarray]]) -> None:
         """Every member at its (q0, qd0); the true model's forward pass."""
@@ -117,10 +118,6 @@ class MemberModels:
         place_payload(self.true_model, self.true_data, tool, payload, prefix=p)
         if nominal:
             place_payload(self.nominal_model, self.nominal_data, tool, payload, prefix=p)
-
-
-def _single_model(models: MemberModels) -> mujoco.MjModel:
-    return getattr(models, "_single", models.true_model)
 
 
 def _side_by_side(specs: Sequence[mujoco.MjSpec]) -> mujoco.MjModel:

@@ -82,7 +82,7 @@ def run_dt(runner: StudyRunner, out: Path, cfg: DtConfig = DtConfig()) -> DtStud
                                                and r["control_period"] == dt])
                              for law in cfg.laws})
                   for dt in cfg.periods]
-    columns = DT_COLUMNS
+    columns: tuple[str, ...] = DT_COLUMNS
     if any("max_abs_e_z" in r for r in rows):
         i = DT_COLUMNS.index("max_abs_e_y") + 1
         columns = (*DT_COLUMNS[:i], "max_abs_e_z", *DT_COLUMNS[i:])

@@ -101,7 +101,8 @@ def _events_within(raw: dict[str, Any]) -> dict[str, Any]:
     """An arm scenario without the ``plant.events`` that come after its run ends."""
     plant, end = raw.get("plant"), raw.get("duration")
     events = plant.get("events") if isinstance(plant, dict) else None
-    if not isinstance(events, list) or not isinstance(end, (int, float)):
+    if not isinstance(plant, dict) or not isinstance(events, list) or not isinstance(
+            end, (int, float)):
         return raw
     kept = [ev for ev in events if not (isinstance(ev, dict) and isinstance(ev.get("t"), (
         int, float)) and ev["t"] > end)]

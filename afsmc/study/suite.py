@@ -91,7 +91,7 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None,
                 resolve_law(law, imports=True)  # named on the command line: chosen
         except UnknownLaw as exc:
             raise UserError(f"--laws {law}: {exc}") from None
-        source = (label if scenario else "--laws") + f" ({law})"
+        source = (label if scenario and label else "--laws") + f" ({law})"
         try:
             scn = scenario_from_dict(law_raw(law, scenario), source=source, imports=True)
             if not isinstance(scn, ArmScenario):

@@ -157,11 +157,11 @@ def draw_arms(n: int, seed: int, *, arm: bool = False) -> list[dict[str, Any]]:
 
     spec, _ = load_sweep(draws_file(arm))
     rng = np.random.default_rng(seed)
-    arms: list[dict[str, Any]] = [{} for _ in range(n)]
+    variants: list[dict[str, Any]] = [{} for _ in range(n)]
     for key, dist in spec.random.items():
-        for arm, v in zip(arms, dist.draw(rng, n), strict=True):
-            arm[key] = v
-    return arms
+        for variant, v in zip(variants, dist.draw(rng, n), strict=True):
+            variant[key] = v
+    return variants
 
 
 def cost_of(rows: list[dict[str, Any]]) -> float:
