@@ -36,6 +36,7 @@ from afsmc.control.arm_sliding import (
     SMCBoundaryArm,
     SuperTwistingArm,
 )
+from afsmc.control.kernels import _sign  # np.sign on a float, one definition
 
 __all__ = ["ARM_CODES", "HEADER", "arm_law_step", "pack_arm", "posture_vector", "supports_arm"]
 
@@ -82,15 +83,6 @@ def pack_arm(law: ArmLaw) -> tuple[int, np.ndarray, np.ndarray]:
         gains = [*beta, *c.k1, *c.k2]
     head = [c.m, c.n, c.dt, c.kp, c.kd, c.rcond, M, *c.lam, *c.posture]
     return code, np.array(head + gains, dtype=float), np.array(c.state, dtype=float)
-
-
-@nb.njit(cache=True, inline="always")
-def _sign(v):
-    if v > 0.0:
-        return 1.0
-    if v < 0.0:
-        return -1.0
-    return v  # 0.0, -0.0 or nan, as np.sign
 
 
 @nb.njit(cache=True)

@@ -42,7 +42,7 @@ from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.arm_loop import ArmEvent
 from afsmc.sim.arm_members import MemberModels
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
-from afsmc.sim.outcome import LATE_INTERRUPT, assemble_result, failure_message
+from afsmc.sim.outcome import LATE_INTERRUPT, assemble_result, member_outcome
 from afsmc.sim.result import EventRecord, RunResult
 
 __all__ = ["CHUNK", "INTEGRATORS", "ArmMember", "run_arm_members"]
@@ -323,16 +323,9 @@ def _result(b, mb: ArmMember, t, dt, n, k, nj, m, status, kept, value, full, rec
             rec_terms, rstate, rsigma, reg, light, ref, fext, log, final_state, info
             ) -> RunResult:
     law = mb.law
-    c = int(status[b])
-    if c == RUNNING:  # Ctrl-C between chunks
-        st, keep = "interrupted", min(k, n)
-        message = failure_message("interrupted", float(t[min(keep, n - 1)]))
-    elif c == OK:
-        st, keep, message = "ok", n, ""
-    else:
-        st, keep = "failed", int(kept[b])
-        message = failure_message(FAILURES[c], float(t[keep]), float(value[b]),
-                                  max_torque=mb.max_torque, max_error=mb.max_error)
+    st, keep, message = member_outcome(int(status[b]), t=t, k=k, kept=int(kept[b]),
+                                       value=float(value[b]), failures=FAILURES,
+                                       max_torque=mb.max_torque, max_error=mb.max_error)
     if reg[b, 0]:
         k0 = int(reg[b, 1])
         log.append(EventRecord(float(t[k0]), k0, "warning", "M_x regularised: J M^-1 J^T has "

@@ -38,7 +38,7 @@ from afsmc.sim.outcome import (
     assemble_result,
     due,
     event_record,
-    failure_message,
+    member_outcome,
 )
 from afsmc.sim.result import SERIES, RunResult
 
@@ -291,16 +291,9 @@ def _step_of(t_ev: float, t: np.ndarray) -> int:
 def _result(b, m: Member, pack, t, dt, n, k, interrupted, status, kept, value, full, rec,
             terms, rstate, light, ref, fext, log, final_state, info) -> RunResult:
     c = m.controller
-    code = int(status[b])
-    if code == RUNNING:  # Ctrl-C between chunks
-        st, keep = "interrupted", min(k, n)
-        message = failure_message("interrupted", float(t[min(keep, n - 1)]))
-    elif code == OK:
-        st, keep, message = "ok", n, ""
-    else:
-        st, keep = "failed", int(kept[b])
-        message = failure_message(FAILURES[code], float(t[keep]), float(value[b]),
-                                  max_torque=m.max_torque, max_error=m.max_error)
+    st, keep, message = member_outcome(int(status[b]), t=t, k=k, kept=int(kept[b]),
+                                       value=float(value[b]), failures=FAILURES,
+                                       max_torque=m.max_torque, max_error=m.max_error)
     if full:
         series = {key: np.zeros((n, 2)) for key in SERIES}
         for i, key in enumerate(REC):

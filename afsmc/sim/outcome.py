@@ -15,8 +15,15 @@ from afsmc.sim.result import EventRecord, RunResult
 #: before Python raises it; see ``afsmc.sim.engine.run_members``)
 LATE_INTERRUPT = "interrupted_after_finish"
 
-__all__ = ["LATE_INTERRUPT", "PayloadEvent", "assemble_result", "due", "event_record",
-           "failure_message"]
+__all__ = [
+    "LATE_INTERRUPT",
+    "PayloadEvent",
+    "assemble_result",
+    "due",
+    "event_record",
+    "failure_message",
+    "member_outcome",
+]
 
 
 
@@ -77,6 +84,22 @@ def failure_message(kind: str, t_k: float, value: float = float("nan"), *,
     if kind == "interrupted":
         return f"interrupted at t = {t_k:.4f} s"
     return f"numerical failure at t = {t_k:.4f} s: {detail}"
+
+
+def member_outcome(code: int, *, t: np.ndarray, k: int, kept: int, value: float,
+                   failures: tuple[str, ...], max_torque: float, max_error: float
+                   ) -> tuple[str, int, str]:
+    """(status, rows kept, message) of a compiled loop's member from its status ``code``
+    (-1: still running, so Ctrl-C between chunks; 0: ok; else the index of its failure in
+    ``failures``), the step ``k`` reached, the rows ``kept`` and the failure's ``value``."""
+    n = len(t)
+    if code == -1:
+        keep = min(k, n)
+        return "interrupted", keep, failure_message("interrupted", float(t[min(keep, n - 1)]))
+    if code == 0:
+        return "ok", n, ""
+    return "failed", kept, failure_message(failures[code], float(t[kept]), value,
+                                           max_torque=max_torque, max_error=max_error)
 
 
 def assemble_result(*, name: str, controller: str, dt: float, t: np.ndarray,
