@@ -6,7 +6,8 @@ closed forms (82)-(90) (``closed_forms``).
 Any arm: ``chain`` reads a serial chain of motor-driven joints from an MJCF file (a shipped
 arm or the user's) and refuses what cannot be driven; ``estimate`` builds its true model (with
 a payload at the tool) and its nominal, mis-estimated one. The controller's model of such an arm
-comes from MuJoCo on that nominal MJCF.
+comes from MuJoCo on that nominal MJCF (``task_model``); ``task_kernels`` is its task-space
+algebra for compiled loops.
 
-Imports numpy and mujoco only.
+Imports numpy, numba and mujoco only.
 """
