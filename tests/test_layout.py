@@ -149,3 +149,29 @@ def test_a_legend_floats_over_a_plot_only_when_short_and_a_long_one_sits_beside_
 def test_the_3d_panel_preloads_the_transforms_as_the_viewer_recommends(law_logs):
     for layout in (generic_layout(), layout_for_log(law_logs["afsmc80"])):
         assert layout["configById"]["3D!arm"]["scene"]["transforms"]["enablePreloading"] is True
+
+
+def test_a_spatial_arms_3d_view_looks_at_its_workspace_and_the_paper_arms_stays_as_it_was(
+        law_logs, tmp_path):
+    import numpy as np
+
+    from afsmc.log import read
+    from afsmc.scenario.arm_schema import validate_any
+    from afsmc.scenario.files import read_yaml
+    from afsmc.scenario.shipped import scenario_path
+
+    raw = read_yaml(scenario_path("arms/ur5e_grasp.yaml"))
+    raw["duration"], raw["plant"]["events"] = 0.2, []
+    log = tmp_path / "ur5e.mcap"
+    run_and_log(validate_any(raw), log)
+    view = layout_for_log(log)["configById"]["3D!arm"]
+    path = read(log).result.x_des
+    centre = 0.5 * (path.min(axis=0) + path.max(axis=0))
+    camera = view["cameraState"]
+    assert view["foxglovePanelTitle"] == "arm (3-D)"
+    assert np.allclose(camera["targetOffset"], 0.5 * centre, atol=1e-3)  # base to path
+    assert camera["distance"] >= 2 * np.linalg.norm(centre)  # both in sight
+    assert view["scene"]["transforms"]["showLabel"] is False
+    paper = layout_for_log(next(iter(law_logs.values())))["configById"]["3D!arm"]
+    assert paper["foxglovePanelTitle"] == "arm (x-z plane)"
+    assert paper["cameraState"]["targetOffset"] == [0.8, 0.0, 0.3]

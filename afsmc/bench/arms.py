@@ -7,8 +7,8 @@ just before and just after, as the paper arm's ratios are):
   scenario, the model build outside the timing);
 - ``batch_ratio``: an arm-step of a batch of ``ARM_BATCH`` runs of it (each its own nominal
   mass scale and payload), from the built runs to the results, metrics record;
-- ``logged_ratio``: a control step of ``run_and_log`` of the shipped scenario (puma 8 s, ur5e
-  4 s: the run, its checks and a full-rate log).
+- ``logged_ratio``: a control step of ``run_and_log`` of the shipped scenario (4 s: the run,
+  its checks and a full-rate log).
 
 Targets (``ARM_TARGETS``): loop_ratio <= 1.5, batch_ratio <= 0.5, logged_ratio <= 3.
 """
@@ -117,7 +117,7 @@ def arm_figures(*, quick: bool = False, repeats: int = 5, arms=tuple(ARM_SCENARI
     figures: dict[str, Figure] = {}
     for arm in arms:
         scn = _scenario(arm, duration)
-        logged_scn = _scenario(arm, 0.2 if quick else None)  # the shipped run, 4-8 s
+        logged_scn = _scenario(arm, 0.2 if quick else None)  # the shipped run, 4 s
         _loop_us(scn)  # compiles (or loads) the kernels outside the timing
         _batch_us(arm, 0.02, 2)
         times: dict[str, list[float]] = {"bare": [bare_arm_step_us(arm, bare_steps)]}

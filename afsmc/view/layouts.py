@@ -11,6 +11,7 @@ Each plot column is a right-nested chain of splits that gives every plot the sam
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +30,7 @@ __all__ = [
     "legend_width",
     "make_layout",
     "message_paths",
+    "spatial_view",
     "write_layout",
     "write_layout_for",
 ]
@@ -98,10 +100,28 @@ def _equal(ids: list[Any], direction: str) -> Any:
             "splitPercentage": 100.0 / len(ids)}
 
 
-def make_layout(columns: list[list[Plot]]) -> dict[str, Any]:
-    """The 3D view over the event log on the left, then one column of equal plots per entry
-    of ``columns`` (empty columns are left out)."""
-    config: dict[str, Any] = {"3D!arm": _ARM_3D, "RosOut!events": _EVENTS}
+def spatial_view(path_points: Any) -> dict[str, Any]:
+    """The 3D panel for a spatial arm: the camera on the midpoint between its base (the world
+    origin) and the middle of its tool path (m, (N, 3)), far enough to see both; no frame
+    labels (six or more bodies' names cover the arm)."""
+    import numpy as np
+
+    pts = np.asarray(path_points, dtype=float)
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    reach = max(float(np.linalg.norm(centre)), float(np.ptp(pts, axis=0).max()), 0.3)
+    view = copy.deepcopy(_ARM_3D)
+    view["foxglovePanelTitle"] = view["lichtblickPanelTitle"] = "arm (3-D)"
+    view["cameraState"].update(distance=round(2.5 * reach, 3),
+                               targetOffset=[round(float(v), 3) for v in 0.5 * centre])
+    view["scene"]["transforms"]["showLabel"] = False
+    return view
+
+
+def make_layout(columns: list[list[Plot]], *, view: dict[str, Any] | None = None
+                ) -> dict[str, Any]:
+    """The 3D view (``view``: another arm's, ``spatial_view``) over the event log on the left,
+    then one column of equal plots per entry of ``columns`` (empty columns are left out)."""
+    config: dict[str, Any] = {"3D!arm": view or _ARM_3D, "RosOut!events": _EVENTS}
     stacks = []
     for plots in (c for c in columns if c):
         ids = [f"Plot!{p.key}" for p in plots]
@@ -199,7 +219,13 @@ def layout_for_log(path: Path | str) -> dict[str, Any]:
     if (adaptation := schemas.get(S.ADAPTATION)) is not None:
         labels = tuple(_fields_in_file(adaptation.data, S.SCHEMA_NAMES[S.ADAPTATION])[1])
     axes, joints = _arm_shape(p)
-    return make_layout([_common(axes, joints), law_plots(terms, labels, axes, joints)])
+    view = None
+    if axes == 3:  # a spatial arm: the camera on its workspace, not on the paper's x-z plane
+        from afsmc.log import read
+
+        view = spatial_view(read(p).result.x_des)
+    return make_layout([_common(axes, joints), law_plots(terms, labels, axes, joints)],
+                       view=view)
 
 
 def _arm_shape(path: Path) -> tuple[int, int]:
