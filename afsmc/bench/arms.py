@@ -77,19 +77,12 @@ def _loop_us(scn) -> float:
 
 
 def _batch_us(arm: str, duration: float, size: int) -> float:
-    from afsmc.scenario.arm_build import arm_preflight
-    from afsmc.sim.arm_compiled import ArmRun, simulate_arm_batch
+    from afsmc.scenario.arm_build import arm_run_of
+    from afsmc.sim.arm_compiled import simulate_arm_batch
 
     rng = np.random.default_rng(0)
-    runs = []
-    for _ in range(size):
-        scn = _scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2)))
-        s = arm_preflight(scn)
-        runs.append(ArmRun(plant=s.plant, nominal=s.nominal, true_spec=s.plant.spec,
-                           nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
-                           duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0,
-                           F_ext=s.F_ext, events=s.events, torque_limit=s.torque_limit,
-                           max_error=scn.max_error))
+    runs = [arm_run_of(_scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2))))[1]
+            for _ in range(size)]
     t0 = time.perf_counter()
     results = simulate_arm_batch(runs, full=False)
     seconds = time.perf_counter() - t0

@@ -30,7 +30,7 @@ if TYPE_CHECKING:  # MuJoCo's model: a law only reads its numbers
     from afsmc.arm.task_model import TaskModel
 
 __all__ = ["AFSMC80Arm", "AFSMC80ArmSpec", "ArmLaw", "ArmLawSpec", "ComputedTorqueArm", "Gain",
-           "GainMatrix", "NonNegGain", "gain_matrix", "per_axis"]
+           "GainMatrix", "NonNegGain", "gain_matrix", "initial_consequents", "per_axis"]
 
 AXIS_NAMES = ("x", "y", "z")
 #: a per-axis gain: one number (every axis) or m numbers (``per_axis``)
@@ -60,6 +60,13 @@ def gain_matrix(value: Any, m: int, name: str) -> np.ndarray:
     if np.any(np.linalg.eigvalsh(0.5 * (arr + arr.T)) <= 0):
         raise ValueError(f"{name}: must be positive definite")
     return arr
+
+
+def initial_consequents(gain: Any, centres: np.ndarray, m: int) -> np.ndarray:
+    """eta_j(0) = gain c_j / max |c| per axis (``eta0_gain``: one number or m), shape
+    centres' (m, M): the fuzzy laws start from a linear map of s."""
+    g = per_axis(gain, m, "eta0_gain")
+    return g[:, None] * centres / np.abs(centres).max(axis=1, keepdims=True)
 
 
 class NullspaceSpec(Strict):
@@ -209,9 +216,7 @@ class AFSMC80Arm(ArmLaw):
             base = RuleBase.of(r.centres, widths)
             self.rules = RuleBase(np.tile(base.centres[:1], (m, 1)),
                                   np.tile(base.widths[:1], (m, 1)), base.terms)
-        gain = per_axis(spec.eta0_gain, m, "eta0_gain")
-        c = self.rules.centres
-        self._eta0 = gain[:, None] * c / np.abs(c).max(axis=1, keepdims=True)
+        self._eta0 = initial_consequents(spec.eta0_gain, self.rules.centres, m)
         self.beta = gain_matrix(spec.beta, m, "beta")
         self.delta = per_axis(spec.delta, m, "delta")
         self.Gamma = per_axis(spec.Gamma, m, "Gamma")

@@ -13,7 +13,14 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from afsmc.control.arm_laws import AFSMC80ArmSpec, ArmLaw, NonNegGain, gain_matrix, per_axis
+from afsmc.control.arm_laws import (
+    AFSMC80ArmSpec,
+    ArmLaw,
+    NonNegGain,
+    gain_matrix,
+    initial_consequents,
+    per_axis,
+)
 from afsmc.control.base import ControlOutput, Sliding
 from afsmc.control.fuzzy import RuleBase, normalized_basis, term_names
 from afsmc.control.shahnazi import premise_rates
@@ -50,9 +57,8 @@ class ShahnaziArm(ArmLaw):
         r = spec.rules
         rules = RuleBase.uniform(m, term_names(r.count), r.half_range)
         self.M, self.terms, self._m = rules.size, rules.terms, m
-        gain = per_axis(spec.eta0_gain, m, "eta0_gain")
         c = rules.centres
-        eta0 = gain[:, None] * c / np.abs(c).max(axis=1, keepdims=True)
+        eta0 = initial_consequents(spec.eta0_gain, c, m)
         self.beta = gain_matrix(spec.beta, m, "beta")
         self.delta = per_axis(spec.delta, m, "delta")
         self.delta_c = per_axis(spec.delta_c, m, "delta_c")

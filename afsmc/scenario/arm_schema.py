@@ -9,15 +9,14 @@ the number is checked against the arm when it is built (``arm_build``).
 
 from __future__ import annotations
 
-import functools
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, SerializeAsAny, create_model, model_validator
+from pydantic import Field, SerializeAsAny, model_validator
 
 from afsmc.control.arm_laws import ArmLaw, ArmLawSpec
 from afsmc.control.registry import Imports, resolve_arm_law
 from afsmc.control.spec import Finite, NonNeg, Pos, Strict
-from afsmc.scenario.schema import Log, Scenario, validate_scenario
+from afsmc.scenario.schema import Log, Scenario, law_model, validate_scenario, validated_law
 
 __all__ = ["AnyScenario", "ArmScenario", "arm_law_of", "arm_scenario_model", "is_arm_scenario",
            "paper_arm_only", "validate_any", "validate_arm_scenario"]
@@ -185,22 +184,15 @@ def is_arm_scenario(raw: Any) -> bool:
     return isinstance(plant, dict) and "arm" in plant and plant["arm"] != "two_link_elbow"
 
 
-_LAWS: dict[type[ArmScenario], type[ArmLaw]] = {}  # arm_scenario_model's, by model
-
-
-@functools.cache
 def arm_scenario_model(law: type[ArmLaw]) -> type[ArmScenario]:
     """The arm scenario schema with ``controller`` validated by ``law.Spec``."""
-    model = create_model(f"ArmScenario_{law.__name__}", __base__=ArmScenario,
-                         controller=(law.Spec, ...))
-    _LAWS[model] = law
-    return model
+    return law_model(ArmScenario, law)
 
 
 def arm_law_of(scn: ArmScenario) -> type[ArmLaw]:
     """The law a validated arm scenario was validated with: building it never resolves (nor
     imports) ``controller.type`` a second time."""
-    law = _LAWS.get(type(scn))
+    law = validated_law(scn)
     return law if law is not None else resolve_arm_law(scn.controller.type)
 
 

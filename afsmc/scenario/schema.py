@@ -9,9 +9,9 @@ A scenario is YAML with the top-level keys ``name``, ``description``, ``duration
 from __future__ import annotations
 
 import functools
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeVar
 
-from pydantic import Field, SerializeAsAny, create_model, model_validator
+from pydantic import BaseModel, Field, SerializeAsAny, create_model, model_validator
 
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.registry import Imports, resolve_law
@@ -26,7 +26,8 @@ from afsmc.control.spec import (
     Strict,
 )
 
-__all__ = ["Scenario", "law_of", "scenario_model", "validate_scenario"]
+__all__ = ["Scenario", "law_model", "law_of", "scenario_model", "validate_scenario",
+           "validated_law"]
 
 # ------------------------------------------------------------------ arm and plant
 class Arm(Strict):
@@ -227,22 +228,34 @@ class Scenario(Strict):
         return self
 
 
-_LAWS: dict[type[Scenario], type[TaskSpaceController]] = {}  # scenario_model's, by model
+_LAWS: dict[type, type] = {}  # law_model's models -> the law each was made with
+_M = TypeVar("_M", bound=BaseModel)
 
 
 @functools.cache
-def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
-    """The scenario schema with ``controller`` validated by ``law.Spec``."""
-    model = create_model(f"Scenario_{law.__name__}", __base__=Scenario,
+def law_model(base: type[_M], law: Any) -> type[_M]:
+    """``base`` (a scenario schema) with ``controller`` validated by ``law.Spec``; the model
+    remembers the law it was made with (``validated_law``)."""
+    model = create_model(f"{base.__name__}_{law.__name__}", __base__=base,
                          controller=(law.Spec, ...))
     _LAWS[model] = law
     return model
 
 
+def validated_law(scn: BaseModel) -> type | None:
+    """The law a scenario from ``law_model`` was validated with (None: another model)."""
+    return _LAWS.get(type(scn))
+
+
+def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
+    """The scenario schema with ``controller`` validated by ``law.Spec``."""
+    return law_model(Scenario, law)
+
+
 def law_of(scn: Scenario) -> type[TaskSpaceController]:
     """The law a validated scenario was validated with: building it never resolves (nor
     imports) ``controller.type`` a second time."""
-    law = _LAWS.get(type(scn))
+    law = validated_law(scn)
     return law if law is not None else resolve_law(scn.controller.type)
 
 
