@@ -12,8 +12,8 @@ from afsmc.arm.chain import Chain, arm_source
 from afsmc.arm.estimate import PAYLOAD_BODY, Misestimate, Payload3, arm_spec
 from afsmc.arm.params import TABLE1_TRUE
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_laws import per_axis
-from afsmc.control.arm_sliding import ARM_LAWS
+from afsmc.control.base import per_axis
+from afsmc.control.registry import REGISTRY
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint, plane_basis
 from afsmc.sim.trajectories import Circle, MinimumJerk
@@ -106,8 +106,9 @@ def _run(name, law_name, q0, duration, *, payload=None, events=(), path=None, **
     if path is None:
         path = (Circle3(tuple(x0 - [0.1, 0, 0]), (0, 0, 1), 0.1, 4.0) if m == 3
                 else Circle(tuple(x0 - [0.1, 0]), 0.1, 4.0))
-    Law = ARM_LAWS[law_name]
-    law = Law(Law.Spec(type=law_name, **spec), m=m, n=plant.chain.n, dt=0.0005, posture=q0)
+    Law = REGISTRY[law_name]
+    law = Law.from_spec(Law.Spec(type=law_name, **spec), nominal=nominal, dt=0.0005,
+                        posture=q0)
     return simulate_arm(plant=plant, law=law, nominal=nominal, trajectory=path,
                         duration=duration, dt=0.0005, q0=q0, qd0=np.zeros(q0.size),
                         events=events)
@@ -161,7 +162,7 @@ def test_a_grasp_mid_run_changes_the_plant_as_a_model_built_with_the_payload():
     assert [e.kind for e in r.events][:1] == ["grasp"] and r.events[0].step == 200
 
 
-@pytest.mark.parametrize("name", sorted(ARM_LAWS))
+@pytest.mark.parametrize("name", sorted(REGISTRY))
 def test_every_arm_law_tracks_a_3d_circle_on_the_puma_with_its_defaults(name):
     r = _run("puma560", name, PUMA_Q0, 0.5)
     assert r.ok, r.message
@@ -200,8 +201,8 @@ def test_a_grasp_that_updates_the_nominal_model_puts_the_payload_in_it_too():
     q0 = np.asarray(PUMA_Q0)
     plant.reset(q0, np.zeros(6))
     x0 = plant.observe()[2]
-    Law = ARM_LAWS["afsmc80"]
-    law = Law(Law.Spec(type="afsmc80"), m=3, n=6, dt=0.0005, posture=q0)
+    Law = REGISTRY["afsmc80"]
+    law = Law.from_spec(Law.Spec(type="afsmc80"), nominal=nominal, dt=0.0005, posture=q0)
     payload = Payload3(2.0, (0.0, 0.0, 0.05))
     r = simulate_arm(plant=plant, law=law, nominal=nominal, trajectory=HoldPoint(tuple(x0)),
                      duration=0.1, dt=0.0005, q0=q0, qd0=np.zeros(6),

@@ -1,7 +1,8 @@
-"""A law of one's own runs on an arm from an MJCF: the example's ``AdaptiveGainArm``
-(docs/examples/my_law.py, an ``ArmLaw``) named by import path runs on the three-link arm and on
-the PUMA 560 with one gain per task axis, logs and validates; a law written for the other arm
-is refused with one line naming ``controller.type``."""
+"""A law of one's own is one class for every arm: the example's ``AdaptiveGainSMC``
+(docs/examples/my_law.py) named by import path runs on the three-link arm and on the PUMA 560
+with one gain per task axis, logs and validates (on the paper's arm: tests/test_custom_law.py);
+a law written for the two-link arm's two-axis gains keeps running there and is refused on a
+spatial arm with one line naming the gain."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from afsmc.cli import main
 from afsmc.scenario.shipped import scenario_path
 
 EXAMPLE = Path(__file__).parents[1] / "docs" / "examples" / "my_law.py"
-ARM_LAW = "my_law:AdaptiveGainArm"
+ARM_LAW = "my_law:AdaptiveGainSMC"
 
 
 @pytest.fixture
@@ -86,14 +87,47 @@ def _refused(capsys, scenario: Path, *needles: str) -> None:
     assert not out.exists()
 
 
-def test_a_paper_arm_law_on_an_arm_and_an_arm_law_on_the_paper_arm_are_refused(law_dir, capsys):
-    _refused(capsys, _scenario(law_dir, "arms/three_link_circle.yaml",
-                               {"type": "my_law:AdaptiveGainSMC"}),
-             "controller.type: 'my_law:AdaptiveGainSMC' is a law of the paper's two-link arm",
-             "ArmLaw")
-    _refused(capsys, _scenario(law_dir, "paper/step1_smc.yaml", {"type": ARM_LAW}),
-             f"controller.type: '{ARM_LAW}' is a law of an arm from an MJCF",
-             "TaskSpaceController")
+TWO_AXIS_LAW = """
+import numpy as np
+from afsmc.control import TaskSpaceController
+from afsmc.control.base import as_gain_matrix, as_pair
+from afsmc.control.spec import LawSpec, Matrix2, PosPair, param
+
+
+class PairSpec(LawSpec):
+    K: PosPair = param([150.0, 150.0], "N", "switching gain")
+    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain")
+
+
+class PairSMC(TaskSpaceController):
+    \"\"\"A two-link law of one's own written with two-axis gains.\"\"\"
+
+    name = "pair_smc"
+    Spec = PairSpec
+    term_names = ("switching", "damping")
+
+    def __init__(self, *, K, beta, **common):
+        self.K, self.beta = as_pair(K, "K"), as_gain_matrix(beta, "beta")
+        super().__init__(**common)
+
+    def force(self, sl, model):
+        switching, damping = self.K * np.sign(sl.s), self.beta @ sl.s
+        return sl.F_hat - switching - damping, {"switching": switching, "damping": damping}
+"""
+
+
+def test_a_two_axis_law_of_ones_own_runs_on_the_paper_arm_and_is_refused_on_a_spatial_one(
+        law_dir, capsys):
+    (law_dir / "pair_law.py").write_text(TWO_AXIS_LAW)
+    try:
+        data = _run(law_dir, _scenario(law_dir, "paper/step1_smc.yaml",
+                                       {"type": "pair_law:PairSMC"}, duration=0.1))
+        assert data.result.controller == "pair_smc" and data.result.ok
+        _refused(capsys, _scenario(law_dir, "arms/puma_circle.yaml",
+                                   {"type": "pair_law:PairSMC", "lambda": 30}),
+                 "controller.K: 2 values (a two-axis gain) on an arm of 3 task axes")
+    finally:
+        sys.modules.pop("pair_law", None)
 
 
 def test_an_arm_laws_gains_are_checked_against_the_arms_task_axes(law_dir, capsys):
@@ -108,14 +142,12 @@ def test_an_arm_laws_gains_are_checked_against_the_arms_task_axes(law_dir, capsy
     assert "unknown key 'gama' (did you mean 'gamma'?)" in capsys.readouterr().err
 
 
-def test_afsmc_laws_says_which_arms_each_law_runs_on(law_dir, capsys):
-    assert main(["laws", "smc36", "my_law:AdaptiveGainSMC", ARM_LAW]) == 0
-    said = [line for line in capsys.readouterr().out.splitlines()
-            if line.startswith("runs on:")]
-    assert len(said) == 3
-    assert "any arm from an MJCF" in said[0] and "afsmc laws --arm smc36" in said[0]
-    assert "the paper's two-link arm only" in said[1]
-    assert said[2].startswith("runs on: an arm from an MJCF")
+def test_afsmc_laws_says_each_law_runs_on_every_arm(law_dir, capsys):
+    assert main(["laws", "smc36", ARM_LAW]) == 0
+    out = capsys.readouterr().out
+    said = [line for line in out.splitlines() if line.startswith("runs on:")]
+    assert len(said) == 2 and all("every arm" in line for line in said)
+    assert "on the paper's arm" in out and "[170.0, 150.0]" in out  # Table 2 beside the default
     assert main(["laws", "--arm", ARM_LAW]) == 0
-    assert "initial switching gain" in capsys.readouterr().out
-    assert main(["laws", "--arm", "my_law:AdaptiveGainSMC"]) == 2
+    out = capsys.readouterr().out
+    assert "initial switching gain" in out and "on the paper's arm  " not in out

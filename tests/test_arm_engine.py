@@ -8,13 +8,13 @@ import pytest
 
 from afsmc.arm import task_kernels as TK
 from afsmc.control import arm_kernels as AK
-from afsmc.control.arm_sliding import ARM_LAWS
+from afsmc.control.registry import REGISTRY
 from afsmc.scenario.arm_build import build_arm, run_arm, run_arm_batch
 from afsmc.scenario.arm_schema import validate_any
 from afsmc.scenario.files import read_yaml
 from afsmc.scenario.shipped import scenario_path
 
-LAWS = sorted(ARM_LAWS)
+LAWS = sorted(REGISTRY)
 
 
 def _scenario(name: str, **changes):
@@ -76,8 +76,8 @@ def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
         law.state = law.state + 0.5 * rng.standard_normal(law.state.size)
         code, par, st = AK.pack_arm(law)
         tm = nominal.at(q, qd)
-        out = law.step(tm, q=q, qd=qd, x=x, xd=xd, x_des=ref[:ch.m], xd_des=ref[ch.m:2 * ch.m],
-                       xdd_des=ref[2 * ch.m:])
+        out = law.step(q=q, qd=qd, x=x, xd=xd, x_des=ref[:ch.m], xd_des=ref[ch.m:2 * ch.m],
+                       xdd_des=ref[2 * ch.m:], model=tm)
         Mv = np.zeros(ch.n)
         AK.posture_vector(par, q, qd, Mv)
         Mv = tm.M @ Mv

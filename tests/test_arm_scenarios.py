@@ -170,11 +170,8 @@ def test_a_vector_of_the_wrong_dimension_names_the_field(tmp_path, capsys):
     _refused(tmp_path, capsys, raw, "trajectory.centre: give 3 numbers")
 
 
-def test_a_law_of_the_paper_arm_named_on_an_mjcf_arm_is_refused_with_one_line(tmp_path, capsys):
-    raw = _raw("arms/puma_circle.yaml", controller={"type": "afsmc.control.smc:SMC36"})
-    _refused(tmp_path, capsys, raw, "controller.type: 'afsmc.control.smc:SMC36' is a law of the "
-             "paper's two-link arm (a TaskSpaceController)")
-    raw["controller"] = {"type": "pid"}
+def test_a_law_that_names_no_law_is_refused_with_one_line_on_an_mjcf_arm(tmp_path, capsys):
+    raw = _raw("arms/puma_circle.yaml", controller={"type": "pid"})
     _refused(tmp_path, capsys, raw, "controller: unknown type 'pid'")
 
 
@@ -223,7 +220,8 @@ def test_a_sweep_over_an_arm_scenario_gives_one_row_per_run(tmp_path):
 def test_afsmc_laws_arm_lists_a_laws_parameters_on_any_arm(capsys):
     assert main(["laws", "--arm", "afsmc80"]) == 0
     out = capsys.readouterr().out
-    assert "nullspace" in out and "regularisation" in out and "AFSMC80Arm" in out
+    assert "nullspace" in out and "regularisation" in out
+    assert "afsmc.control.adaptive_fuzzy.AFSMC80" in out
     assert main(["laws", "--arm", "pid"]) == 2
 
 

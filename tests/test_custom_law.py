@@ -105,7 +105,7 @@ def test_every_builtin_law_declares_each_parameter_with_a_unit_and_a_default():
         fields = law.Spec.model_fields
         assert "lam" in fields and "feedback" in fields, name
         for key, field in fields.items():
-            if key in ("type", "feedback", "rules", "gamma_mode"):
+            if key in ("type", "feedback", "rules", "gamma_mode", "nullspace", "regularisation"):
                 continue
             extra = field.json_schema_extra or {}
             assert isinstance(extra, dict) and extra.get("unit"), (name, key)

@@ -144,7 +144,7 @@ def test_gains_are_validated_with_a_message_naming_them():
     np.testing.assert_array_equal(as_gain_matrix([4.0, 5.0], "beta"), np.diag([4.0, 5.0]))
     np.testing.assert_array_equal(as_gain_matrix(BETA, "beta"), BETA)
     for bad in ([[1.0, 0.0, 0.0]] * 2, [[1.0, np.nan], [0.0, 1.0]]):
-        with pytest.raises(ValueError, match=r"^beta: must be a number, two numbers or a 2x2"):
+        with pytest.raises(ValueError, match=r"^beta: must be a number, 2 numbers or a 2x2"):
             as_gain_matrix(bad, "beta")
     for bad in ([[1.0, 3.0], [3.0, 1.0]], [[0.0, 0.0], [0.0, 1.0]]):  # indefinite, semidefinite
         with pytest.raises(ValueError, match=r"^beta: must be positive definite$"):
@@ -575,15 +575,18 @@ def test_the_paper_laws_default_to_the_gains_of_table_2():
     from afsmc.control.registry import REGISTRY
     from afsmc.paper.results import TABLE2
 
+    from afsmc.control.spec import paper_defaults
+
     for name in ("smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi"):
-        spec = REGISTRY[name].Spec.model_construct()
+        spec = paper_defaults(REGISTRY[name].Spec).model_construct()
         assert tuple(spec.lam) == TABLE2["lam"], name
         if "K" in REGISTRY[name].Spec.model_fields:
             assert tuple(spec.K) == TABLE2["K"], name
         if "beta" in REGISTRY[name].Spec.model_fields:
             assert tuple(map(tuple, spec.beta)) == TABLE2["beta"], name
     for name in ("afsmc61", "afsmc80", "shahnazi"):  # rho starts as the SMC's K sgn(s)
-        assert tuple(REGISTRY[name].Spec.model_construct().eta0_gain) == TABLE2["K"], name
+        spec = paper_defaults(REGISTRY[name].Spec).model_construct()
+        assert tuple(spec.eta0_gain) == TABLE2["K"], name
 
 
 @pytest.mark.parametrize("name", ["afsmc61", "afsmc80", "shahnazi"])
@@ -592,8 +595,11 @@ def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_de
     from afsmc.control.fuzzy import RuleBase
     from afsmc.control.registry import REGISTRY
 
+    from afsmc.control.spec import paper_defaults
+
     law = REGISTRY[name]
-    spec = law.Spec(type=name, rules={"count": 5, "half_range": 0.4}, eta0_gain=[30.0, 20.0])
+    spec = paper_defaults(law.Spec)(type=name, rules={"count": 5, "half_range": 0.4},
+                                    eta0_gain=[30.0, 20.0])
     held = Payload(0.5, (0.05, 0.0))
     ctrl = law.from_spec(spec, nominal=TABLE1_NOMINAL, dt=1e-3, nominal_payload=held)
     assert ctrl.nominal_payload == held
@@ -602,7 +608,7 @@ def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_de
     np.testing.assert_array_equal(c, [np.linspace(-0.4, 0.4, 5)] * 2)
     eta0 = np.array([30.0, 20.0])[:, None] * c / 0.4
     np.testing.assert_allclose(ctrl.state[:10], eta0.ravel(), rtol=0, atol=1e-15)
-    assert ctrl.dt == 1e-3 and ctrl.nominal is TABLE1_NOMINAL
+    assert ctrl.dt == 1e-3 and ctrl.nominal.params is TABLE1_NOMINAL
     np.testing.assert_array_equal(ctrl.lam, [35.0, 70.0])
     if name == "shahnazi":  # the premise it adapts starts at the declared rule base
         np.testing.assert_array_equal(ctrl.state[10:20], c.ravel())
@@ -612,8 +618,8 @@ def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_de
     np.testing.assert_allclose(ctrl.rules.widths, np.full((2, 5), 0.2), atol=1e-15)
     assert ctrl.rules.terms == ("NB", "NS", "ZE", "PS", "PB")
     # explicit centres: widths default to the smallest spacing; explicit eta0 wins over the gain
-    spec = law.Spec(type=name, rules={"centres": [-0.3, 0.0, 0.1]},
-                    eta0=[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    spec = paper_defaults(law.Spec)(type=name, rules={"centres": [-0.3, 0.0, 0.1]},
+                                    eta0=[[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
     ctrl = law.from_spec(spec, nominal=TABLE1_NOMINAL, dt=1e-3)
     np.testing.assert_array_equal(ctrl.rules.centres, [[-0.3, 0.0, 0.1]] * 2)
     np.testing.assert_allclose(ctrl.rules.widths, np.full((2, 3), 0.1), atol=1e-15)
@@ -628,15 +634,17 @@ def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_de
 def test_a_crisp_law_built_from_its_spec_takes_each_declared_gain(name):
     from afsmc.arm.params import TABLE1_NOMINAL, Payload
     from afsmc.control.registry import REGISTRY
+    from afsmc.control.spec import paper_defaults
 
     law = REGISTRY[name]
-    spec = law.Spec.model_construct()
+    Spec = paper_defaults(law.Spec)
+    spec = Spec.model_construct()
     payload = Payload(1.0, (0.1, 0.0))
-    ctrl = law.from_spec(law.Spec(type=name, **{"lambda": [3.0, 4.0]}), nominal=TABLE1_NOMINAL,
+    ctrl = law.from_spec(Spec(type=name, **{"lambda": [3.0, 4.0]}), nominal=TABLE1_NOMINAL,
                          dt=2e-3, nominal_payload=payload)
     np.testing.assert_array_equal(ctrl.lam, [3.0, 4.0])
     assert ctrl.dt == 2e-3 and ctrl.nominal_payload == payload
     for key in law.Spec.model_fields:
-        if key in ("type", "lam", "feedback"):
+        if key in ("type", "lam", "feedback", "nullspace", "regularisation"):
             continue
         np.testing.assert_array_equal(getattr(ctrl, key), getattr(spec, key), err_msg=key)

@@ -311,34 +311,27 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_laws(args: argparse.Namespace) -> int:
-    from afsmc.control.registry import (
-        ARM_LAWS,
-        REGISTRY,
-        UnknownLaw,
-        WrongArm,
-        resolve_arm_law,
-        resolve_law,
-        runs_on,
-    )
+    from afsmc.control.registry import REGISTRY, UnknownLaw, resolve_law
     from afsmc.control.spec import describe
     from afsmc.tables import text_table
 
-    names = args.names or list(ARM_LAWS if args.arm else REGISTRY)
-    for name in names:
+    for name in args.names or list(REGISTRY):
         try:  # named on the command line: chosen, so an import path is imported
-            try:
-                law: Any = (resolve_arm_law if args.arm else resolve_law)(name, imports=True)
-            except WrongArm:  # an arm's law named without --arm: show it as it is
-                law = resolve_arm_law(name, imports=True)
+            law: Any = resolve_law(name, imports=True)
         except UnknownLaw as exc:
             raise UserError(f"{name}: {exc}") from None
         doc = (law.__doc__ or "").strip().splitlines()[0]
         print(f"{name} ({law.__module__}.{law.__name__}): {doc}")
-        print(f"runs on: {runs_on(name, law)}")
+        print("runs on: every arm (the paper's two-link arm and any arm from an MJCF, "
+              "plant.arm); a gain is one number or one per task axis")
+        paper = not args.arm
         rows = [[r["name"], r["unit"] or "-", json.dumps(r["default"]),
+                 *([json.dumps(r["paper"])] if paper else []),
                  "-" if r["tune"] is None else f"{r['tune'][0]:g} .. {r['tune'][1]:g}",
                  r["doc"]] for r in describe(law.Spec)]
-        print(text_table(["parameter", "unit", "default", "tuning range", "meaning"], rows))
+        print(text_table(["parameter", "unit", "default",
+                          *(["on the paper's arm"] if paper else []), "tuning range",
+                          "meaning"], rows))
         print()
     return EXIT_OK
 

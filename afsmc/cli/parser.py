@@ -147,9 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "tuning range)")
     p.add_argument("names", nargs="*", help="law names or package.module:Class (default: all "
                    "built-in laws)")
-    p.add_argument("--arm", action="store_true", help="the laws' parameters on an arm from an "
-                   "MJCF (plant.arm): one number or one per task axis; package.module:Class "
-                   "of an ArmLaw")
+    p.add_argument("--arm", action="store_true", help="only the defaults on an arm from an "
+                   "MJCF (plant.arm), not the paper arm's column")
     p.set_defaults(func=_cmd_laws)
 
     p = sub.add_parser("study", help="do the paper's claims hold? dt, tune, battery studies; "

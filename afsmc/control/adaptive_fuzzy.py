@@ -2,115 +2,111 @@
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from afsmc.control.base import (
-    NominalModel,
-    Sliding,
-    TaskSpaceController,
-    as_gain_matrix,
-    as_pair,
-)
+from afsmc.control.base import NominalModel, Sliding, TaskSpaceController, per_axis
 from afsmc.control.fuzzy import RuleBase
 from afsmc.control.spec import (
     Finite,
+    GainMatrix,
     LawSpec,
-    Matrix2,
-    NonNegPair,
+    NonNegGain,
     Pos,
     RulesSpec,
     param,
 )
 
-__all__ = ["AFSMC61", "AFSMC80", "AFSMC61Spec", "AFSMC80Spec", "fuzzy_gains", "linear_prior"]
-
-AXES = ("x", "y")
+__all__ = ["AFSMC61", "AFSMC80", "AFSMC61Spec", "AFSMC80Spec", "FuzzyLawSpec", "linear_prior",
+           "rule_base"]
 
 
 def linear_prior(rules: RuleBase, gain) -> np.ndarray:
-    """Initial consequents eta_0 (N), shape (2, M): eta_0[i, j] = gain_i c_ij / max_j |c_ij|.
+    """Initial consequents eta_0 (N), shape (m, M): eta_0[i, j] = gain_i c_ij / max_j |c_ij|
+    (``gain``: one number or m).
 
     With it rho starts as a smooth saturation of gain * s over the rule base, i.e. the
     adaptive law starts where the fuzzy SMC ends, and adaptation refines it.
     """
-    gain = as_pair(gain, "eta0_gain", positive=False)
     c = rules.centres
+    gain = per_axis(gain, c.shape[0], "eta0_gain", positive=False)
     return gain[:, None] * c / np.abs(c).max(axis=1, keepdims=True)
+
+
+def rule_base(rules: RuleBase | RulesSpec | dict[str, Any], m: int) -> RuleBase:
+    """A law's rule base, one per task axis, from a ``RuleBase`` or a ``rules`` section."""
+    if isinstance(rules, RuleBase):
+        if rules.centres.shape[0] != m:
+            raise ValueError(f"rules: give one rule base or {m} (one per task axis)")
+        return rules
+    # a dict is a validated Spec's dump: RuleBase checks the shapes and signs
+    spec = rules if isinstance(rules, RulesSpec) else RulesSpec.model_construct(**rules)
+    return RuleBase.from_spec(spec, m)
 
 
 class FuzzyLawSpec(LawSpec):
     """What the adaptive fuzzy laws share: damping, the rule base, the consequents' rate and
     initial value."""
 
-    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain (Table 2)",
-                          tune=(1.0, 1000.0), log=True)
+    beta: GainMatrix = param(80.0, "N s/m", "damping gain (Table 2)", tune=(1.0, 1000.0),
+                             log=True, paper=[[80.0, 0.0], [0.0, 80.0]])
     rules: RulesSpec = param(RulesSpec(count=5, half_range=0.2), "m/s",
-                             "Gaussian rule base on s: count, half_range (or centres, widths)")
-    delta: NonNegPair = param([2000.0, 2000.0], "N/m", "consequent adaptation rate, eq. (77)",
-                              tune=(10.0, 1e5), log=True)
-    eta0_gain: NonNegPair = param([170.0, 150.0], "N", "initial consequents eta_j = gain c_j / "
-                                  "max|c|", tune=(1.0, 2000.0), log=True)
+                             "Gaussian rule base on s, one per axis: count, half_range (or "
+                             "centres, widths)")
+    delta: NonNegGain = param(2000.0, "N/m", "consequent adaptation rate, eq. (77)",
+                              tune=(10.0, 1e5), log=True, paper=[2000.0, 2000.0])
+    eta0_gain: NonNegGain = param(150.0, "N", "initial consequents eta_j = gain c_j / max|c|",
+                                  tune=(1.0, 2000.0), log=True, paper=[170.0, 150.0])
 
 
 class AFSMC61Spec(FuzzyLawSpec):
     rules: RulesSpec = param(RulesSpec(count=7, half_range=0.3), "m/s",
-                             "Gaussian rule base on s: count, half_range (or centres, widths)")
-    eta0: list[list[Finite]] | None = param(None, "N", "explicit initial consequents (2 x M)")
+                             "Gaussian rule base on s, one per axis: count, half_range (or "
+                             "centres, widths)")
+    eta0: list[list[Finite]] | None = param(None, "N", "explicit initial consequents (m x M)")
 
 
 class AFSMC80Spec(AFSMC61Spec):
     rules: RulesSpec = param(RulesSpec(count=5, half_range=0.2), "m/s",
-                             "Gaussian rule base on s: count, half_range (or centres, widths)")
-    Gamma: NonNegPair = param([2.0, 2.0], "N", "robust gain of eq. (80)", tune=(0.1, 100.0),
-                              log=True)
+                             "Gaussian rule base on s, one per axis: count, half_range (or "
+                             "centres, widths)")
+    Gamma: NonNegGain = param(2.0, "N", "robust gain of eq. (80)", tune=(0.1, 100.0), log=True,
+                              paper=[2.0, 2.0])
     gamma_mode: Literal["sign", "tanh"] = param("sign", "", "robust term: Gamma sgn(s) (eq. 79) "
                                                 "or Gamma tanh(s / gamma_width)")
     gamma_width: Pos = param(0.01, "m/s", "width of tanh for gamma_mode tanh",
                              tune=(1e-3, 0.5), log=True)
 
 
-def fuzzy_gains(spec: AFSMC61Spec) -> dict:
-    """``rules`` and ``eta0`` of a spec as the law takes them: a RuleBase, and the explicit
-    consequents or the linear prior ``eta0_gain`` c / max|c|."""
-    rules = RuleBase.from_spec(spec.rules)
-    eta0 = (np.asarray(spec.eta0, dtype=float) if spec.eta0 is not None
-            else linear_prior(rules, spec.eta0_gain))
-    return {"rules": rules, "eta0": eta0}
-
-
 class AFSMC61(TaskSpaceController):
     """Eq. (61): F = F_hat - rho - beta s, rho_i = eta_i^T Psi(s_i) (eq. 59-60).
 
     One SISO rule base per axis on s_i ("if s is A^m then rho is B^m", eq. 56/58), Gaussian
-    terms (eq. 57) with fixed centres/widths on s (m/s), shape (2, M). The paper gives no law
-    for (61); docs/paper.md reads it: eta adapts with eq. (77): d eta_i/dt = delta_i s_i Psi(s_i).
+    terms (eq. 57) with fixed centres/widths on s (m/s), shape (m, M). The paper gives no law
+    for (61); we read it as eta adapting with eq. (77): d eta_i/dt = delta_i s_i Psi(s_i).
 
-    beta (N s/m) (2, 2); delta (N/m) (2,); eta0 (N) (2, M). Adaptive state: eta, (2 M,).
+    beta (N s/m) (m, m); delta (N/m) (m,); eta0 (N) (m, M), or the linear prior of
+    ``eta0_gain`` (N) (m,). Adaptive state: eta, (m M,).
     """
 
     name = "afsmc61"
     Spec = AFSMC61Spec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "damping")
 
-    def __init__(self, *, beta, rules: RuleBase, delta, eta0, **common) -> None:
-        self.beta = as_gain_matrix(beta, "beta")
-        self.rules = rules
-        self.delta = as_pair(delta, "delta", positive=False)
+    def configure(self, *, beta, rules, delta, eta0=None, eta0_gain=None) -> None:
+        self.beta = self.gain_matrix(beta, "beta")
+        self.rules = rule_base(rules, self.m)
+        self.delta = self.per_axis(delta, "delta", positive=False)
+        if eta0 is None:
+            if eta0_gain is None:
+                raise ValueError("eta0: give eta0 or eta0_gain")
+            eta0 = linear_prior(self.rules, eta0_gain)
         eta0 = np.asarray(eta0, dtype=float)
-        if eta0.shape != rules.centres.shape or not np.all(np.isfinite(eta0)):
-            raise ValueError(f"eta0: must be finite, shape {rules.centres.shape}")
+        if eta0.shape != self.rules.centres.shape or not np.all(np.isfinite(eta0)):
+            raise ValueError(f"eta0: must be finite, shape {self.rules.centres.shape}")
         self._eta0 = eta0.copy()
         self._psi = np.zeros_like(eta0)
-        super().__init__(**common)
-
-    @classmethod
-    def from_spec(cls, spec, *, nominal, dt, nominal_payload=None):  # type: ignore[override]
-        gains = spec.model_dump(exclude={"type", "lam", "feedback", "rules", "eta0",
-                                         "eta0_gain"})
-        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
-                   **gains, **fuzzy_gains(spec))
 
     @property
     def fuzzy_rules(self) -> int:  # type: ignore[override]
@@ -121,11 +117,11 @@ class AFSMC61(TaskSpaceController):
 
     @property
     def state_labels(self) -> tuple[str, ...]:
-        return tuple(f"eta_{a}_{t}" for a in AXES for t in self.rules.terms)
+        return tuple(f"eta_{a}_{t}" for a in self.axes for t in self.rules.terms)
 
     @property
     def eta(self) -> np.ndarray:
-        """Consequent parameters (N), shape (2, M): a view of the adaptive state."""
+        """Consequent parameters (N), shape (m, M): a view of the adaptive state."""
         return self.state.reshape(self.rules.centres.shape)
 
     def rho(self, s: np.ndarray) -> np.ndarray:
@@ -148,24 +144,23 @@ class AFSMC80(AFSMC61):
 
     The proof (79) treats the robust term as Gamma_i sgn(s_i) (``gamma_mode="sign"``, default);
     ``gamma_mode="tanh"`` uses Gamma_i tanh(s_i / gamma_width) instead (smooth, no chattering).
-    Gamma (N) (2,); gamma_width (m/s). The paper reduces the rule base to 5 terms (Fig. 11).
+    Gamma (N) (m,); gamma_width (m/s). The paper reduces the rule base to 5 terms (Fig. 11).
     """
 
     name = "afsmc80"
     Spec = AFSMC80Spec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "robust", "damping")
 
-    def __init__(
-        self, *, Gamma, gamma_mode: str = "sign", gamma_width: float = 0.01, **kwargs
-    ) -> None:
-        self.Gamma = as_pair(Gamma, "Gamma", positive=False)
+    def configure(self, *, Gamma, gamma_mode: str = "sign",  # type: ignore[override]
+                  gamma_width: float = 0.01, **fuzzy) -> None:
+        self.Gamma = self.per_axis(Gamma, "Gamma", positive=False)
         if gamma_mode not in ("sign", "tanh"):
             raise ValueError("gamma_mode: must be 'sign' or 'tanh'")
         if not gamma_width > 0:
             raise ValueError("gamma_width: must be > 0")
         self.gamma_mode = gamma_mode
         self.gamma_width = float(gamma_width)
-        super().__init__(**kwargs)
+        super().configure(**fuzzy)
 
     def robust(self, s: np.ndarray) -> np.ndarray:
         """The Gamma term: Gamma sgn(s) (eq. 79) or Gamma tanh(s / width)."""

@@ -1,7 +1,7 @@
 """The arm laws as numba kernels: what the compiled arm engine runs, on plain arrays.
 
-Each law's equations are written once, readably, in its numpy class (``arm_laws``,
-``arm_sliding``, ``arm_shahnazi``); this module repeats them per task axis, in the same order
+Each law's equations are written once, readably, in its numpy class (``smc``, ``fsmc``,
+``adaptive_fuzzy``, ``shahnazi``, ``classic``); this module repeats them per task axis, in the same order
 of operations, so that a kernel step equals ``law.step`` to rounding (tests/
 test_arm_engine.py holds them equal to 1e-12 over random states and whole runs). Unlike the
 paper arm's kernels (``kernels``) the bits are not reproduced: numpy's m x m products go
@@ -9,7 +9,7 @@ through BLAS, these through loops, so the two differ in the last bits, and a cha
 (sgn(s)) may part from the readable loop after many steps. The validator reruns a log on the
 engine that made it (``info["engine"]``), so that rerun is exact.
 
-``pack_arm(law)`` turns an arm law into (law code, parameter vector ``par``, state copy);
+``pack_arm(law)`` turns a law on an arm's MuJoCo nominal model into (law code, parameter vector ``par``, state copy);
 ``arm_law_step`` is one control step on the task-space model that
 ``afsmc.arm.task_kernels.task_space`` forms.
 
@@ -26,36 +26,36 @@ import numba as nb
 import numpy as np
 
 from afsmc.arm.task_kernels import matvec, mv, tmatvec
-from afsmc.control.arm_laws import AFSMC80Arm, ArmLaw, ComputedTorqueArm
-from afsmc.control.arm_shahnazi import ShahnaziArm
-from afsmc.control.arm_sliding import (
-    AFSMC61Arm,
-    FSMCArm,
-    SMC19Arm,
-    SMC36Arm,
-    SMCBoundaryArm,
-    SuperTwistingArm,
-)
+from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80
+from afsmc.control.base import TaskSpaceController
+from afsmc.control.classic import ComputedTorque, SuperTwisting
+from afsmc.control.fsmc import FSMC
 from afsmc.control.kernels import _sign  # np.sign on a float, one definition
+from afsmc.control.shahnazi import Shahnazi
+from afsmc.control.smc import SMC19, SMC36, SMCBoundary
 
 __all__ = ["ARM_CODES", "HEADER", "arm_law_step", "pack_arm", "posture_vector", "supports_arm"]
 
 SMC19_, SMC36_, BOUNDARY_, FSMC_, AFSMC61_, AFSMC80_, SHAHNAZI_, CT_, STA_ = range(9)
 #: the law code of each built-in arm law class (exact class: a subclass may change the law)
-ARM_CODES: dict[type[ArmLaw], int] = {
-    SMC19Arm: SMC19_, SMC36Arm: SMC36_, SMCBoundaryArm: BOUNDARY_, FSMCArm: FSMC_,
-    AFSMC61Arm: AFSMC61_, AFSMC80Arm: AFSMC80_, ShahnaziArm: SHAHNAZI_,
-    ComputedTorqueArm: CT_, SuperTwistingArm: STA_}
+ARM_CODES: dict[type[TaskSpaceController], int] = {
+    SMC19: SMC19_, SMC36: SMC36_, SMCBoundary: BOUNDARY_, FSMC: FSMC_, AFSMC61: AFSMC61_,
+    AFSMC80: AFSMC80_, Shahnazi: SHAHNAZI_, ComputedTorque: CT_, SuperTwisting: STA_}
 HEADER = 7
-PATCHABLE = ("step", "force", "rate", "sliding", "nullspace", "switching")
+PATCHABLE = ("step", "force", "rate", "model", "sliding", "nullspace", "switching", "rho",
+             "robust")
 
 
-def supports_arm(law: ArmLaw) -> bool:
-    """Has this law a kernel (a built-in arm law, no method replaced on the object)?"""
-    return type(law) in ARM_CODES and not any(name in vars(law) for name in PATCHABLE)
+def supports_arm(law: TaskSpaceController) -> bool:
+    """Has this law a kernel (a built-in law, no method replaced on the object, on MuJoCo's
+    nominal model of an arm)?"""
+    from afsmc.arm.task_model import NominalArm
+
+    return (type(law) in ARM_CODES and not any(name in vars(law) for name in PATCHABLE)
+            and isinstance(law.nominal, NominalArm))
 
 
-def pack_arm(law: ArmLaw) -> tuple[int, np.ndarray, np.ndarray]:
+def pack_arm(law: TaskSpaceController) -> tuple[int, np.ndarray, np.ndarray]:
     """(law code, par, state copy) of a built-in arm law; KeyError for any other."""
     code = ARM_CODES[type(law)]
     c: Any = law
@@ -72,8 +72,9 @@ def pack_arm(law: ArmLaw) -> tuple[int, np.ndarray, np.ndarray]:
             gains += [c.half_width]
     elif code in (AFSMC61_, AFSMC80_):
         M = c.rules.size
-        gains = [*beta, *c.delta, *c.Gamma, 1.0 if c.gamma_mode == "tanh" else 0.0,
-                 c.gamma_width, *c.rules.centres.ravel(), *c.rules.widths.ravel()]
+        robust = ([*c.Gamma, 1.0 if c.gamma_mode == "tanh" else 0.0, c.gamma_width]
+                  if code == AFSMC80_ else [0.0] * c.m + [0.0, 1.0])  # (61) has no Gamma
+        gains = [*beta, *c.delta, *robust, *c.rules.centres.ravel(), *c.rules.widths.ravel()]
     elif code == SHAHNAZI_:
         M = c.M
         gains = [*beta, *c.delta, *c.delta_c, *c.delta_w, *c.gamma_p, *c.gamma_i, c.zeta_min]
@@ -168,12 +169,12 @@ def arm_law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, 
             rho = 0.0
             for r in range(M):
                 rho += st[a * M + r] * psi[a, r]
-            rb = Gamma[a] * (math.tanh(s[a] / width) if tanh_mode else _sign(s[a]))
-            F[a] = Fh[a] - rb - rho - dm[a]
-            if code == AFSMC61_:  # AFSMC61Arm: (80)'s force with the robust term added back
-                F[a] = F[a] + rb
+            if code == AFSMC61_:  # eq. (61): no robust term
+                F[a] = Fh[a] - rho - dm[a]
                 terms[0, a], terms[1, a] = rho, dm[a]
-            else:
+            else:  # eq. (80)
+                rb = Gamma[a] * (math.tanh(s[a] / width) if tanh_mode else _sign(s[a]))
+                F[a] = Fh[a] - rb - rho - dm[a]
                 terms[0, a], terms[1, a], terms[2, a] = rho, rb, dm[a]
         for a in range(m):
             for r in range(M):

@@ -6,25 +6,26 @@ from typing import ClassVar
 
 import numpy as np
 
-from afsmc.control.base import NominalModel, Sliding, TaskSpaceController, as_gain_matrix, as_pair
-from afsmc.control.spec import LawSpec, Matrix2, PosPair, param
+from afsmc.control.base import NominalModel, Sliding, TaskSpaceController
+from afsmc.control.spec import Gain, GainMatrix, LawSpec, param
 
 __all__ = ["ComputedTorque", "SuperTwisting"]
 
 
 class ComputedTorqueSpec(LawSpec):
-    Kp: PosPair = param([4900.0, 4900.0], "1/s^2", "position gain (w^2, w = 70 rad/s)",
-                        tune=(100.0, 1e5), log=True)
-    Kd: PosPair = param([140.0, 140.0], "1/s", "velocity gain (2 w)", tune=(10.0, 1000.0),
-                        log=True)
+    Kp: Gain = param(400.0, "1/s^2", "position gain (w^2; w = 20 rad/s, 70 on the paper's arm)",
+                     tune=(10.0, 1e5), log=True, paper=[4900.0, 4900.0])
+    Kd: Gain = param(40.0, "1/s", "velocity gain (2 w)", tune=(1.0, 1000.0), log=True,
+                     paper=[140.0, 140.0])
 
 
 class SuperTwistingSpec(LawSpec):
-    beta: Matrix2 = param([[80.0, 0.0], [0.0, 80.0]], "N s/m", "damping gain",
-                          tune=(1.0, 1000.0), log=True)
-    k1: PosPair = param([40.0, 40.0], "N (m/s)^-1/2", "twisting gain", tune=(1.0, 500.0),
-                        log=True)
-    k2: PosPair = param([200.0, 200.0], "N/s", "integral gain", tune=(1.0, 5000.0), log=True)
+    beta: GainMatrix = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True,
+                             paper=[[80.0, 0.0], [0.0, 80.0]])
+    k1: Gain = param(40.0, "N (m/s)^-1/2", "twisting gain", tune=(1.0, 500.0), log=True,
+                     paper=[40.0, 40.0])
+    k2: Gain = param(200.0, "N/s", "integral gain", tune=(1.0, 5000.0), log=True,
+                     paper=[200.0, 200.0])
 
 
 class ComputedTorque(TaskSpaceController):
@@ -32,17 +33,16 @@ class ComputedTorque(TaskSpaceController):
 
         F = M_x_hat (xdd_d - Kd edot - Kp e) + H_x_hat.
 
-    Kp (1/s^2), Kd (1/s), shape (2,). No robust term: it shows what the model error costs.
+    Kp (1/s^2), Kd (1/s), shape (m,). No robust term: it shows what the model error costs.
     """
 
     name = "computed_torque"
     Spec = ComputedTorqueSpec
     term_names: ClassVar[tuple[str, ...]] = ("pd",)
 
-    def __init__(self, *, Kp, Kd, **common) -> None:
-        self.Kp = as_pair(Kp, "Kp")
-        self.Kd = as_pair(Kd, "Kd")
-        super().__init__(**common)
+    def configure(self, *, Kp, Kd) -> None:
+        self.Kp = self.per_axis(Kp, "Kp")
+        self.Kd = self.per_axis(Kd, "Kd")
 
     def force(self, sl: Sliding, model: NominalModel):
         pd = -self.Kd * sl.edot - self.Kp * sl.e
@@ -54,7 +54,7 @@ class SuperTwisting(TaskSpaceController):
 
         F = F_hat - beta s - k1 |s|^(1/2) sgn(s) + v,   dv/dt = -k2 sgn(s).
 
-    k1 (N (m/s)^-1/2), k2 (N/s), shape (2,); beta (N s/m) (2, 2). Adaptive state: v (N), (2,).
+    k1 (N (m/s)^-1/2), k2 (N/s), shape (m,); beta (N s/m) (m, m). Adaptive state: v (N), (m,).
     The discontinuity acts on dv/dt only, so F is continuous.
     """
 
@@ -62,18 +62,17 @@ class SuperTwisting(TaskSpaceController):
     Spec = SuperTwistingSpec
     term_names: ClassVar[tuple[str, ...]] = ("twisting", "v", "damping")
 
-    def __init__(self, *, k1, k2, beta, **common) -> None:
-        self.k1 = as_pair(k1, "k1")
-        self.k2 = as_pair(k2, "k2")
-        self.beta = as_gain_matrix(beta, "beta")
-        super().__init__(**common)
+    def configure(self, *, k1, k2, beta) -> None:
+        self.k1 = self.per_axis(k1, "k1")
+        self.k2 = self.per_axis(k2, "k2")
+        self.beta = self.gain_matrix(beta, "beta")
 
     def initial_state(self) -> np.ndarray:
-        return np.zeros(2)
+        return np.zeros(self.m)
 
     @property
     def state_labels(self) -> tuple[str, ...]:
-        return ("v_x", "v_y")
+        return tuple(f"v_{a}" for a in self.axes)
 
     def force(self, sl: Sliding, model: NominalModel):
         twisting = self.k1 * np.sqrt(np.abs(sl.s)) * np.sign(sl.s)

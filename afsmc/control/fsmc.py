@@ -4,13 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from afsmc.control.base import (
-    NominalModel,
-    Sliding,
-    TaskSpaceController,
-    as_gain_matrix,
-    as_pair,
-)
+from afsmc.control.base import NominalModel, Sliding, TaskSpaceController
 from afsmc.control.fuzzy import smf, zmf
 from afsmc.control.smc import SMC36Spec
 from afsmc.control.spec import Pos, param
@@ -33,8 +27,8 @@ class FSMC(TaskSpaceController):
 
         F = (f1 F_p + f2 F_n) / (f1 + f2) = zmf(s) F_p + smf(s) F_n,
 
-    a smooth saturation of the switching term (docs/paper.md). K (N) shape (2,); beta (N s/m)
-    (2, 2); ``half_width`` (m/s) of the Z/S functions, 0.5 in eq. (49)-(50).
+    a smooth saturation of the switching term. K (N) shape (m,); beta (N s/m) (m, m);
+    ``half_width`` (m/s) of the Z/S functions, 0.5 in eq. (49)-(50).
     """
 
     name = "fsmc"
@@ -42,13 +36,12 @@ class FSMC(TaskSpaceController):
     term_names: ClassVar[tuple[str, ...]] = ("F_p", "F_n", "w_p")
     fuzzy_rules = 2
 
-    def __init__(self, *, K, beta, half_width: float = 0.5, **common) -> None:
-        self.K = as_pair(K, "K")
-        self.beta = as_gain_matrix(beta, "beta")
+    def configure(self, *, K, beta, half_width: float = 0.5) -> None:
+        self.K = self.per_axis(K, "K")
+        self.beta = self.gain_matrix(beta, "beta")
         if not half_width > 0:
             raise ValueError("half_width: must be > 0")
         self.half_width = float(half_width)
-        super().__init__(**common)
 
     def force(self, sl: Sliding, model: NominalModel):
         damping = self.beta @ sl.s

@@ -94,32 +94,36 @@ class RuleBase:
         return cls(np.tile(c, (n_axes, 1)), np.tile(w, (n_axes, 1)), terms)
 
     @classmethod
-    def of(cls, centres, widths, terms: tuple[str, ...] | None = None) -> RuleBase:
+    def of(cls, centres, widths, terms: tuple[str, ...] | None = None, *,
+           n_axes: int = 2) -> RuleBase:
         """From per-axis or shared centres and widths (lists); validates shapes and signs."""
         c = np.atleast_2d(np.asarray(centres, dtype=float))
         w = np.atleast_2d(np.asarray(widths, dtype=float))
         if c.shape[0] == 1:
-            c = np.tile(c, (2, 1))
+            c = np.tile(c, (n_axes, 1))
         if w.shape[0] == 1:
-            w = np.tile(w, (2, 1))
+            w = np.tile(w, (c.shape[0], 1))
         if w.shape[1] == 1:
             w = np.tile(w, (1, c.shape[1]))
         if c.shape != w.shape:
             raise ValueError("centres and widths must have the same number of rules")
+        if c.shape[0] != n_axes:
+            raise ValueError(f"centres: give one row or {n_axes} (one per task axis)")
         if np.any(w <= 0):
             raise ValueError("widths must be > 0")
         return cls(c, w, terms or term_names(c.shape[1]))
 
     @classmethod
-    def from_spec(cls, spec: RulesSpec) -> RuleBase:
-        """From a scenario's ``rules`` section: explicit centres (widths default to the smallest
-        spacing), or ``count`` terms evenly spaced on [-half_range, half_range]."""
+    def from_spec(cls, spec: RulesSpec, n_axes: int = 2) -> RuleBase:
+        """From a scenario's ``rules`` section, one rule base per task axis: explicit centres
+        (widths default to the smallest spacing), or ``count`` terms evenly spaced on
+        [-half_range, half_range]."""
         if spec.centres is None:
-            return cls.uniform(2, term_names(spec.count), spec.half_range)
+            return cls.uniform(n_axes, term_names(spec.count), spec.half_range)
         widths = spec.widths if spec.widths is not None else [
             float(np.min(np.diff(sorted(spec.centres))))]
         try:
-            return cls.of(spec.centres, widths)
+            return cls.of(spec.centres, widths, n_axes=n_axes)
         except ValueError as exc:
             raise ValueError(f"rules: {exc}") from None
 

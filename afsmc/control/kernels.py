@@ -50,14 +50,20 @@ CODES: dict[type[TaskSpaceController], int] = {
 NOMINAL = 16  # par[0:16]: L1, m1, g, masses, (m, r, phi) x 2, r, phi, lambda (2), dt, singular
 LAW0 = NOMINAL
 MAX_RULES = 128  # numpy's pairwise sum is reproduced for up to 128 terms
-PATCHABLE = ("step", "force", "rate", "model", "sliding", "rho", "robust")
+PATCHABLE = ("step", "force", "rate", "model", "sliding", "rho", "robust", "switching",
+             "nullspace")
 
 
 def supports(controller: TaskSpaceController) -> bool:
-    """Has this controller a kernel (a built-in law, not a subclass that may differ)?"""
+    """Has this controller a kernel (a built-in law, not a subclass that may differ, on the
+    paper arm's closed forms)?"""
+    from afsmc.arm.task_model import TwoLinkNominal
+
     code = CODES.get(type(controller))
     if code is None or any(name in vars(controller) for name in PATCHABLE):
         return False  # another class, or a method replaced on this object: not the kernel's law
+    if not isinstance(controller.nominal, TwoLinkNominal):
+        return False  # the kernels hold the two-link closed forms, not another arm's model
     rules: Any = getattr(controller, "rules", None) or getattr(controller, "M", 0)
     size = rules if isinstance(rules, int) else rules.size
     return size <= MAX_RULES
@@ -103,7 +109,7 @@ def pack(controller: TaskSpaceController) -> tuple[int, np.ndarray, np.ndarray]:
     elif code == STA_:
         law = [*beta, *c.k1, *c.k2]
     par = np.zeros(NOMINAL + len(law))
-    pack_nominal(par, c.nominal, c.nominal_payload, c.lam, c.dt)
+    pack_nominal(par, c.nominal.params, c.nominal.payload, c.lam, c.dt)
     par[NOMINAL:] = law
     return code, par, np.array(c.state, dtype=float)
 

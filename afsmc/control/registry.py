@@ -13,11 +13,9 @@ A refused import path raises ``ImportRefused`` before anything is imported.
 ``resolve_law`` returns the class; its ``Spec`` declares the law's parameters (units, defaults,
 tuning ranges), which the scenario schema validates, and ``from_spec`` builds it.
 
-An arm from an MJCF (``plant.arm``) names its law the same three ways, with the same rule of
-imports: ``resolve_arm_law`` looks the built-in names up in ``ARM_LAWS`` (the same names, the
-laws in m task dimensions) and wants an ``afsmc.control.arm_laws.ArmLaw`` subclass, whose
-``Spec`` subclasses ``ArmLawSpec`` (per-axis gains ``Gain``: one number or m numbers). A law
-written for the other arm is refused (``WrongArm``) naming ``controller.type``.
+Every law runs on every arm: its gains are one number or one per task axis of the arm it runs
+on (``afsmc.control.spec.Gain``), and the laws of one's own that were written for the paper's
+two-link arm (``PosPair`` and ``Matrix2`` gains) run there as before.
 """
 
 from __future__ import annotations
@@ -27,16 +25,14 @@ from collections.abc import Iterable
 from importlib.metadata import entry_points
 
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80, linear_prior
-from afsmc.control.arm_laws import ArmLaw
-from afsmc.control.arm_sliding import ARM_LAWS
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.classic import ComputedTorque, SuperTwisting
 from afsmc.control.fsmc import FSMC
 from afsmc.control.shahnazi import Shahnazi
 from afsmc.control.smc import SMC19, SMC36, SMCBoundary
 
-__all__ = ["ALIASES", "ARM_LAWS", "ENTRY_POINT_GROUP", "REGISTRY", "ImportRefused", "Imports",
-           "UnknownLaw", "WrongArm", "linear_prior", "resolve_arm_law", "resolve_law", "runs_on"]
+__all__ = ["ALIASES", "ENTRY_POINT_GROUP", "REGISTRY", "ImportRefused", "Imports", "UnknownLaw",
+           "linear_prior", "resolve_law"]
 
 ENTRY_POINT_GROUP = "afsmc.controllers"
 
@@ -59,13 +55,6 @@ class UnknownLaw(LookupError):
 
     def __str__(self) -> str:
         return str(self.args[0])
-
-
-class WrongArm(UnknownLaw):
-    """``controller.type`` names a law of the other arm: a paper-arm law (``TaskSpaceController``)
-    on an arm from an MJCF, or an ``ArmLaw`` on the paper's two-link arm."""
-
-    field = "controller.type"
 
 
 class ImportRefused(UnknownLaw):
@@ -121,39 +110,6 @@ def resolve_law(name: str, *, imports: Imports = False) -> type[TaskSpaceControl
     cls = _found(name, imports)
     if cls is None:
         raise _unknown(name, sorted(REGISTRY), "a TaskSpaceController")
-    if isinstance(cls, type) and issubclass(cls, ArmLaw):
-        raise WrongArm(f"{name!r} is a law of an arm from an MJCF (an ArmLaw, for plant.arm); "
-                       "the paper's two-link arm takes a TaskSpaceController subclass")
     if not (isinstance(cls, type) and issubclass(cls, TaskSpaceController)):
         raise UnknownLaw(f"{name!r} is not a TaskSpaceController subclass")
     return cls
-
-
-def resolve_arm_law(name: str, *, imports: Imports = False) -> type[ArmLaw]:
-    """The law that ``controller.type`` names on an arm from an MJCF: a built-in name of
-    ``ARM_LAWS``, a registered name or an import path of an ``ArmLaw`` subclass (imported only
-    when ``imports`` allows its module, as ``resolve_law``)."""
-    name = ALIASES.get(name, name)
-    if name in ARM_LAWS:
-        return ARM_LAWS[name]
-    cls = _found(name, imports)
-    if cls is None:
-        raise _unknown(name, ARM_LAWS, "an ArmLaw")
-    if isinstance(cls, type) and issubclass(cls, TaskSpaceController):
-        raise WrongArm(f"{name!r} is a law of the paper's two-link arm (a TaskSpaceController); "
-                       "an arm from an MJCF (plant.arm) takes an ArmLaw subclass "
-                       "(afsmc.control.arm_laws), its gains one number or one per task axis")
-    if not (isinstance(cls, type) and issubclass(cls, ArmLaw)):
-        raise UnknownLaw(f"{name!r} is not an ArmLaw subclass")
-    return cls
-
-
-def runs_on(name: str, law: type) -> str:
-    """Which arms the law ``name`` (resolved to ``law``) runs on, for ``afsmc laws``."""
-    if issubclass(law, ArmLaw):
-        return "an arm from an MJCF (plant.arm), in its m task axes"
-    if ALIASES.get(name, name) in ARM_LAWS:
-        return ("the paper's two-link arm, and any arm from an MJCF (plant.arm) as "
-                f"{ARM_LAWS[ALIASES.get(name, name)].__name__}: afsmc laws --arm {name}")
-    return ("the paper's two-link arm only (a law of one's own runs on an arm from an MJCF "
-            "as an afsmc.control.arm_laws.ArmLaw subclass)")

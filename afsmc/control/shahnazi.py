@@ -25,30 +25,20 @@ from typing import ClassVar
 
 import numpy as np
 
-from afsmc.control.adaptive_fuzzy import FuzzyLawSpec, linear_prior
-from afsmc.control.base import (
-    NominalModel,
-    Sliding,
-    TaskSpaceController,
-    as_gain_matrix,
-    as_pair,
-)
-from afsmc.control.fuzzy import RuleBase, normalized_basis
-from afsmc.control.spec import NonNegPair, Pos, param
+from afsmc.control.adaptive_fuzzy import FuzzyLawSpec, linear_prior, rule_base
+from afsmc.control.base import NominalModel, Sliding, TaskSpaceController
+from afsmc.control.fuzzy import normalized_basis
+from afsmc.control.spec import NonNegGain, Pos, param
 
-__all__ = ["Shahnazi", "ShahnaziSpec"]
-
-AXES = ("x", "y")
-
+__all__ = ["Shahnazi", "ShahnaziSpec", "premise_rates"]
 
 
 def premise_rates(s: np.ndarray, eta: np.ndarray, c: np.ndarray, zeta: np.ndarray,
                   psi: np.ndarray, rho: np.ndarray, delta: np.ndarray, delta_c: np.ndarray,
                   delta_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rates of the consequents ``eta``, centres ``c`` and widths ``zeta`` (each (m, M))
-    of the adapted Gaussian premise, the gradient of s * rho with rho = sum(eta * psi):
-    one definition for the paper arm's law and the m-axis one. ``s``, ``rho``: (m,);
-    ``delta*``: (m,) rates per axis."""
+    of the adapted Gaussian premise, the gradient of s * rho with rho = sum(eta * psi).
+    ``s``, ``rho``: (m,); ``delta*``: (m,) rates per axis."""
     s2 = s[:, None]
     d = s2 - c
     common = (eta - rho[:, None]) * psi
@@ -57,60 +47,53 @@ def premise_rates(s: np.ndarray, eta: np.ndarray, c: np.ndarray, zeta: np.ndarra
     d_zeta = delta_w[:, None] * s2 * common * 2.0 * d * d / zeta**3
     return d_eta, d_c, d_zeta
 
+
 class ShahnaziSpec(FuzzyLawSpec):
-    delta_c: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise centre rate",
-                                tune=(1e-4, 1.0), log=True)
-    delta_w: NonNegPair = param([0.01, 0.01], "(m/s)^2/(N m/s)", "premise width rate",
-                                tune=(1e-4, 1.0), log=True)
-    kP0: NonNegPair = param([0.0, 0.0], "N s/m", "initial proportional gain")
-    kI0: NonNegPair = param([0.0, 0.0], "N/m", "initial integral gain")
-    gamma_p: NonNegPair = param([100.0, 100.0], "N/m^2", "proportional gain rate",
-                                tune=(1.0, 1e4), log=True)
-    gamma_i: NonNegPair = param([100.0, 100.0], "N/m^2", "integral gain rate",
-                                tune=(1.0, 1e4), log=True)
+    delta_c: NonNegGain = param(0.01, "(m/s)^2/(N m/s)", "premise centre rate",
+                                tune=(1e-4, 1.0), log=True, paper=[0.01, 0.01])
+    delta_w: NonNegGain = param(0.01, "(m/s)^2/(N m/s)", "premise width rate",
+                                tune=(1e-4, 1.0), log=True, paper=[0.01, 0.01])
+    kP0: NonNegGain = param(0.0, "N s/m", "initial proportional gain", paper=[0.0, 0.0])
+    kI0: NonNegGain = param(0.0, "N/m", "initial integral gain", paper=[0.0, 0.0])
+    gamma_p: NonNegGain = param(100.0, "N/m^2", "proportional gain rate", tune=(1.0, 1e4),
+                                log=True, paper=[100.0, 100.0])
+    gamma_i: NonNegGain = param(100.0, "N/m^2", "integral gain rate", tune=(1.0, 1e4),
+                                log=True, paper=[100.0, 100.0])
     zeta_min: Pos = param(0.02, "m/s", "smallest premise width", tune=(0.005, 0.2), log=True)
 
 
 class Shahnazi(TaskSpaceController):
     """Reconstructed Shahnazi AFSMC [38] (see the module docstring: NOT the original equations).
 
-    beta (N s/m) (2, 2); rules: initial premise (centres, widths in m/s) (2, M); eta0 (N) (2, M);
-    delta (N/m), delta_c, delta_w (adaptation rates of consequents, centres, widths);
-    kP0 (N s/m), kI0 (N/m): initial PI gains; gamma_p, gamma_i: their adaptation rates;
-    zeta_min (m/s): smallest width. State: [eta, c, zeta, kP, kI, z], (6 M + 6,) in all.
+    beta (N s/m) (m, m); rules: initial premise (centres, widths in m/s) (m, M); eta0 (N)
+    (m, M), or the linear prior of ``eta0_gain``; delta (N/m), delta_c, delta_w (adaptation
+    rates of consequents, centres, widths); kP0 (N s/m), kI0 (N/m): initial PI gains; gamma_p,
+    gamma_i: their adaptation rates; zeta_min (m/s): smallest width. State: [eta, c, zeta, kP,
+    kI, z], (3 m M + 3 m,) in all.
     """
 
     name = "shahnazi"
     Spec = ShahnaziSpec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
 
-    def __init__(
-        self,
-        *,
-        beta,
-        rules: RuleBase,
-        eta0,
-        delta,
-        delta_c,
-        delta_w,
-        kP0,
-        kI0,
-        gamma_p,
-        gamma_i,
-        zeta_min: float,
-        **common,
-    ) -> None:
-        self.beta = as_gain_matrix(beta, "beta")
+    def configure(self, *, beta, rules, delta, delta_c, delta_w, kP0, kI0, gamma_p, gamma_i,
+                  zeta_min: float, eta0=None, eta0_gain=None) -> None:
+        rules = rule_base(rules, self.m)
+        self.beta = self.gain_matrix(beta, "beta")
         self.M = rules.size
         self.terms = rules.terms
-        self.delta = as_pair(delta, "delta", positive=False)
-        self.delta_c = as_pair(delta_c, "delta_c", positive=False)
-        self.delta_w = as_pair(delta_w, "delta_w", positive=False)
-        self.gamma_p = as_pair(gamma_p, "gamma_p", positive=False)
-        self.gamma_i = as_pair(gamma_i, "gamma_i", positive=False)
+        self.delta = self.per_axis(delta, "delta", positive=False)
+        self.delta_c = self.per_axis(delta_c, "delta_c", positive=False)
+        self.delta_w = self.per_axis(delta_w, "delta_w", positive=False)
+        self.gamma_p = self.per_axis(gamma_p, "gamma_p", positive=False)
+        self.gamma_i = self.per_axis(gamma_i, "gamma_i", positive=False)
         if not zeta_min > 0:
             raise ValueError("zeta_min: must be > 0")
         self.zeta_min = float(zeta_min)
+        if eta0 is None:
+            if eta0_gain is None:
+                raise ValueError("eta0: give eta0 or eta0_gain")
+            eta0 = linear_prior(rules, eta0_gain)
         eta0 = np.asarray(eta0, dtype=float)
         if eta0.shape != rules.centres.shape:
             raise ValueError(f"eta0: must have shape {rules.centres.shape}")
@@ -119,20 +102,12 @@ class Shahnazi(TaskSpaceController):
                 eta0.ravel(),
                 rules.centres.ravel(),
                 rules.widths.ravel(),
-                as_pair(kP0, "kP0", positive=False),
-                as_pair(kI0, "kI0", positive=False),
-                np.zeros(2),
+                self.per_axis(kP0, "kP0", positive=False),
+                self.per_axis(kI0, "kI0", positive=False),
+                np.zeros(self.m),
             ]
         )
-        self._cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-        super().__init__(**common)
-
-    @classmethod
-    def from_spec(cls, spec, *, nominal, dt, nominal_payload=None):  # type: ignore[override]
-        rules = RuleBase.from_spec(spec.rules)
-        gains = spec.model_dump(exclude={"type", "lam", "feedback", "rules", "eta0_gain"})
-        return cls(nominal=nominal, lam=spec.lam, dt=dt, nominal_payload=nominal_payload,
-                   rules=rules, eta0=linear_prior(rules, spec.eta0_gain), **gains)
+        self._cache: tuple[np.ndarray, np.ndarray] | None = None
 
     fuzzy_rules = property(lambda self: self.M)  # type: ignore[assignment]
 
@@ -141,29 +116,20 @@ class Shahnazi(TaskSpaceController):
 
     @property
     def state_labels(self) -> tuple[str, ...]:
-        labels = []
-        for part in ("eta", "c", "zeta"):
-            labels += [f"{part}_{a}_{t}" for a in AXES for t in self.terms]
-        labels += [f"kP_{a}" for a in AXES] + [f"kI_{a}" for a in AXES]
-        labels += [f"z_{a}" for a in AXES]
-        return tuple(labels)
+        labels = [f"{part}_{a}_{t}" for part in ("eta", "c", "zeta") for a in self.axes
+                  for t in self.terms]
+        return tuple(labels + [f"{p}_{a}" for p in ("kP", "kI", "z") for a in self.axes])
 
     @property
     def adaptive_parameters(self) -> int:
-        return self.state.size - 2  # z is the PI integrator, not an adapted parameter
+        return self.state.size - self.m  # z is the PI integrator, not an adapted parameter
 
     def _split(self):
-        n = 2 * self.M
-        st = self.state
-        shape = (2, self.M)
-        return (
-            st[:n].reshape(shape),
-            st[n : 2 * n].reshape(shape),
-            st[2 * n : 3 * n].reshape(shape),
-            st[3 * n : 3 * n + 2],
-            st[3 * n + 2 : 3 * n + 4],
-            st[3 * n + 4 : 3 * n + 6],
-        )
+        n, m, st = self.m * self.M, self.m, self.state
+        shape = (m, self.M)
+        return (st[:n].reshape(shape), st[n:2 * n].reshape(shape),
+                st[2 * n:3 * n].reshape(shape), st[3 * n:3 * n + m],
+                st[3 * n + m:3 * n + 2 * m], st[3 * n + 2 * m:3 * n + 3 * m])
 
     def force(self, sl: Sliding, model: NominalModel):
         eta, c, zeta, kP, kI, z = self._split()
@@ -171,12 +137,12 @@ class Shahnazi(TaskSpaceController):
         rho = (eta * psi).sum(axis=1)
         pi = kP * sl.s + kI * z
         damping = self.beta @ sl.s
-        self._cache = (psi, rho, c)
+        self._cache = (psi, rho)
         return sl.F_hat - damping - rho - pi, {"rho": rho, "pi": pi, "damping": damping}
 
     def rate(self, sl: Sliding) -> np.ndarray:
         eta, c, zeta, _, _, z = self._split()
-        psi, rho, _ = self._cache  # type: ignore[misc]
+        psi, rho = self._cache  # type: ignore[misc]
         d_eta, d_c, d_zeta = premise_rates(sl.s, eta, c, zeta, psi, rho, self.delta,
                                            self.delta_c, self.delta_w)
         d_kP = self.gamma_p * sl.s * sl.s
@@ -186,7 +152,7 @@ class Shahnazi(TaskSpaceController):
     def step(self, **kwargs):
         out = super().step(**kwargs)
         # projection: widths stay >= zeta_min, PI gains stay >= 0
-        n = 2 * self.M
-        self.state[2 * n : 3 * n] = np.maximum(self.state[2 * n : 3 * n], self.zeta_min)
-        self.state[3 * n : 3 * n + 4] = np.maximum(self.state[3 * n : 3 * n + 4], 0.0)
+        n, m = self.m * self.M, self.m
+        self.state[2 * n:3 * n] = np.maximum(self.state[2 * n:3 * n], self.zeta_min)
+        self.state[3 * n:3 * n + 2 * m] = np.maximum(self.state[3 * n:3 * n + 2 * m], 0.0)
         return out

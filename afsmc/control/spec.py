@@ -6,18 +6,31 @@ one place. The scenario schema, ``--set`` checks, the docs (``afsmc laws``) and 
 read them from there. ``tune=(low, high)`` in a field's ``json_schema_extra`` is the range the
 tuning study searches (log-uniform when ``log=True``).
 
-Shapes: a ``PosPair`` is one value per task-space axis [x, y]; a ``Matrix2`` a 2x2 gain matrix.
+One Spec serves every arm: a per-axis gain (``Gain``) is one number (every axis) or m numbers,
+one per task axis; a gain matrix (``GainMatrix``) one number, m numbers (its diagonal) or an
+m x m matrix; the law checks the count against its arm's m. A field's ``paper=`` value is its
+default on the paper's two-link arm (Table 2, where the paper gives one): ``paper_defaults``
+makes the Spec the paper arm's scenarios validate with, so Table 2 has one home, beside each
+gain's declaration. (``PosPair`` and ``Matrix2``, exactly two values and a 2x2 matrix, remain
+for laws of one's own written for the two-link arm.)
 """
 
 from __future__ import annotations
 
+import functools
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, create_model
+from pydantic.fields import FieldInfo
 
 __all__ = [
     "Finite",
+    "Gain",
+    "GainMatrix",
     "LawSpec",
+    "NonNegGain",
+    "NullspaceSpec",
+    "RegularisationSpec",
     "Matrix2",
     "NonNeg",
     "NonNegPair",
@@ -27,6 +40,7 @@ __all__ = [
     "RulesSpec",
     "Strict",
     "describe",
+    "paper_defaults",
     "param",
 ]
 
@@ -37,6 +51,11 @@ Pair = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 PosPair = Annotated[list[Pos], Field(min_length=2, max_length=2)]
 NonNegPair = Annotated[list[NonNeg], Field(min_length=2, max_length=2)]
 Matrix2 = Annotated[list[Pair], Field(min_length=2, max_length=2)]
+#: a per-axis gain: one number (every axis) or m numbers (``afsmc.control.base.per_axis``)
+Gain = Pos | list[Pos]
+NonNegGain = NonNeg | list[NonNeg]
+#: a gain matrix: one number, m numbers (its diagonal) or m x m numbers (``gain_matrix``)
+GainMatrix = Pos | list[Pos] | list[list[Finite]]
 
 
 class Strict(BaseModel):
@@ -44,9 +63,12 @@ class Strict(BaseModel):
 
 
 def param(default: Any, unit: str, doc: str, *, tune: tuple[float, float] | None = None,
-          log: bool = False, alias: str | None = None) -> Any:
-    """A law parameter: its default, unit (SI), meaning and the range the tuning study searches."""
+          log: bool = False, alias: str | None = None, paper: Any = None) -> Any:
+    """A law parameter: its default, unit (SI), meaning, the range the tuning study searches
+    and ``paper``, its default on the paper's two-link arm (None: ``default`` there too)."""
     extra: dict[str, Any] = {"unit": unit}
+    if paper is not None:
+        extra["paper"] = paper
     if tune is not None:
         extra["tune"] = [float(tune[0]), float(tune[1])]
         extra["log"] = log
@@ -64,20 +86,60 @@ class RulesSpec(Strict):
     widths: list[Pos] | None = None
 
 
+class NullspaceSpec(Strict):
+    """The posture term for n > m: kp (1/s^2), kd (1/s); ``posture`` (rad, n) or None (the
+    initial joint angles)."""
+
+    kp: NonNeg = 20.0
+    kd: NonNeg = 5.0
+    posture: list[Finite] | None = None
+
+
+class RegularisationSpec(Strict):
+    """(J M^-1 J^T)^-1 drops singular values below ``rcond`` x the largest (mjctrl: 1e-2)."""
+
+    rcond: Annotated[float, Field(gt=0, lt=1)] = 1e-2
+
+
 class LawSpec(Strict):
-    """What every law's section shares: its ``type``, lambda (1/s) of s = edot + lambda e, and
-    the source of the task-space feedback (the tip sensor, or the nominal kinematics)."""
+    """What every law's section shares: its ``type``, lambda (1/s) of s = edot + lambda e, the
+    source of the task-space feedback (the tip sensor, or the nominal kinematics), the
+    null-space posture term (n > m) and the regularisation of M_x."""
 
     type: str
-    lam: PosPair = param([35.0, 70.0], "1/s", "sliding surface slope, s = edot + lambda e "
-                         "(Table 2)", tune=(5.0, 200.0), log=True, alias="lambda")
+    lam: Gain = param(30.0, "1/s", "sliding surface slope, s = edot + lambda e (Table 2 on "
+                      "the paper's arm)", tune=(5.0, 200.0), log=True, alias="lambda",
+                      paper=[35.0, 70.0])
     feedback: Literal["sensor", "nominal_fk"] = param(
         "sensor", "", "task-space feedback: the tip sensor, or the nominal kinematics of q")
+    nullspace: NullspaceSpec = param(NullspaceSpec(), "", "posture term (n > m): kp, kd, "
+                                     "posture")
+    regularisation: RegularisationSpec = param(RegularisationSpec(), "",
+                                               "pseudo-inverse threshold of M_x (n > m arms)")
+
+
+@functools.cache
+def paper_defaults(spec: type[Strict]) -> type[Strict]:
+    """``spec`` with each field's ``paper=`` value as its default: the Spec of the law on the
+    paper's two-link arm (``spec`` itself when no field has one)."""
+    fields: dict[str, Any] = {}
+    for key, field in spec.model_fields.items():
+        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+        if "paper" in extra:
+            fields[key] = (field.annotation,
+                           FieldInfo.merge_field_infos(field, default=extra["paper"]))
+    if not fields:
+        return spec
+    model = create_model(spec.__name__, __base__=spec, **fields)
+    model.__doc__ = spec.__doc__
+    model.__module__ = spec.__module__
+    return model
 
 
 def describe(spec: type[Strict]) -> list[dict[str, Any]]:
     """One row per parameter of a law's ``Spec``: name (as written in a scenario), unit,
-    default, tuning range (or None) and meaning; for the docs and ``afsmc laws``."""
+    default, its default on the paper's arm, tuning range (or None) and meaning; for the docs
+    and ``afsmc laws``."""
     rows = []
     for key, field in spec.model_fields.items():
         if key == "type":
@@ -87,6 +149,6 @@ def describe(spec: type[Strict]) -> list[dict[str, Any]]:
         if isinstance(default, BaseModel):
             default = default.model_dump(exclude_none=True)
         rows.append({"name": field.alias or key, "unit": extra.get("unit", ""),
-                     "default": default, "tune": extra.get("tune"),
-                     "doc": field.description or ""})
+                     "default": default, "paper": extra.get("paper", default),
+                     "tune": extra.get("tune"), "doc": field.description or ""})
     return rows

@@ -19,7 +19,7 @@ from afsmc.arm.chain import Chain, arm_source
 from afsmc.arm.estimate import Misestimate, Payload3, arm_spec
 from afsmc.arm.reach import ReachError, check_reach, inverse_kinematics
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_laws import ArmLaw
+from afsmc.control.base import TaskSpaceController
 from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import ArmScenario, arm_law_of
 from afsmc.sim.arm_compiled import (
@@ -44,7 +44,7 @@ _REACHED: dict[tuple, str] = {}  # the path checks made in this process: "" or t
 @dataclass
 class ArmSetup:
     plant: ArmPlant
-    law: ArmLaw
+    law: TaskSpaceController
     nominal: NominalArm
     trajectory: Trajectory
     q0: np.ndarray
@@ -144,7 +144,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
             raise UserError(f"initial.tip_offset: the tool cannot reach X_d(0) + tip_offset "
                             f"from initial.q ({err:.3g} m away)")
     try:
-        law = arm_law_of(scn)(scn.controller, m=ch.m, n=ch.n, dt=scn.dt, posture=q0)
+        law = arm_law_of(scn).from_spec(scn.controller, nominal=nominal, dt=scn.dt, posture=q0)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
     n = round(scn.duration / scn.dt) + 1
@@ -156,8 +156,8 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
             "arm_source": source.name, "tool": source.tool,
             "payload0": None if payload0 is None else {"mass": payload0.mass,
                                                        "offset": list(payload0.offset)},
-            "adaptive_parameters": law.state.size,
-            "fuzzy_rules": getattr(getattr(law, "rules", None), "size", 0)}
+            "adaptive_parameters": law.adaptive_parameters,
+            "fuzzy_rules": law.fuzzy_rules}
     return ArmSetup(plant, law, nominal, trajectory, q0, qd0, _disturbance(scn, t, ch.m),
                     events, None if limit is None else np.broadcast_to(
                         np.asarray(limit, dtype=float), (ch.n,)).copy(), info,

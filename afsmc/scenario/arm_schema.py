@@ -13,9 +13,9 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, SerializeAsAny, model_validator
 
-from afsmc.control.arm_laws import ArmLaw, ArmLawSpec
-from afsmc.control.registry import Imports, resolve_arm_law
-from afsmc.control.spec import Finite, NonNeg, Pos, Strict
+from afsmc.control.base import TaskSpaceController
+from afsmc.control.registry import Imports, resolve_law
+from afsmc.control.spec import Finite, LawSpec, NonNeg, Pos, Strict
 from afsmc.scenario.schema import Log, Scenario, law_model, validate_scenario, validated_law
 
 __all__ = ["AnyScenario", "ArmScenario", "arm_law_of", "arm_scenario_model", "is_arm_scenario",
@@ -160,7 +160,7 @@ class ArmScenario(Strict):
     dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005
     plant: ArmPlant
     nominal: ArmNominal = ArmNominal()
-    controller: SerializeAsAny[ArmLawSpec]
+    controller: SerializeAsAny[LawSpec]
     trajectory: PathSpec
     initial: ArmInitial = ArmInitial()
     disturbance: list[ArmDisturbance] = []
@@ -184,27 +184,27 @@ def is_arm_scenario(raw: Any) -> bool:
     return isinstance(plant, dict) and "arm" in plant and plant["arm"] != "two_link_elbow"
 
 
-def arm_scenario_model(law: type[ArmLaw]) -> type[ArmScenario]:
+def arm_scenario_model(law: type[TaskSpaceController]) -> type[ArmScenario]:
     """The arm scenario schema with ``controller`` validated by ``law.Spec``."""
     return law_model(ArmScenario, law)
 
 
-def arm_law_of(scn: ArmScenario) -> type[ArmLaw]:
+def arm_law_of(scn: ArmScenario) -> type[TaskSpaceController]:
     """The law a validated arm scenario was validated with: building it never resolves (nor
     imports) ``controller.type`` a second time."""
     law = validated_law(scn)
-    return law if law is not None else resolve_arm_law(scn.controller.type)
+    return law if law is not None else resolve_law(scn.controller.type)
 
 
 def validate_arm_scenario(raw: dict[str, Any], *, imports: Imports = False) -> ArmScenario:
-    """Validate an arm scenario: the law that ``controller.type`` names on an arm (a built-in
-    one of ``ARM_LAWS``, a registered one or ``package.module:Class`` of an ``ArmLaw``) gives
-    the schema of ``controller``; an import path is imported only when ``imports`` allows it.
+    """Validate an arm scenario: the law that ``controller.type`` names (built-in, registered
+    or ``package.module:Class``) gives the schema of ``controller``; an import path is
+    imported only when ``imports`` allows it.
 
     Raises pydantic's ``ValidationError``, or ``afsmc.control.registry.UnknownLaw``."""
     ctrl = raw.get("controller")
     if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
-        law = resolve_arm_law(ctrl["type"], imports=imports)
+        law = resolve_law(ctrl["type"], imports=imports)
         return arm_scenario_model(law).model_validate(raw)
     return ArmScenario.model_validate(raw)
 

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_arm_law, resolve_law
+from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
 from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import AnyScenario, ArmScenario, is_arm_scenario, validate_any
 from afsmc.scenario.schema import Scenario
@@ -59,14 +59,38 @@ _PHRASES = {
 }
 
 
+def _branch(part: Any) -> bool:
+    """A loc entry that names a member of a plain union (a gain's number or list of numbers)."""
+    return isinstance(part, str) and (part.startswith("list[") or part.startswith("constrained-")
+                                      or part in ("float", "int"))
+
+
 def _location(err: Any) -> str:
     """The dotted field path of one pydantic error, without the union tags."""
-    return ".".join(str(p) for i, p in enumerate(err["loc"]) if not (i > 0 and p in _TAGS))
+    return ".".join(str(p) for i, p in enumerate(err["loc"])
+                    if not (i > 0 and (p in _TAGS or _branch(p))))
+
+
+def _first_error(exc: ValidationError) -> Any:
+    """The first error; of a plain union (one number or a list), the error of the member the
+    input has the shape of (a list's error names its item), not the first member's."""
+    errors = exc.errors()
+    err = errors[0]
+    cut = next((i for i, p in enumerate(err["loc"]) if i > 0 and _branch(p)), None)
+    if cut is None or not isinstance(err.get("input"), list) or err["loc"][cut].startswith(
+            "list["):
+        return err
+    head = err["loc"][:cut]
+    for other in errors[1:]:
+        loc = other["loc"]
+        if loc[:cut] == head and len(loc) > cut and str(loc[cut]).startswith("list["):
+            return other
+    return err
 
 
 def format_validation_error(exc: ValidationError) -> str:
     """The first error as ``field.path: reason``."""
-    err = exc.errors()[0]
+    err = _first_error(exc)
     loc = _location(err)
     ctx = err.get("ctx") or {}
     kind = err["type"]
@@ -212,9 +236,8 @@ def _unknown_key(key: str, raw: dict[str, Any], imports: Imports) -> str:
         known |= {f.alias or name for name, f in (ArmScenario if arm else Scenario)
                   .model_fields.items()}
     if parents == ["controller"] and isinstance(node, dict):
-        resolve = resolve_arm_law if arm else resolve_law
         try:
-            spec = resolve(str(node.get("type")), imports=imports).Spec
+            spec = resolve_law(str(node.get("type")), imports=imports).Spec
             known |= {f.alias or name for name, f in spec.model_fields.items()}
         except UnknownLaw:
             pass
@@ -225,7 +248,7 @@ def _unknown_key(key: str, raw: dict[str, Any], imports: Imports) -> str:
 def _blame_override(exc: ValidationError, raw: dict[str, Any],
                     overrides: list[tuple[str, Any]], imports: Imports) -> str | None:
     """The ``--set key=value: ...`` line when the first error lies under an override's key."""
-    err = exc.errors()[0]
+    err = _first_error(exc)
     loc = _location(err)
     for key, value in reversed(overrides):  # the last --set of a key is the one that counts
         if not (loc == key or loc.startswith(f"{key}.") or key.startswith(f"{loc}.")):

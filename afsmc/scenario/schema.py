@@ -24,6 +24,7 @@ from afsmc.control.spec import (
     Pos,
     PosPair,
     Strict,
+    paper_defaults,
 )
 
 __all__ = ["Scenario", "law_model", "law_of", "scenario_model", "validate_scenario",
@@ -233,11 +234,11 @@ _M = TypeVar("_M", bound=BaseModel)
 
 
 @functools.cache
-def law_model(base: type[_M], law: Any) -> type[_M]:
-    """``base`` (a scenario schema) with ``controller`` validated by ``law.Spec``; the model
-    remembers the law it was made with (``validated_law``)."""
+def law_model(base: type[_M], law: Any, spec: Any = None) -> type[_M]:
+    """``base`` (a scenario schema) with ``controller`` validated by ``spec`` (default
+    ``law.Spec``); the model remembers the law it was made with (``validated_law``)."""
     model = create_model(f"{base.__name__}_{law.__name__}", __base__=base,
-                         controller=(law.Spec, ...))
+                         controller=(law.Spec if spec is None else spec, ...))
     _LAWS[model] = law
     return model
 
@@ -248,8 +249,9 @@ def validated_law(scn: BaseModel) -> type | None:
 
 
 def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
-    """The scenario schema with ``controller`` validated by ``law.Spec``."""
-    return law_model(Scenario, law)
+    """The paper arm's scenario schema with ``controller`` validated by ``law.Spec`` with
+    its paper defaults (Table 2)."""
+    return law_model(Scenario, law, paper_defaults(law.Spec))
 
 
 def law_of(scn: Scenario) -> type[TaskSpaceController]:

@@ -17,7 +17,7 @@ import numpy as np
 from afsmc.arm.chain import Chain
 from afsmc.arm.task_model import NominalArm
 from afsmc.control.arm_kernels import supports_arm
-from afsmc.control.arm_laws import ArmLaw
+from afsmc.control.base import TaskSpaceController
 from afsmc.sim.arm_engine import INTEGRATORS, ArmMember, run_arm_members
 from afsmc.sim.arm_loop import ArmEvent, ArmPlant
 from afsmc.sim.arm_members import MemberModels, batchable
@@ -28,7 +28,7 @@ __all__ = ["ArmRun", "arm_batch_key", "arm_engine_support", "simulate_arm_batch"
            "simulate_arm_compiled"]
 
 
-def arm_engine_support(*, law: ArmLaw, model: mujoco.MjModel) -> str | None:
+def arm_engine_support(*, law: TaskSpaceController, model: mujoco.MjModel) -> str | None:
     """Why the compiled engine cannot run this law on this model (None: it can)."""
     if not supports_arm(law):
         return f"controller {law.name}: no compiled kernel (a law of one's own)"
@@ -43,7 +43,7 @@ def _limit(plant_limit: np.ndarray, torque_limit: np.ndarray | None) -> np.ndarr
     return None if np.all(np.isinf(lim)) else lim
 
 
-def _member(*, law: ArmLaw, trajectory: Trajectory, t: np.ndarray, q0, qd0, F_ext, events,
+def _member(*, law: TaskSpaceController, trajectory: Trajectory, t: np.ndarray, q0, qd0, F_ext, events,
             limit, max_error, max_torque, name, sensor_noise, m: int) -> ArmMember:
     n = len(t)
     return ArmMember(
@@ -54,7 +54,7 @@ def _member(*, law: ArmLaw, trajectory: Trajectory, t: np.ndarray, q0, qd0, F_ex
         events=tuple(events), max_error=max_error, max_torque=max_torque, name=name)
 
 
-def simulate_arm_compiled(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm,
+def simulate_arm_compiled(*, plant: ArmPlant, law: TaskSpaceController, nominal: NominalArm,
                           trajectory: Trajectory, duration: float, dt: float, q0: np.ndarray,
                           qd0: np.ndarray, F_ext: np.ndarray | None = None,
                           events: tuple[ArmEvent, ...] = (),
@@ -90,7 +90,7 @@ class ArmRun:
     nominal: NominalArm
     true_spec: mujoco.MjSpec
     nominal_spec: mujoco.MjSpec
-    law: ArmLaw
+    law: TaskSpaceController
     trajectory: Trajectory
     duration: float
     dt: float

@@ -37,7 +37,7 @@ import numpy as np
 
 from afsmc.arm import task_kernels as TK
 from afsmc.control import arm_kernels as AK
-from afsmc.control.arm_laws import ArmLaw
+from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.arm_loop import ArmEvent
 from afsmc.sim.arm_members import MemberModels
@@ -64,7 +64,7 @@ QP, DV, AC, NQ, NV = range(5)
 class ArmMember:
     """One run of a batch, as plain values (the arguments of ``simulate_arm``)."""
 
-    law: ArmLaw
+    law: TaskSpaceController
     x_ref: np.ndarray  # (N, 3m): x_des, xd_des, xdd_des
     F_ext: np.ndarray  # (N, m)
     noise: np.ndarray | None  # (N, 2m + 2n): x, xd, q, qd noise, or None

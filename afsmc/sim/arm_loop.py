@@ -29,7 +29,7 @@ from afsmc.arm.chain import ArmError, ArmSource, Chain
 from afsmc.arm.estimate import Payload3, arm_spec, place_payload
 from afsmc.arm.mjcf import exact_xml
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_laws import ArmLaw
+from afsmc.control.base import TaskSpaceController
 from afsmc.sim.events import is_due
 from afsmc.sim.outcome import assemble_result, failure_message
 from afsmc.sim.result import EventRecord, RunResult
@@ -115,7 +115,7 @@ class ArmPlant:
         self.payload = payload
 
 
-def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajectory: Trajectory,
+def simulate_arm(*, plant: ArmPlant, law: TaskSpaceController, nominal: NominalArm, trajectory: Trajectory,
                  duration: float, dt: float, q0: np.ndarray, qd0: np.ndarray,
                  F_ext: np.ndarray | None = None, events: tuple[ArmEvent, ...] = (),
                  torque_limit: np.ndarray | None = None, max_error: float = 0.5,
@@ -155,7 +155,7 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                 ev = pending.pop(0)
                 plant.set_payload(ev.payload)
                 if ev.update_nominal:
-                    place_payload(nominal.model, nominal.data, ch.tool, ev.payload)
+                    nominal.set_payload(ev.payload)
                 log.append(ev.record(float(t[k]), k))
             q, qd, x, xd = plant.observe()
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
@@ -175,13 +175,13 @@ def simulate_arm(*, plant: ArmPlant, law: ArmLaw, nominal: NominalArm, trajector
                                            "x its largest (near a singular pose)", "warning"))
                 regularised += 1
             state[k] = law.state
-            out = law.step(tm, q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k],
-                           xdd_des=xdd_des[k])
+            out = law.step(q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k],
+                           xdd_des=xdd_des[k], model=tm)
             tau = out.tau if lim is None else np.clip(out.tau, -lim, lim)
             tau_ext = plant.generalized_force(F_ext[k])
             rec["s"][k], rec["F"][k], rec["tau"][k], rec["tau_ext"][k] = out.s, out.F, tau, tau_ext
             for key, arr in terms.items():
-                arr[k] = out.terms[key]
+                arr[k] = out.terms.get(key, 0.0)  # no posture term where n = m
             if not np.all(np.isfinite(out.tau)):
                 status, message = "failed", failure_message("non-finite torque", t[k])
                 break

@@ -254,7 +254,7 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
                     set_payload(b, ev.payload)
                     if ev.update_nominal:
                         c = members[b].controller
-                        K.pack_nominal(par[b], c.nominal, ev.payload, c.lam, c.dt)
+                        K.pack_nominal(par[b], c.nominal.params, ev.payload, c.lam, c.dt)
                     logs[b].append(event_record(ev, t[k], k))
                     applied = True
             if applied:

@@ -183,7 +183,6 @@ def python_loop(
     docstring); ``simulate``'s arguments."""
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
-    fk_params = controller.nominal  # nominal_fk: the controller's own model, never the truth
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
     x_des, xd_des, xdd_des = trajectory.sample(t)
@@ -236,8 +235,8 @@ def python_loop(
             if x_step > 0.0:
                 x = np.round(x / x_step) * x_step
             if feedback == "nominal_fk":
-                x = kin.tip_position(q, fk_params, controller.nominal_payload)
-                xd = kin.jacobian(q, fk_params, controller.nominal_payload) @ qd
+                # the controller's own model, never the truth
+                x, xd = controller.nominal.tip(q, qd)
             state[k] = controller.state
             out = controller.step(
                 q=q, qd=qd, x=x, xd=xd, x_des=x_des[k], xd_des=xd_des[k], xdd_des=xdd_des[k]

@@ -92,9 +92,9 @@ def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str
 
 def _arm_shared_keys() -> set[str]:
     """The keys of an arm law's section that every arm law has (not gains of its own)."""
-    from afsmc.control.arm_laws import ArmLawSpec
+    from afsmc.control.spec import LawSpec
 
-    return {f.alias or name for name, f in ArmLawSpec.model_fields.items() if name != "type"}
+    return {f.alias or name for name, f in LawSpec.model_fields.items() if name != "type"}
 
 
 def _events_within(raw: dict[str, Any]) -> dict[str, Any]:

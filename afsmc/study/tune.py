@@ -17,7 +17,7 @@ trials.csv (each finished trial, as it finishes: a Ctrl-C keeps them), tune.csv 
 of the paper's and the tuned gains per law), tune.png and tuned/<law>.yaml (``afsmc run``).
 
 On an arm from an MJCF (``--arm``): the free parameters are those of the law's arm Spec
-(``afsmc.control.registry.resolve_arm_law``: built-in or a user's ArmLaw), the arms are drawn as in
+(``afsmc.control.registry.resolve_law``: built-in or a user's law), the arms are drawn as in
 scenarios/sweeps/arm_robustness.yaml (the nominal model's mass, inertia and length scales, an
 unknown payload), and the untuned gains are the base scenario's ("default": there are no paper
 gains for another arm).
@@ -89,11 +89,13 @@ class Knob:
 def search_space(law: str, *, arm: bool = False) -> list[Knob]:
     """A law's free parameters and their ranges, as its Spec declares them (``tune=``); ``arm``:
     its arm Spec's (an arm from an MJCF)."""
-    from afsmc.control.registry import resolve_arm_law, resolve_law
+    from afsmc.control.registry import resolve_law
+    from afsmc.control.spec import paper_defaults
 
     knobs = []
     # a law the user named on the command line: its module is theirs to import
-    spec = (resolve_arm_law(law, imports=True) if arm else resolve_law(law, imports=True)).Spec
+    spec = resolve_law(law, imports=True).Spec
+    spec = spec if arm else paper_defaults(spec)
     for name, f in spec.model_fields.items():
         fields = [(f.alias or name, f)]
         if isinstance(f.default, BaseModel):  # a nested section: the rule base
