@@ -14,8 +14,10 @@ from afsmc.arm.params import TABLE1_TRUE
 from afsmc.arm.task_model import NominalArm
 from afsmc.control.base import per_axis
 from afsmc.control.registry import REGISTRY
-from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
+from afsmc.sim.loop import python_loop
+from afsmc.sim.outcome import PayloadEvent as ArmEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint, plane_basis
+from afsmc.sim.plant import MjcfPlant as ArmPlant
 from afsmc.sim.trajectories import Circle, MinimumJerk
 
 
@@ -109,9 +111,8 @@ def _run(name, law_name, q0, duration, *, payload=None, events=(), path=None, **
     Law = REGISTRY[law_name]
     law = Law.from_spec(Law.Spec(type=law_name, **spec), nominal=nominal, dt=0.0005,
                         posture=q0)
-    return simulate_arm(plant=plant, law=law, nominal=nominal, trajectory=path,
-                        duration=duration, dt=0.0005, q0=q0, qd0=np.zeros(q0.size),
-                        events=events)
+    return python_loop(plant=plant, controller=law, trajectory=path, duration=duration,
+                       dt=0.0005, q0=q0, qd0=np.zeros(q0.size), events=events)
 
 
 PUMA_Q0 = [0.0, 0.6, -2.8, 0.0, -0.6, 0.0]
@@ -204,8 +205,8 @@ def test_a_grasp_that_updates_the_nominal_model_puts_the_payload_in_it_too():
     Law = REGISTRY["afsmc80"]
     law = Law.from_spec(Law.Spec(type="afsmc80"), nominal=nominal, dt=0.0005, posture=q0)
     payload = Payload3(2.0, (0.0, 0.0, 0.05))
-    r = simulate_arm(plant=plant, law=law, nominal=nominal, trajectory=HoldPoint(tuple(x0)),
-                     duration=0.1, dt=0.0005, q0=q0, qd0=np.zeros(6),
-                     events=(ArmEvent(0.05, payload, update_nominal=True),))
+    r = python_loop(plant=plant, controller=law, trajectory=HoldPoint(tuple(x0)),
+                    duration=0.1, dt=0.0005, q0=q0, qd0=np.zeros(6),
+                    events=(ArmEvent(0.05, payload, update_nominal=True),))
     assert r.ok
     assert nominal.model.body(PAYLOAD_BODY).mass[0] == 2.0 == plant.model.body(PAYLOAD_BODY).mass[0]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from afsmc.arm import task_kernels as TK
-from afsmc.control import arm_kernels as AK
+from afsmc.control import kernels as LK
 from afsmc.control.registry import REGISTRY
 from afsmc.scenario.arm_build import build_arm, run_arm, run_arm_batch
 from afsmc.scenario.arm_schema import validate_any
@@ -74,18 +74,18 @@ def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
         x, xd = rng.standard_normal(ch.m), rng.standard_normal(ch.m)
         ref = 0.1 * rng.standard_normal(3 * ch.m)
         law.state = law.state + 0.5 * rng.standard_normal(law.state.size)
-        code, par, st = AK.pack_arm(law)
+        code, par, st = LK.pack(law)
         tm = nominal.at(q, qd)
         out = law.step(q=q, qd=qd, x=x, xd=xd, x_des=ref[:ch.m], xd_des=ref[ch.m:2 * ch.m],
                        xdd_des=ref[2 * ch.m:], model=tm)
         Mv = np.zeros(ch.n)
-        AK.posture_vector(par, q, qd, Mv)
+        LK.posture_vector(par, q, qd, Mv)
         Mv = tm.M @ Mv
         F, tau, s = np.zeros(ch.m), np.zeros(ch.n), np.zeros(ch.m)
         terms, null = np.zeros((3, ch.m)), np.zeros(ch.n)
-        AK.arm_law_step(code, par, st, q, qd, x, xd, ref[:ch.m], ref[ch.m:2 * ch.m],
+        LK.law_step(code, par, st, q, qd, x, xd, ref[:ch.m], ref[ch.m:2 * ch.m],
                         ref[2 * ch.m:], tm.J, tm.M_x, tm.H_x, tm.N_T, Mv, tm.h.copy(), F, tau,
-                        s, terms, null, np.zeros((5, ch.m)), np.zeros((ch.m, max(1, int(par[6])))),
+                        s, terms, null, np.zeros((6, ch.m)), np.zeros((ch.m, max(1, int(par[6])))),
                         np.zeros(max(1, st.size)))
         scale = 1.0 + np.abs(out.tau).max()
         assert np.abs(tau - out.tau).max() <= 1e-12 * scale

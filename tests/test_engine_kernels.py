@@ -7,6 +7,7 @@ import numba
 import numpy as np
 import pytest
 
+from afsmc.arm import two_link_kernels as TL
 from afsmc.arm.params import Payload
 from afsmc.control import kernels as K
 from afsmc.scenario.build import build
@@ -36,35 +37,62 @@ def _controller(name: str, nominal_payload: Payload | None = None):
     return c
 
 
+def kernel_step(c, q, qd, x, xd, ref, *, par=None):
+    """One compiled control step of the paper arm's law ``c`` as the engine takes it: the
+    closed-form nominal model (``two_link_kernels``), then the law's kernel. Returns None at a
+    singular Jacobian (with its det), else (F, tau, s, terms, state)."""
+    code, packed, st = K.pack(c)
+    par = packed if par is None else par
+    npar = np.zeros(TL.SIZE)
+    TL.pack(npar, c.nominal.params, c.nominal.payload)
+    det, a, b, cc, d, x11, x12, x22, H1, H2 = TL.task_space_model(npar, *q, *qd)
+    if not abs(det) > npar[TL.SINGULAR] * np.hypot(a, cc) * np.hypot(b, d):
+        return det
+    J, Mx, Hx = np.array([[a, b], [cc, d]]), np.array([[x11, x12], [x12, x22]]), np.array([H1, H2])
+    F, tau, s, null = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
+    terms = np.zeros((3, 2))
+    K.law_step(code, par, st, np.asarray(q, float), np.asarray(qd, float), np.asarray(x, float),
+               np.asarray(xd, float), ref[0:2], ref[2:4], ref[4:6], J, Mx, Hx,
+               np.zeros((2, 2)), np.zeros(2), np.zeros(2), F, tau, s, terms, null,
+               np.zeros((6, 2)), np.zeros((2, K.MAX_RULES)), np.zeros(max(K.MAX_RULES, st.size)))
+    return F, tau, s, terms, st
+
+
+#: how far the measurement is from the reference: s ~ 100 x this (lambda 35-70 1/s), so the
+#: states fall inside each boundary layer and rule base (|s| < 0.05 m/s), between them and
+#: far outside (|s| ~ 10 m/s)
+ERROR_SCALES = (1e-4, 1e-3, 3e-3, 1e-1)
+
+
 @pytest.mark.parametrize("name", sorted(VARIANTS))
 @pytest.mark.parametrize("nominal_payload", [None, Payload(1.5, (0.1, -0.05))],
                          ids=["bare", "payload"])
 def test_one_kernel_step_equals_the_readable_law_over_random_states(name, nominal_payload):
     c = _controller(name, nominal_payload)
     rng = np.random.default_rng(7)
-    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
-    for q, qd in random_states(40, seed=3):
+    inside = 0
+    for i, (q, qd) in enumerate(random_states(40, seed=3)):
         c.reset()
         c.state = c.state + rng.normal(0.0, 5.0, c.state.size) * (c.state != 0)
-        code, par, st = K.pack(c)
-        x, xd = rng.normal(0.5, 0.3, 2), rng.normal(0.0, 0.5, 2)
         ref = rng.normal(0.0, 0.5, 6)
-        args = (*q, *qd, *x, *xd, *ref)
-        assert K.law_step(code, par, st, *args, out, terms, scratch)
+        scale = ERROR_SCALES[i % len(ERROR_SCALES)]
+        x, xd = ref[0:2] + scale * rng.normal(size=2), ref[2:4] + scale * rng.normal(size=2)
+        got = kernel_step(c, q, qd, x, xd, ref)
         want = c.step(q=q, qd=qd, x=x, xd=xd, x_des=ref[0:2], xd_des=ref[2:4],
                       xdd_des=ref[4:6])
-        assert close(out[0:2], want.F) and close(out[2:4], want.tau) and close(out[4:6], want.s)
-        for i, key in enumerate(c.term_names):
-            assert close(terms[i], want.terms[key]), key
+        F, tau, s, terms, st = got
+        inside += bool(np.all(np.abs(s) < 0.05))
+        assert close(F, want.F) and close(tau, want.tau) and close(s, want.s)
+        for j, key in enumerate(c.term_names):
+            assert close(terms[j], want.terms[key]), key
         assert close(st, c.state)
+    assert inside >= 5  # the small errors did put s inside the layers
 
 
 def test_a_kernel_refuses_the_singular_configuration_as_the_readable_law_does():
     c = _controller("afsmc80")
-    code, par, st = K.pack(c)
-    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
-    assert not K.law_step(code, par, st, 0.3, 0.0, 0.0, 0.0, *np.zeros(10), out, terms, scratch)
-    assert abs(out[6]) < 1e-12
+    det = kernel_step(c, (0.3, 0.0), (0.0, 0.0), np.zeros(2), np.zeros(2), np.zeros(6))
+    assert abs(det) < 1e-12
 
 
 @pytest.mark.skipif(numba.config.BOUNDSCHECK != 1, reason="indexes are checked only under "
@@ -73,11 +101,11 @@ def test_under_bounds_checking_a_kernel_that_reads_past_its_parameters_raises():
     """The run that checks bounds really does: were the kernels loaded from a cache compiled
     without the check (numba does not key its cache on it), this read would pass."""
     c = _controller("afsmc80")
-    code, par, st = K.pack(c)
-    out, terms, scratch = np.zeros(7), np.zeros((3, 2)), np.zeros((8, K.MAX_RULES))
-    short = par[:K.LAW0 + 11].copy()  # the gains, without the rule centres and widths
+    _, par, _ = K.pack(c)
+    short = par[:int(par[K.HEADER + K.GAINS.index("widths")])].copy()  # without the widths
     with pytest.raises(IndexError):
-        K.law_step(code, short, st, 0.3, 1.2, *np.zeros(12), out, terms, scratch)
+        kernel_step(c, (0.3, 1.2), (0.0, 0.0), np.zeros(2), np.zeros(2), np.zeros(6),
+                    par=short)
 
 
 def test_a_subclass_of_a_built_in_law_has_no_kernel():

@@ -573,9 +573,8 @@ def test_on_the_surface_exactly_every_switching_term_is_zero():
 
 def test_the_paper_laws_default_to_the_gains_of_table_2():
     from afsmc.control.registry import REGISTRY
-    from afsmc.paper.results import TABLE2
-
     from afsmc.control.spec import paper_defaults
+    from afsmc.paper.results import TABLE2
 
     for name in ("smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi"):
         spec = paper_defaults(REGISTRY[name].Spec).model_construct()
@@ -594,7 +593,6 @@ def test_a_fuzzy_law_built_from_its_spec_has_the_rule_base_and_consequents_it_de
     from afsmc.arm.params import TABLE1_NOMINAL, Payload
     from afsmc.control.fuzzy import RuleBase
     from afsmc.control.registry import REGISTRY
-
     from afsmc.control.spec import paper_defaults
 
     law = REGISTRY[name]

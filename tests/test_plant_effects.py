@@ -129,7 +129,7 @@ def test_a_delayed_torque_is_the_one_computed_d_periods_earlier_and_zero_before(
     r = run(scn)
     assert r.ok
     assert np.all(r.tau[:d] == 0.0)
-    nominal = build(scn).controller.nominal
+    nominal = build(scn).controller.nominal.params
     for k in range(d, r.steps - 1, 7):  # tau = J_hat(q)^T F of the step that computed it
         J = kin.jacobian(r.q[k - d], nominal)
         assert np.allclose(r.tau[k], J.T @ r.F[k - d], rtol=1e-12, atol=1e-9)

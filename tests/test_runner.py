@@ -212,7 +212,8 @@ def test_nominal_kinematics_feedback_reads_the_controllers_nominal_model_not_the
     setup.controller.step = spy  # type: ignore[method-assign]
     simulate(**setup.simulate_kwargs())
     for q, x in seen:
-        np.testing.assert_allclose(x, kin.tip_position(q, setup.controller.nominal), atol=1e-15)
+        nominal = setup.controller.nominal.params
+        np.testing.assert_allclose(x, kin.tip_position(q, nominal), atol=1e-15)
         assert np.abs(x - kin.tip_position(q, setup.plant.true_params)).max() > 1e-3
 
 

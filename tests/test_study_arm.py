@@ -130,14 +130,13 @@ def test_tuning_on_an_arm_searches_its_arm_spec_on_drawn_variants_and_writes_run
     (["dt", "--arm", "robustness"], "looks like a sweep file"),
     (["dt", "--arm", "three_link", "--scenario", "step1_smc"], "not both"),
     (["match", "--arm", "three_link"], "--arm: study match reproduces the paper's table"),
-    (["dt", "--arm", "three_link", "--laws", "paper_only:PaperOnly"],
-     "is a law of the paper"),
+    (["dt", "--arm", "three_link", "--laws", "paper_only:NotALaw"],
+     "is not a TaskSpaceController subclass"),
 ])
 def test_bad_arm_studies_are_one_line_exit_2_and_nothing_written(args, why, tmp_path, capsys,
                                                                  monkeypatch):
     (tmp_path / "paper_only.py").write_text(
-        "from afsmc.control.smc import SMC36\n\n\nclass PaperOnly(SMC36):\n"
-        "    name = 'paper_only'\n")
+        "class NotALaw:\n    name = 'not_a_law'\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     out = tmp_path / "out"
     assert main(["study", *args, "--quick", "--workers", "0", "--out", str(out)]) == 2

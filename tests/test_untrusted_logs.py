@@ -110,10 +110,10 @@ def test_a_malformed_import_path_is_refused_before_any_import():
 
 def test_validate_refuses_the_import_path_of_an_arm_log_as_of_a_paper_arm_log(side_effect_law,
                                                                              capsys):
-    """The rule is the same on an arm from an MJCF: its law is an ``ArmLaw`` by import path."""
+    """The rule is the same on an arm from an MJCF: its law, by import path, is the same class."""
     (side_effect_law / "arm.yaml").write_text(
         "name: mine_arm\nduration: 0.05\nplant: {arm: three_link}\n"
-        f"controller: {{type: \"{MODULE}:AdaptiveGainArm\"}}\n"
+        f"controller: {{type: \"{MODULE}:AdaptiveGainSMC\"}}\n"
         "trajectory: {type: circle, centre: [0.55, 0.95], radius: 0.15, period: 4}\n"
         "initial: {q: [0.6, 0.6, 0.6]}\n")
     assert main(["run", "arm.yaml", "--out", "arm.mcap", "--quiet"]) == 0

@@ -32,6 +32,10 @@ class Payload3:
     mass: float
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
+    def describe(self) -> str:
+        o = self.offset
+        return f"{self.mass:g} kg at ({o[0]:g}, {o[1]:g}, {o[2]:g}) m in the tool frame"
+
 
 @dataclass(frozen=True)
 class Misestimate:

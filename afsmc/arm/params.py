@@ -77,6 +77,10 @@ class Payload:
     mass: float
     offset: tuple[float, float] = field(default=(0.0, 0.0))
 
+    def describe(self) -> str:
+        return (f"payload m = {self.mass:g} kg, contact point offset "
+                f"({self.offset[0]:g}, {self.offset[1]:g}) m from the link-2 tip")
+
     def __post_init__(self) -> None:
         if not isinstance(self.mass, (int, float)) or not math.isfinite(self.mass):
             raise InvalidParameter("mass", "must be a finite number")

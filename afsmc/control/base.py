@@ -153,7 +153,7 @@ class TaskSpaceController(ABC):
                     if isinstance(v, np.ndarray) and v.ndim in (1, 2) and v.shape[0] == 2}
         self.nominal = model_source(nominal, nominal_payload)
         self.m, self.n = int(self.nominal.m), int(self.nominal.n)
-        for key, value in two_axis.items():
+        for key in two_axis:
             if self.m != 2:
                 raise ValueError(f"{key}: 2 values (a two-axis gain) on an arm of {self.m} "
                                  "task axes")

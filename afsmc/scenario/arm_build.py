@@ -1,4 +1,4 @@
-"""An arm scenario (``ArmScenario``) as plain objects for ``simulate_arm``, checked before it
+"""An arm scenario (``ArmScenario``) as plain objects for the loops, checked before it
 runs, and the one call that runs it.
 
 ``arm_preflight`` refuses, with one line naming the field: an arm the harness cannot drive
@@ -28,8 +28,10 @@ from afsmc.sim.arm_compiled import (
     simulate_arm_batch,
     simulate_arm_compiled,
 )
-from afsmc.sim.arm_loop import ArmEvent, ArmPlant, simulate_arm
+from afsmc.sim.loop import python_loop
+from afsmc.sim.outcome import PayloadEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
+from afsmc.sim.plant import MjcfPlant
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
@@ -43,14 +45,14 @@ _REACHED: dict[tuple, str] = {}  # the path checks made in this process: "" or t
 
 @dataclass
 class ArmSetup:
-    plant: ArmPlant
+    plant: MjcfPlant
     law: TaskSpaceController
     nominal: NominalArm
     trajectory: Trajectory
     q0: np.ndarray
     qd0: np.ndarray
     F_ext: np.ndarray
-    events: tuple[ArmEvent, ...]
+    events: tuple[PayloadEvent, ...]
     torque_limit: np.ndarray | None
     info: dict[str, Any] = field(default_factory=dict)
     sensor_noise: tuple[np.ndarray, ...] | None = None
@@ -105,11 +107,11 @@ def _disturbance(scn: ArmScenario, t: np.ndarray, m: int) -> np.ndarray:
 
 
 def build_arm(scn: ArmScenario) -> ArmSetup:
-    """Plain objects for ``simulate_arm``; raises ``UserError`` naming the field."""
+    """Plain objects for the loops; raises ``UserError`` naming the field."""
     arm = scn.plant.arm
     source = arm_source(arm if isinstance(arm, str) else arm.model_dump())
     payload0 = _payload(scn.plant.payload)
-    plant = ArmPlant(source, timestep=scn.dt, payload=payload0)
+    plant = MjcfPlant(source, timestep=scn.dt, payload=payload0)
     ch = plant.chain
     if abs(plant.timestep - scn.dt) > 1e-15:
         raise UserError(f"dt: {scn.dt:g} s is not the model's time step")
@@ -150,7 +152,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     n = round(scn.duration / scn.dt) + 1
     t = np.arange(n) * scn.dt
     limit = scn.plant.torque_limit
-    events = tuple(ArmEvent(ev.t, _payload(ev.grasp), ev.update_nominal)
+    events = tuple(PayloadEvent(ev.t, _payload(ev.grasp), ev.update_nominal)
                    for ev in scn.plant.events)
     info = {"seed": scn.seed, "backend": "mujoco", "model_xml": plant.model_xml,
             "arm_source": source.name, "tool": source.tool,
@@ -213,17 +215,31 @@ def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResu
                                                                   model=s.plant.model)
     if engine == "compiled" and reason is not None:
         raise UserError(f"engine compiled: {reason}")
-    loop = simulate_arm if engine == "readable" or reason is not None else simulate_arm_compiled
-    kwargs = {} if loop is simulate_arm else {"progress": progress}
-    result = loop(plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
-                  duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
-                  events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-                  name=scn.name, sensor_noise=s.sensor_noise, **kwargs)
-    result.info.update(s.info)
-    if loop is simulate_arm:
+    if engine == "readable" or reason is not None:
+        result = readable_run(s, scn, progress=progress)
         result.info["engine_reason"] = reason or "asked for"
-        if progress is not None:
-            progress(result.steps, result.steps)
+    else:
+        result = simulate_arm_compiled(
+            plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
+            duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
+            events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
+            name=scn.name, sensor_noise=s.sensor_noise, progress=progress)
+    result.info.update(s.info)
+    return result
+
+
+def readable_run(s: ArmSetup, scn: ArmScenario, *, progress=None) -> RunResult:
+    """An arm scenario's built setup on the readable loop (``afsmc.sim.loop.python_loop``),
+    the torque limited by the scenario and by the file's motors."""
+    plant, ch = s.plant, s.plant.chain
+    limit = plant.ctrl_limit if s.torque_limit is None else np.minimum(s.torque_limit,
+                                                                       plant.ctrl_limit)
+    result = python_loop(plant=plant, controller=s.law, trajectory=s.trajectory,
+                         duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, T_dX=-s.F_ext,
+                         sensor_noise=s.sensor_noise, torque_limit=limit, events=s.events,
+                         max_error=scn.max_error, name=scn.name, progress=progress)
+    result.info.update(engine="arm", arm_engine="readable", arm=plant.source.name,
+                       joints=ch.joints, task_axes=ch.axes)
     return result
 
 

@@ -1,5 +1,5 @@
 """Runs of any arm on the compiled engine: one run (``simulate_arm_compiled``, the arguments
-of ``arm_loop.simulate_arm``) or a batch of runs of one arm (``simulate_arm_batch``).
+of ``afsmc.sim.loop.python_loop``) or a batch of runs of one arm (``simulate_arm_batch``).
 
 ``arm_engine_support`` says why a run needs the readable loop (None: it does not): a law
 without a kernel (a user's own, or a built-in one with a method replaced) or an integrator
@@ -16,11 +16,12 @@ import numpy as np
 
 from afsmc.arm.chain import Chain
 from afsmc.arm.task_model import NominalArm
-from afsmc.control.arm_kernels import supports_arm
 from afsmc.control.base import TaskSpaceController
+from afsmc.control.kernels import supports
 from afsmc.sim.arm_engine import INTEGRATORS, ArmMember, run_arm_members
-from afsmc.sim.arm_loop import ArmEvent, ArmPlant
 from afsmc.sim.arm_members import MemberModels, batchable
+from afsmc.sim.outcome import PayloadEvent
+from afsmc.sim.plant import MjcfPlant
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Trajectory
 
@@ -30,8 +31,12 @@ __all__ = ["ArmRun", "arm_batch_key", "arm_engine_support", "simulate_arm_batch"
 
 def arm_engine_support(*, law: TaskSpaceController, model: mujoco.MjModel) -> str | None:
     """Why the compiled engine cannot run this law on this model (None: it can)."""
-    if not supports_arm(law):
+    from afsmc.arm.task_model import NominalArm
+
+    if not supports(law):
         return f"controller {law.name}: no compiled kernel (a law of one's own)"
+    if not isinstance(law.nominal, NominalArm):
+        return "the law's nominal model is not MuJoCo's model of an arm"
     if int(model.opt.integrator) not in INTEGRATORS:
         return f"integrator {mujoco.mjtIntegrator(model.opt.integrator).name}: not compiled"
     return None
@@ -43,8 +48,8 @@ def _limit(plant_limit: np.ndarray, torque_limit: np.ndarray | None) -> np.ndarr
     return None if np.all(np.isinf(lim)) else lim
 
 
-def _member(*, law: TaskSpaceController, trajectory: Trajectory, t: np.ndarray, q0, qd0, F_ext, events,
-            limit, max_error, max_torque, name, sensor_noise, m: int) -> ArmMember:
+def _member(*, law: TaskSpaceController, trajectory: Trajectory, t: np.ndarray, q0, qd0,
+            F_ext, events, limit, max_error, max_torque, name, sensor_noise, m: int) -> ArmMember:
     n = len(t)
     return ArmMember(
         law=law, x_ref=np.concatenate(trajectory.sample(t), axis=1),
@@ -54,15 +59,15 @@ def _member(*, law: TaskSpaceController, trajectory: Trajectory, t: np.ndarray, 
         events=tuple(events), max_error=max_error, max_torque=max_torque, name=name)
 
 
-def simulate_arm_compiled(*, plant: ArmPlant, law: TaskSpaceController, nominal: NominalArm,
+def simulate_arm_compiled(*, plant: MjcfPlant, law: TaskSpaceController, nominal: NominalArm,
                           trajectory: Trajectory, duration: float, dt: float, q0: np.ndarray,
                           qd0: np.ndarray, F_ext: np.ndarray | None = None,
-                          events: tuple[ArmEvent, ...] = (),
+                          events: tuple[PayloadEvent, ...] = (),
                           torque_limit: np.ndarray | None = None, max_error: float = 0.5,
                           max_torque: float = 1e5, name: str = "run",
                           sensor_noise: tuple[np.ndarray, ...] | None = None,
                           progress=None) -> RunResult:
-    """``simulate_arm`` on the compiled engine (same arguments, same result)."""
+    """the readable loop on the compiled engine (same arguments, same result)."""
     if abs(plant.timestep - dt) > 1e-15:
         raise ValueError(f"dt {dt:g} s: the arm's model steps {plant.timestep:g} s")
     reason = arm_engine_support(law=law, model=plant.model)
@@ -82,11 +87,11 @@ def simulate_arm_compiled(*, plant: ArmPlant, law: TaskSpaceController, nominal:
 
 @dataclass
 class ArmRun:
-    """One run of a batch: ``plant`` and ``nominal`` as for ``simulate_arm`` (each run its
+    """One run of a batch: ``plant`` and ``nominal`` as for the readable loop (each run its
     own), their specs (``true_spec``: the arm with the run's payload; ``nominal_spec``: its
-    controller's model), and the rest of ``simulate_arm``'s arguments."""
+    controller's model), and the rest of the readable loop's arguments."""
 
-    plant: ArmPlant
+    plant: MjcfPlant
     nominal: NominalArm
     true_spec: mujoco.MjSpec
     nominal_spec: mujoco.MjSpec
@@ -97,7 +102,7 @@ class ArmRun:
     q0: np.ndarray
     qd0: np.ndarray
     F_ext: np.ndarray | None = None
-    events: tuple[ArmEvent, ...] = ()
+    events: tuple[PayloadEvent, ...] = ()
     torque_limit: np.ndarray | None = None
     max_error: float = 0.5
     max_torque: float = 1e5
@@ -119,7 +124,7 @@ def arm_batch_key(run: ArmRun) -> tuple | None:
 def simulate_arm_batch(runs: Sequence[ArmRun], *, full: bool = True,
                        progress=None) -> list[RunResult]:
     """Run B runs of one arm together (one ``arm_batch_key``); results in order, each as
-    ``simulate_arm`` gives it (``full=False``: only x, x_des, e and tau, for metrics)."""
+    the readable loop gives it (``full=False``: only x, x_des, e and tau, for metrics)."""
     keys = {arm_batch_key(r) for r in runs}
     if None in keys or len(keys) != 1:
         raise ValueError("simulate_arm_batch: the runs need the compiled engine and one arm, "

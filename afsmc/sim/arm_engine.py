@@ -1,6 +1,6 @@
 """The compiled closed loop of any arm: B members stepped together from one numba loop.
 
-``run_arm_members`` runs the loop of ``arm_loop.simulate_arm`` (read its docstring for the
+``run_arm_members`` runs the loop of ``afsmc.sim.loop.python_loop`` (read its docstring for the
 order of a step) for B members: the true arms are B copies in one MuJoCo model (B = 1: the
 plant's own model), the nominal models B copies in another (each member its own
 mis-estimation). Per control step k:
@@ -14,13 +14,13 @@ mis-estimation). Per control step k:
    at two thirds of the cost), then per member J_hat, dJ_hat/dt
    (``mj_jac``, ``mj_jacDot``); one ``mj_solveM`` gives M^-1 J^T and M^-1 h of every member at
    once (M is block diagonal over the members), one ``mj_mulM`` the posture term's M v;
-3. per member: the task-space model (``arm_kernels.task_space``), the law's kernel, the
+3. per member: the task-space model (``task_kernels.task_space``), the law's kernel, the
    torque limits, tau_ext = J_true^T F_ext, the checks, ctrl and qfrc_applied;
 4. ``mj_forwardSkip(VEL)`` + ``mj_checkAcc`` + the model's integrator on the true model: the
    rest of ``mj_step``, so one forward pass of the plant per step, as the readable loop has.
 
 The plant's arithmetic is MuJoCo's own on the same model, so q, qd follow the readable loop's
-to rounding of the controller's arithmetic (``arm_kernels`` says why not to the bit). A member
+to rounding of the controller's arithmetic (``kernels`` says why not to the bit). A member
 that fails stops alone (its ctrl, qfrc_applied and qvel set to 0). Between chunks of steps
 Python applies the payload events, reports progress and sees Ctrl-C.
 """
@@ -36,18 +36,23 @@ import numba as nb
 import numpy as np
 
 from afsmc.arm import task_kernels as TK
-from afsmc.control import arm_kernels as AK
+from afsmc.control import kernels as LK
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
-from afsmc.sim.arm_loop import ArmEvent
 from afsmc.sim.arm_members import MemberModels
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
-from afsmc.sim.outcome import LATE_INTERRUPT, assemble_result, member_outcome
+from afsmc.sim.outcome import (
+    CHUNK,
+    LATE_INTERRUPT,
+    PayloadEvent,
+    assemble_result,
+    event_record,
+    member_outcome,
+)
 from afsmc.sim.result import EventRecord, RunResult
 
 __all__ = ["CHUNK", "INTEGRATORS", "ArmMember", "run_arm_members"]
 
-CHUNK = 2048
 RUNNING, OK = -1, 0
 FAILURES = ("", "non-finite state", "", "non-finite torque", "unbounded torque",
             "tracking error")
@@ -62,7 +67,7 @@ QP, DV, AC, NQ, NV = range(5)
 
 @dataclass
 class ArmMember:
-    """One run of a batch, as plain values (the arguments of ``simulate_arm``)."""
+    """One run of a batch, as plain values (the arguments of the readable loop)."""
 
     law: TaskSpaceController
     x_ref: np.ndarray  # (N, 3m): x_des, xd_des, xdd_des
@@ -71,7 +76,7 @@ class ArmMember:
     q0: np.ndarray
     qd0: np.ndarray
     torque_limit: np.ndarray | None  # (n,), the motors' ctrlrange included
-    events: tuple[ArmEvent, ...]
+    events: tuple[PayloadEvent, ...]
     max_error: float
     max_torque: float
     name: str
@@ -103,7 +108,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
     Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
     F, tau, s, null = np.zeros(m), np.zeros(n), np.zeros(m), np.zeros(n)
     terms, te = np.zeros((3, m)), np.zeros(n)
-    ws, lv = np.zeros((7, m, m)), np.zeros((5, m))  # the kernels' scratch
+    ws, lv = np.zeros((7, m, m)), np.zeros((6, m))  # the kernels' scratch
     psi, rate = np.zeros((m, max(1, int(par[:, 6].max())))), np.zeros(state.shape[1])
     for k in range(k0, k1):
         mjc.mj_step1(ma, da)
@@ -158,7 +163,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
             pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
             _jac(mn, dn, jn, pt, tools[b, 3])
             mjc.mj_jacDot(mn, dn, jdn.ctypes.data, 0, pt.ctypes.data, tools[b, 3])
-            AK.posture_vector(par[b], qm[b], qdm[b], Mv)
+            LK.posture_vector(par[b], qm[b], qdm[b], Mv)
             for j in range(n):
                 dj = lay[b, NV, j]
                 for a in range(m):
@@ -185,7 +190,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                     reg[b, 1] = k
                 reg[b, 0] += 1
             r = ref[b, k]
-            AK.arm_law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r[0:m],
+            LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r[0:m],
                             r[m:2 * m], r[2 * m:3 * m], J, Mx, Hx, NT, Mv, h, F, tau, s,
                             terms, null, lv, psi, rate)
             raw_max, finite = 0.0, True
@@ -244,7 +249,7 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
                     full: bool = True, progress: Callable[[int, int], None] | None = None,
                     info: dict[str, object] | None = None) -> list[RunResult]:
     """Run every member for n control steps on ``models`` (``arm_members``); one RunResult
-    per member, as ``simulate_arm`` gives it (``full=False``: only x and tau are recorded,
+    per member, as the readable loop gives it (``full=False``: only x and tau are recorded,
     for metrics: series x, x_des, e, tau)."""
     B, ch = len(members), models.chain
     nj, m = ch.n, ch.m
@@ -252,7 +257,7 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
     packs = []
     for mb in members:
         mb.law.reset()
-        packs.append(AK.pack_arm(mb.law))
+        packs.append(LK.pack(mb.law))
     code = np.array([p[0] for p in packs], dtype=np.int64)
     par = np.zeros((B, max(len(p[1]) for p in packs)))
     nst = [len(p[2]) for p in packs]
@@ -287,7 +292,7 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
                 while pending[b] and _step_of(pending[b][0].t, t) <= k and status[b] == RUNNING:
                     ev = pending[b].pop(0)
                     models.set_payload(b, ev.payload, nominal=ev.update_nominal)
-                    logs[b].append(ev.record(float(t[k]), k))
+                    logs[b].append(event_record(ev, t[k], k))
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
             k = _run(mt._address, dt_._address, mn._address, dn._address, k, max(stop, k + 1),
@@ -341,7 +346,8 @@ def _result(b, mb: ArmMember, t, dt, n, k, nj, m, status, kept, value, full, rec
         series = {key: np.ascontiguousarray(v) for key, v in series.items()}
         terms = {key: np.ascontiguousarray(rec_terms[b, :, i]) for i, key in
                  enumerate(law.term_names)}
-        terms["nullspace"] = np.ascontiguousarray(J[:, 4 * nj:5 * nj])
+        if nj > m:
+            terms["nullspace"] = np.ascontiguousarray(J[:, 4 * nj:5 * nj])
         st_rows = np.ascontiguousarray(rstate[b, :, :len(final_state)])
         sig = rsigma[b, :max(keep, 1)]
         info["sigma_min"] = float(np.nanmin(sig)) if np.isfinite(sig).any() else float("nan")

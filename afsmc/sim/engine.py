@@ -28,11 +28,14 @@ import mujoco
 import numba as nb
 import numpy as np
 
+from afsmc.arm import two_link_kernels as TL
+from afsmc.arm.numpy_math import fma
 from afsmc.arm.params import Payload
 from afsmc.control import kernels as K
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.outcome import (
+    CHUNK,
     LATE_INTERRUPT,
     PayloadEvent,
     assemble_result,
@@ -44,7 +47,6 @@ from afsmc.sim.result import SERIES, RunResult
 
 __all__ = ["CHUNK", "Member", "run_members"]
 
-CHUNK = 4096  # control steps per compiled call (Ctrl-C, progress and events between calls)
 RUNNING, OK = -1, 0
 FAILURES = ("", "non-finite state", "singular", "non-finite torque", "unbounded torque",
             "tracking error")
@@ -74,14 +76,19 @@ class Member:
 
 @nb.njit(cache=True)
 def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtree_com,
-         site_xpos, lay, arr_i, code, par, state, nst, ref, fext, noise, lim, max_error,
+         site_xpos, lay, arr_i, code, npar, par, state, nst, ref, fext, noise, lim, max_error,
          max_torque, status, kept, value, full, rec, terms, rstate, light):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B = code.shape[0]
-    out = np.zeros(7)
-    e = np.zeros(2)
+    e, row = np.zeros(2), np.zeros(16)  # row: where a metrics-only run's record goes
     term = np.zeros((3, 2))
-    scratch = np.zeros((8, K.MAX_RULES))
+    # the law kernel's arguments and scratch (n = m = 2: no null space)
+    q, qd, x, xd = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
+    J, Mx, Hx, none = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.zeros((2, 2))
+    F, tau, s, null, Mv, h = (np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2),
+                              np.zeros(2), np.zeros(2))
+    lv, psi = np.zeros((6, 2)), np.zeros((2, K.MAX_RULES))
+    rate = np.zeros(max(K.MAX_RULES, state.shape[1]))
     for k in range(k0, k1):
         mjc.mj_step1(ma, da)
         running = False
@@ -98,7 +105,7 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                 x1, x2, xd1, xd2 = sens[pa], sens[pa + 2], sens[va], sens[va + 2]
                 r = ref[arr_i[b, 0], k]
                 ex, ey = x1 - r[0], x2 - r[1]
-                rw = rec[b, k] if full else out
+                rw = rec[b, k] if full else row
                 if full:
                     rw[0], rw[1], rw[2], rw[3] = q1, q2, qd1, qd2
                     rw[4], rw[5], rw[6], rw[7] = x1, x2, xd1, xd2
@@ -111,13 +118,21 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                     x1, x2, xd1, xd2 = x1 + w[0], x2 + w[1], xd1 + w[2], xd2 + w[3]
                     q1, q2, qd1, qd2 = q1 + w[4], q2 + w[5], qd1 + w[6], qd2 + w[7]
                 if arr_i[b, 3] == 1:
-                    x1, x2, xd1, xd2 = K.nominal_tip(par[b], q1, q2, qd1, qd2)
-                if not K.law_step(code[b], par[b], state[b], q1, q2, qd1, qd2, x1, x2, xd1,
-                                  xd2, r[0], r[1], r[2], r[3], r[4], r[5], out, term, scratch):
+                    x1, x2, xd1, xd2 = TL.nominal_tip(npar[b], q1, q2, qd1, qd2)
+                det, J[0, 0], J[0, 1], J[1, 0], J[1, 1], Mx[0, 0], Mx[0, 1], Mx[1, 1], \
+                    Hx[0], Hx[1] = TL.task_space_model(npar[b], q1, q2, qd1, qd2)
+                if not abs(det) > npar[b, TL.SINGULAR] * math.hypot(J[0, 0], J[1, 0]) * \
+                        math.hypot(J[0, 1], J[1, 1]):
                     fail = 2
-                    value[b] = out[6]
+                    value[b] = det
                 else:
-                    t1, t2 = out[2], out[3]
+                    Mx[1, 0] = Mx[0, 1]
+                    q[0], q[1], qd[0], qd[1] = q1, q2, qd1, qd2
+                    x[0], x[1], xd[0], xd[1] = x1, x2, xd1, xd2
+                    K.law_step(code[b], par[b], state[b], q, qd, x, xd, r[0:2], r[2:4],
+                               r[4:6], J, Mx, Hx, none, Mv, h, F, tau, s, term, null, lv, psi,
+                               rate)
+                    t1, t2 = tau[0], tau[1]
                     if t1 < -lim[b, 0]:
                         t1 = -lim[b, 0]
                     elif t1 > lim[b, 0]:
@@ -136,16 +151,16 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                         cd = cdof[v0 + j]
                         jx = cd[3] + (cd[1] * o2 - cd[2] * o1)
                         jz = cd[5] + (cd[0] * o1 - cd[1] * o0)
-                        e[j] = K._fma(jz, f[1], jx * f[0])  # jacp[XZ].T @ F_ext
+                        e[j] = fma(jz, f[1], jx * f[0])  # jacp[XZ].T @ F_ext
                     if full:
-                        rw[8], rw[9], rw[10], rw[11] = out[4], out[5], out[0], out[1]
+                        rw[8], rw[9], rw[10], rw[11] = s[0], s[1], F[0], F[1]
                         rw[12], rw[13], rw[14], rw[15] = t1, t2, e[0], e[1]
                         for i in range(3):
                             terms[b, k, i, 0], terms[b, k, i, 1] = term[i, 0], term[i, 1]
                     else:
                         light[k, b, 2], light[k, b, 3] = t1, t2
-                    tau_max = max(abs(out[2]), abs(out[3]))
-                    if not np.isfinite(out[2] + out[3] + out[0] + out[1]):
+                    tau_max = max(abs(tau[0]), abs(tau[1]))
+                    if not np.isfinite(tau[0] + tau[1] + F[0] + F[1]):
                         fail = 3
                     elif tau_max > max_torque[b]:
                         fail = 4
@@ -211,6 +226,9 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
     for m in members:
         m.controller.reset()
     packs = [K.pack(m.controller) for m in members]
+    npar = np.zeros((B, TL.SIZE))
+    for b, m in enumerate(members):
+        TL.pack(npar[b], m.controller.nominal.params, m.controller.nominal.payload)
     code = np.array([p[0] for p in packs], dtype=np.int64)
     par = np.zeros((B, max(len(p[1]) for p in packs)))
     nst = np.array([len(p[2]) for p in packs], dtype=np.int64)
@@ -253,8 +271,7 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
                     ev = pending[b].pop(0)
                     set_payload(b, ev.payload)
                     if ev.update_nominal:
-                        c = members[b].controller
-                        K.pack_nominal(par[b], c.nominal.params, ev.payload, c.lam, c.dt)
+                        TL.pack(npar[b], members[b].controller.nominal.params, ev.payload)
                     logs[b].append(event_record(ev, t[k], k))
                     applied = True
             if applied:
@@ -264,7 +281,7 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
             stop = max(stop, k + 1)
             k = _run(model._address, d._address, k, stop, n, substeps, d.qpos, d.qvel, d.ctrl,
                      d.qfrc_applied, d.sensordata, d.cdof, d.subtree_com, d.site_xpos, lay,
-                     arr_i, code, par, state, nst, ref, fext, noise, lim, max_error,
+                     arr_i, code, npar, par, state, nst, ref, fext, noise, lim, max_error,
                      max_torque, status, kept, value, full, rec, terms, rstate, light)
             if progress is not None:
                 progress(min(k, n), n)

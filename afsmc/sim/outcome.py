@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from afsmc.arm.estimate import Payload3
 from afsmc.arm.params import Payload
 from afsmc.sim.events import is_due
 from afsmc.sim.result import EventRecord, RunResult
@@ -14,8 +15,11 @@ from afsmc.sim.result import EventRecord, RunResult
 #: ``result.info`` key: a Ctrl-C arrived after the run had finished (a compiled chunk returns
 #: before Python raises it; see ``afsmc.sim.engine.run_members``)
 LATE_INTERRUPT = "interrupted_after_finish"
+#: control steps per compiled call of either engine (Ctrl-C, progress and events between)
+CHUNK = 4096
 
 __all__ = [
+    "CHUNK",
     "LATE_INTERRUPT",
     "PayloadEvent",
     "assemble_result",
@@ -35,7 +39,7 @@ class PayloadEvent:
     """
 
     t: float
-    payload: Payload | None
+    payload: Payload | Payload3 | None
     update_nominal: bool = False
 
     @property
@@ -45,12 +49,8 @@ class PayloadEvent:
     def describe(self) -> str:
         if self.payload is None:
             return "release payload"
-        p = self.payload
-        return (
-            f"grasp payload m = {p.mass:g} kg, contact point offset "
-            f"({p.offset[0]:g}, {p.offset[1]:g}) m from the link-2 tip"
-            + (" (nominal model updated)" if self.update_nominal else "")
-        )
+        return (f"grasp {self.payload.describe()}"
+                + (" (nominal model updated)" if self.update_nominal else ""))
 
 
 def due(ev: PayloadEvent, t_k: float) -> bool:

@@ -16,25 +16,29 @@ the analytic model; ``afsmc bench`` times a bare ``mj_step`` on a plant's model.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import mujoco
 import numpy as np
 
+from afsmc.arm import chain, estimate
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
 from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec, exact_xml
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
-__all__ = ["BACKENDS", "AnalyticPlant", "MujocoPlant", "Observation", "Plant", "make_plant"]
+if TYPE_CHECKING:
+    from afsmc.arm.chain import ArmSource
+    from afsmc.arm.estimate import Payload3
+
+__all__ = ["BACKENDS", "AnalyticPlant", "MjcfPlant", "MujocoPlant", "Observation", "Plant",
+           "make_plant"]
 
 XZ = slice(0, 3, 2)  # world x, z (of a 3-vector) are the task-space x, y
 
 
-@dataclass(frozen=True, slots=True)
-class Observation:
-    """Joint state q (rad), qd (rad/s) and tip sensor x (m), xd (m/s), each shape (2,)."""
+class Observation(NamedTuple):
+    """Joint state q (rad), qd (rad/s) (n,) and tool sensor x (m), xd (m/s) (m,)."""
 
     q: np.ndarray
     qd: np.ndarray
@@ -134,6 +138,63 @@ class MujocoPlant:
 
     def set_payload(self, payload: Payload | None) -> None:
         apply_payload(self.model, self.data, self.true_params, payload)
+        self.payload = payload
+
+
+class MjcfPlant:
+    """Any arm in MuJoCo: ``source``'s MJCF (a shipped arm or a file) with ``payload`` at the
+    tool, its tool point measured as J_true qd; n joints, m task axes."""
+
+    def __init__(self, source: ArmSource, *, timestep: float,
+                 payload: Payload3 | None = None) -> None:
+        self.source = source
+        self.payload = payload
+        self.spec = estimate.arm_spec(source, payload=payload, timestep=timestep)
+        try:
+            self.model = self.spec.compile()
+        except ValueError as exc:
+            raise chain.ArmError(f"{source.mjcf}: MuJoCo cannot compile it: "
+                                 f"{' '.join(str(exc).split())}") from None
+        self.chain = chain.Chain.of(self.model, source.tool, source.joints,
+                                    where=str(source.mjcf))
+        self.data = mujoco.MjData(self.model)
+        self.timestep = float(self.model.opt.timestep)
+        ch, m = self.chain, self.model
+        #: |tau| the motors can apply (N m): gear x ctrlrange where the file limits ctrl
+        self.ctrl_limit = np.where(m.actuator_ctrllimited[ch.actuator].astype(bool),
+                                   np.abs(ch.gear) * np.abs(m.actuator_ctrlrange[ch.actuator]).min(
+                                       axis=1), np.inf)
+
+    @property
+    def model_xml(self) -> str:
+        """The model as compiled at the start (payload held from t = 0), full precision."""
+        return exact_xml(self.spec)
+
+    def reset(self, q: np.ndarray, qd: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[self.chain.qpos], self.data.qvel[self.chain.dof] = q, qd
+        mujoco.mj_forward(self.model, self.data)
+
+    def observe(self) -> Observation:
+        """q, qd (n,), the tool point x (m,) and its velocity J qd (m,)."""
+        d, ch = self.data, self.chain
+        qd = d.qvel[ch.dof].copy()
+        return Observation(d.qpos[ch.qpos].copy(), qd, ch.tool_position(d),
+                           ch.jacobian(self.model, d) @ qd)
+
+    def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:
+        """J_true^T F_ext (N m) for a force F_ext (N, task axes) at the tool point."""
+        return self.chain.jacobian(self.model, self.data).T @ F_ext
+
+    def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
+        d, ch = self.data, self.chain
+        d.ctrl[ch.actuator] = tau / ch.gear
+        d.qfrc_applied[ch.dof] = tau_ext
+        mujoco.mj_step(self.model, d)
+        mujoco.mj_forward(self.model, d)  # positions and Jacobians at the new state
+
+    def set_payload(self, payload: Payload3 | None) -> None:
+        estimate.place_payload(self.model, self.data, self.chain.tool, payload)
         self.payload = payload
 
 

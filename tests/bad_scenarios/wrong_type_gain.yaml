@@ -1,2 +1,2 @@
 name: x
-controller: {type: smc, K: 170}
+controller: {type: smc, K: "170"}

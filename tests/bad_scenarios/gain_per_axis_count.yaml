@@ -1,0 +1,2 @@
+name: x
+controller: {type: smc, K: [1, 2, 3]}
