@@ -61,18 +61,69 @@ def test_task_space_kernel_equals_numpys_algebra_including_the_pseudo_inverse(m,
         assert abs(sigma - s_np[-1]) <= 1e-11 * s_np[0]
 
 
-@pytest.mark.parametrize("law_name", LAWS)
+#: each law's gains, as its ``configure`` takes them
+GAINS = {"smc19": ("K",), "smc36": ("K", "beta"), "smc_boundary": ("K", "beta", "phi"),
+         "fsmc": ("K", "beta", "half_width"), "afsmc61": ("beta", "rules", "delta", "eta0"),
+         "afsmc80": ("beta", "rules", "delta", "eta0", "Gamma", "gamma_mode", "gamma_width"),
+         "shahnazi": ("beta", "rules", "delta", "eta0", "delta_c", "delta_w", "kP0", "kI0",
+                      "gamma_p", "gamma_i", "zeta_min"),
+         "computed_torque": ("Kp", "Kd"), "super_twisting": ("k1", "k2", "beta")}
+
+
+def _per_axis_law(law, mode: str = "sign"):
+    """The same law with every per-axis gain and rule base different on each axis (so that a
+    kernel reading another axis's gain, or another law's slot, gives other numbers) and a
+    coupled, non-diagonal beta."""
+    from afsmc.control.fuzzy import RuleBase
+
+    m = law.m
+    k = np.linspace(0.7, 1.3, m)
+    gains = {}
+    for name in GAINS[law.name]:
+        if name == "beta":
+            b = np.diag(law.beta.diagonal() * k)
+            gains[name] = b + 0.1 * b[0, 0] * (np.ones((m, m)) - np.eye(m))
+        elif name == "rules":
+            r = law.rules if hasattr(law, "rules") else RuleBase(
+                law._init[law.m * law.M:2 * law.m * law.M].reshape(m, law.M),
+                law._init[2 * law.m * law.M:3 * law.m * law.M].reshape(m, law.M), law.terms)
+            gains[name] = RuleBase(r.centres * k[:, None], r.widths * k[:, None], r.terms)
+        elif name == "eta0":
+            eta0 = law._eta0 if hasattr(law, "_eta0") else law._init[:m * law.M].reshape(m, -1)
+            gains[name] = eta0 * k[::-1, None]
+        elif name in ("kP0", "kI0"):
+            gains[name] = 5.0 * k
+        elif name == "gamma_mode":
+            gains[name] = mode
+        elif name in ("half_width", "gamma_width", "zeta_min"):
+            gains[name] = getattr(law, name)
+        else:
+            gains[name] = getattr(law, name) * k
+    return type(law)(nominal=law.nominal, lam=law.lam * k[::-1], dt=law.dt,
+                     posture=law.posture, kp=law.kp, kd=law.kd, **gains)
+
+
+#: how far the measurement is from the reference: s ~ 30-100 x this, inside each boundary
+#: layer and rule base, between them, and far outside
+ERROR_SCALES = (1e-4, 1e-3, 3e-3, 1.0)
+
+
+@pytest.mark.parametrize("law_name", [*LAWS, "afsmc80_tanh"])
 @pytest.mark.parametrize("arm", ["puma_circle", "three_link_circle"])
 def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
-    scn = _scenario(arm, controller={"type": law_name}, duration=0.1)
+    name = law_name.removesuffix("_tanh")
+    scn = _scenario(arm, controller={"type": name}, duration=0.1)
     setup = build_arm(scn)
-    law, nominal, ch = setup.law, setup.nominal, setup.plant.chain
+    nominal, ch = setup.nominal, setup.plant.chain
+    law = _per_axis_law(setup.law, "tanh" if law_name.endswith("_tanh") else "sign")
     rng = np.random.default_rng(len(law_name))
-    for _ in range(5):
+    for i in range(8):
         q = setup.q0 + 0.1 * rng.standard_normal(ch.n)
         qd = rng.standard_normal(ch.n)
-        x, xd = rng.standard_normal(ch.m), rng.standard_normal(ch.m)
         ref = 0.1 * rng.standard_normal(3 * ch.m)
+        scale = ERROR_SCALES[i % len(ERROR_SCALES)]
+        x = ref[:ch.m] + scale * rng.standard_normal(ch.m)
+        xd = ref[ch.m:2 * ch.m] + scale * rng.standard_normal(ch.m)
         law.state = law.state + 0.5 * rng.standard_normal(law.state.size)
         code, par, st = LK.pack(law)
         tm = nominal.at(q, qd)

@@ -79,14 +79,17 @@ def test_the_dt_study_on_an_arm_runs_every_paper_law_on_it_and_judges_the_claims
     assert len(periods) == 2 and not any("n/a" in line for line in periods)
 
 
-def test_the_battery_on_an_arm_runs_the_effects_it_has_and_says_which_it_skips(battery_dir):
+def test_the_battery_on_an_arm_runs_every_effect_it_has_and_says_which_it_skips(battery_dir):
     rows = _rows(battery_dir / "battery" / "scorecard.csv")
     on_arm = {e.name for e in effects_on("three_link")}
-    assert on_arm == {"torque_limit", "sensor_noise", "payload"}
+    assert on_arm == {e.name for e in EFFECTS} - {"links"}  # every effect but point masses
     assert {r["effect"] for r in rows} == on_arm | {"none"}
-    assert all(r["status"] == "ok" for r in rows)
     by = {(r["effect"], r["severity"]): r for r in rows}
+    assert all(by[(e, "1")]["status"] == "ok" for e in on_arm)  # the mildest level of each
     base = by[("none", "0")]
+    assert float(by[("joint_damping", "2")]["error"]) > 2 * float(base["error"])  # 100 N m s
+    late = by[("control_delay", "2")]  # 16 periods: 8 ms late on a 0.5 ms loop
+    assert late["status"] == "failed" or float(late["error"]) > 10 * float(base["error"])
     assert float(by[("torque_limit", "2")]["error"]) > 2 * float(base["error"])  # 50 N m
     assert float(by[("payload", "2")]["error"]) > 2 * float(base["error"])  # 8 kg
     assert float(by[("sensor_noise", "2")]["chattering"]) > 10 * float(base["chattering"])
@@ -97,7 +100,7 @@ def test_the_battery_on_an_arm_runs_the_effects_it_has_and_says_which_it_skips(b
     for e in EFFECTS:
         if e.name not in on_arm:
             assert f"| {e.name} | " in skipped and f" | {e.not_on_arm} |" in skipped
-    assert "3 effects of the 10" in text
+    assert "9 effects of the 10" in text
 
 
 def test_tuning_on_an_arm_searches_its_arm_spec_on_drawn_variants_and_writes_runnable_files(

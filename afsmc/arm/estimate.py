@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from afsmc.arm.chain import ArmError, ArmSource
+from afsmc.arm.params import PlantEffects
 
 __all__ = ["PAYLOAD_BODY", "POINT_INERTIA", "Misestimate", "Payload3", "arm_spec",
            "explicit_inertials", "place_payload", "set_payload"]
@@ -99,6 +100,17 @@ def _triangle(inertia: np.ndarray) -> np.ndarray:
     an ulp above the sum of the other two, which MuJoCo refuses."""
     a, b, c = (float(v) for v in inertia)
     return np.array([min(a, b + c), min(b, a + c), min(c, a + b)])
+
+
+def add_joint_effects(spec: mujoco.MjSpec, joints: tuple[str, ...], effects: PlantEffects
+                      ) -> None:
+    """Add the true arm's joint effects (one value per driven joint, in ``joints``' order) to
+    what the file declares: viscous damping, friction loss and armature."""
+    for i, name in enumerate(joints):
+        joint = spec.joint(name)
+        joint.damping = [float(joint.damping[0]) + effects.joint_damping[i], 0.0, 0.0]
+        joint.frictionloss = float(joint.frictionloss) + effects.joint_friction[i]
+        joint.armature = float(joint.armature) + effects.armature[i]
 
 
 def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,

@@ -110,17 +110,17 @@ class PlantEffects:
     m L^2 / 12 about it). The default is the paper's arm, with nothing added.
     """
 
-    joint_damping: tuple[float, float] = (0.0, 0.0)
-    joint_friction: tuple[float, float] = (0.0, 0.0)
-    armature: tuple[float, float] = (0.0, 0.0)
+    joint_damping: tuple[float, ...] = (0.0, 0.0)
+    joint_friction: tuple[float, ...] = (0.0, 0.0)
+    armature: tuple[float, ...] = (0.0, 0.0)
     links: str = "point"
 
     def __post_init__(self) -> None:
         for name in ("joint_damping", "joint_friction", "armature"):
             values = getattr(self, name)
-            if len(values) != 2 or not all(math.isfinite(v) and v >= 0 for v in values):
-                raise InvalidParameter(name, "must be two finite numbers >= 0, one per joint")
-            object.__setattr__(self, name, (float(values[0]), float(values[1])))
+            if len(values) < 1 or not all(math.isfinite(v) and v >= 0 for v in values):
+                raise InvalidParameter(name, "must be finite numbers >= 0, one per joint")
+            object.__setattr__(self, name, tuple(float(v) for v in values))
         if self.links not in LINK_MODELS:
             raise InvalidParameter("links", f"must be one of {', '.join(LINK_MODELS)}")
 

@@ -107,6 +107,13 @@ class NominalArm:
 
         place_payload(self.model, self.data, self.chain.tool, payload)
 
+    def tip(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The tool point and its velocity J_hat qd by the nominal kinematics (nominal_fk)."""
+        m, d, ch = self.model, self.data, self.chain
+        d.qpos[ch.qpos], d.qvel[ch.dof] = q, qd
+        mujoco.mj_forward(m, d)
+        return ch.tool_position(d), ch.jacobian(m, d) @ np.asarray(qd, dtype=float)
+
     def at(self, q: np.ndarray, qd: np.ndarray) -> TaskModel:
         m, d, ch = self.model, self.data, self.chain
         d.qpos[ch.qpos], d.qvel[ch.dof] = q, qd

@@ -17,6 +17,7 @@ import numpy as np
 
 from afsmc.arm.chain import Chain, arm_source
 from afsmc.arm.estimate import Misestimate, Payload3, arm_spec
+from afsmc.arm.params import PlantEffects
 from afsmc.arm.reach import ReachError, check_reach, inverse_kinematics
 from afsmc.arm.task_model import NominalArm
 from afsmc.control.base import TaskSpaceController
@@ -28,6 +29,7 @@ from afsmc.sim.arm_compiled import (
     simulate_arm_batch,
     simulate_arm_compiled,
 )
+from afsmc.sim.disturbances import Constant, Disturbance, Sine, Step, WhiteNoise, total_disturbance
 from afsmc.sim.loop import python_loop
 from afsmc.sim.outcome import PayloadEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
@@ -57,6 +59,22 @@ class ArmSetup:
     info: dict[str, Any] = field(default_factory=dict)
     sensor_noise: tuple[np.ndarray, ...] | None = None
     nominal_spec: Any = None  # the MjSpec of the nominal model (a batch attaches copies)
+    substeps: int = 1
+    control_delay: int = 0
+    quantization: tuple[float, float] = (0.0, 0.0)
+    feedback: str = "sensor"
+
+    def readable_only(self) -> str | None:
+        """The effects only the readable loop has (None: the compiled engine runs them)."""
+        if self.substeps != 1:
+            return "plant.substeps: the compiled arm engine steps once per control period"
+        if self.control_delay:
+            return "plant.control_delay: the compiled arm engine applies each torque at once"
+        if any(self.quantization):
+            return "noise.quantization: the compiled arm engine does not quantize"
+        if self.feedback != "sensor":
+            return "controller.feedback: the compiled arm engine reads the tool sensor"
+        return None
 
 
 def _payload(spec) -> Payload3 | None:
@@ -93,17 +111,40 @@ def _trajectory(scn: ArmScenario, m: int) -> Trajectory:
     return HoldPoint(tuple(_vector(tr.point, m, "trajectory.point")))
 
 
-def _disturbance(scn: ArmScenario, t: np.ndarray, m: int) -> np.ndarray:
+def _disturbance(scn: ArmScenario, t: np.ndarray, m: int, rng: np.random.Generator
+                 ) -> np.ndarray:
     """F_ext (N, m) = -T_dX, the paper's convention: T_dX acts on the plant as -T_dX."""
-    T = np.zeros((len(t), m))
+    terms: list[Disturbance] = []
     for i, d in enumerate(scn.disturbance):
         where = f"disturbance.{i}"
         if d.type == "sine":
-            amp = _vector(d.amplitude, m, f"{where}.amplitude")
-            T += amp * np.sin(d.omega * t + d.phase)[:, None]
+            amp = tuple(_vector(d.amplitude, m, f"{where}.amplitude"))
+            terms.append(Sine(amp, d.omega, d.phase))
+        elif d.type == "step":
+            terms.append(Step(tuple(_vector(d.value, m, f"{where}.value")), d.t0))
+        elif d.type == "noise":
+            terms.append(WhiteNoise(tuple(_vector(d.sigma, m, f"{where}.sigma"))))
         else:
-            T += _vector(d.value, m, f"{where}.value")
-    return -T
+            terms.append(Constant(tuple(_vector(d.value, m, f"{where}.value"))))
+    return -total_disturbance(terms, t, rng, m)
+
+
+def _per_joint(value, n: int, where: str) -> tuple[float, ...]:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)) if np.ndim(value) == 0 else \
+        np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise UserError(f"{where}: give one number or {n} (one per joint)")
+    return tuple(float(v) for v in arr)
+
+
+def _effects(scn: ArmScenario, n: int) -> PlantEffects | None:
+    p = scn.plant
+    effects = PlantEffects(joint_damping=_per_joint(p.joint_damping, n, "plant.joint_damping"),
+                           joint_friction=_per_joint(p.joint_friction, n,
+                                                     "plant.joint_friction"),
+                           armature=_per_joint(p.armature, n, "plant.armature"))
+    return None if not any(effects.joint_damping + effects.joint_friction + effects.armature) \
+        else effects
 
 
 def build_arm(scn: ArmScenario) -> ArmSetup:
@@ -111,9 +152,13 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     arm = scn.plant.arm
     source = arm_source(arm if isinstance(arm, str) else arm.model_dump())
     payload0 = _payload(scn.plant.payload)
-    plant = MjcfPlant(source, timestep=scn.dt, payload=payload0)
+    substeps = scn.plant.substeps
+    plant = MjcfPlant(source, timestep=scn.dt / substeps, payload=payload0)
     ch = plant.chain
-    if abs(plant.timestep - scn.dt) > 1e-15:
+    effects = _effects(scn, ch.n)
+    if effects is not None:
+        plant = MjcfPlant(source, timestep=scn.dt / substeps, payload=payload0, effects=effects)
+    if abs(plant.timestep - scn.dt / substeps) > 1e-15:
         raise UserError(f"dt: {scn.dt:g} s is not the model's time step")
     est = scn.nominal
     misestimate = Misestimate(
@@ -160,19 +205,24 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
                                                        "offset": list(payload0.offset)},
             "adaptive_parameters": law.adaptive_parameters,
             "fuzzy_rules": law.fuzzy_rules}
-    return ArmSetup(plant, law, nominal, trajectory, q0, qd0, _disturbance(scn, t, ch.m),
+    rng = np.random.default_rng(scn.seed)  # the disturbance's draws, then the sensor noise's
+    F_ext = _disturbance(scn, t, ch.m, rng)
+    q = scn.noise.quantization
+    return ArmSetup(plant, law, nominal, trajectory, q0, qd0, F_ext,
                     events, None if limit is None else np.broadcast_to(
                         np.asarray(limit, dtype=float), (ch.n,)).copy(), info,
-                    _noise(scn, n, ch.m, ch.n), nominal_spec)
+                    _noise(scn, n, ch.m, ch.n, rng), nominal_spec, substeps,
+                    scn.plant.control_delay, (q.joint_position, q.tip_position),
+                    scn.controller.feedback)
 
 
-def _noise(scn: ArmScenario, n: int, m: int, joints: int) -> tuple[np.ndarray, ...] | None:
+def _noise(scn: ArmScenario, n: int, m: int, joints: int, rng: np.random.Generator
+           ) -> tuple[np.ndarray, ...] | None:
     """(x, xd, q, qd) measurement noise per control step, seeded; None when all sigmas are 0."""
     sd = scn.noise
     sigmas = (sd.tip_position, sd.tip_velocity, sd.joint_position, sd.joint_velocity)
     if not any(sigmas):
         return None
-    rng = np.random.default_rng(scn.seed)
     return tuple(sigma * rng.standard_normal((n, width))
                  for sigma, width in zip(sigmas, (m, m, joints, joints), strict=True))
 
@@ -211,8 +261,8 @@ def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResu
     if engine not in ARM_ENGINES:
         raise ValueError(f"engine must be one of {ARM_ENGINES}")
     s = arm_preflight(scn)
-    reason = None if engine == "readable" else arm_engine_support(law=s.law,
-                                                                  model=s.plant.model)
+    reason = None if engine == "readable" else (
+        s.readable_only() or arm_engine_support(law=s.law, model=s.plant.model))
     if engine == "compiled" and reason is not None:
         raise UserError(f"engine compiled: {reason}")
     if engine == "readable" or reason is not None:
@@ -234,10 +284,13 @@ def readable_run(s: ArmSetup, scn: ArmScenario, *, progress=None) -> RunResult:
     plant, ch = s.plant, s.plant.chain
     limit = plant.ctrl_limit if s.torque_limit is None else np.minimum(s.torque_limit,
                                                                        plant.ctrl_limit)
+    q_step, x_step = s.quantization
     result = python_loop(plant=plant, controller=s.law, trajectory=s.trajectory,
                          duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, T_dX=-s.F_ext,
-                         sensor_noise=s.sensor_noise, torque_limit=limit, events=s.events,
-                         max_error=scn.max_error, name=scn.name, progress=progress)
+                         sensor_noise=s.sensor_noise, substeps=s.substeps, torque_limit=limit,
+                         feedback=s.feedback, events=s.events, max_error=scn.max_error,
+                         control_delay=s.control_delay, quantization=(q_step, x_step),
+                         name=scn.name, progress=progress)
     result.info.update(engine="arm", arm_engine="readable", arm=plant.source.name,
                        joints=ch.joints, task_axes=ch.axes)
     return result
@@ -262,4 +315,5 @@ def arm_run_of(scn: ArmScenario) -> tuple[ArmSetup, ArmRun]:
                      nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
                      duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
                      events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-                     name=scn.name, sensor_noise=s.sensor_noise)
+                     name=scn.name, sensor_noise=s.sensor_noise,
+                     readable_only=s.readable_only())

@@ -16,7 +16,14 @@ from pydantic import Field, SerializeAsAny, model_validator
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.registry import Imports, resolve_law
 from afsmc.control.spec import Finite, LawSpec, NonNeg, Pos, Strict
-from afsmc.scenario.schema import Log, Scenario, law_model, validate_scenario, validated_law
+from afsmc.scenario.schema import (
+    Log,
+    Quantization,
+    Scenario,
+    law_model,
+    validate_scenario,
+    validated_law,
+)
 
 __all__ = ["AnyScenario", "ArmScenario", "arm_law_of", "arm_scenario_model", "is_arm_scenario",
            "paper_arm_only", "validate_any", "validate_arm_scenario"]
@@ -55,12 +62,21 @@ class ArmEventSpec(Strict):
 
 class ArmPlant(Strict):
     """The true arm: ``arm`` (a shipped name or {mjcf, tool, joints}), ``payload`` held from
-    t = 0, ``events``, ``torque_limit`` (N m, one or n numbers)."""
+    t = 0, ``events``, ``torque_limit`` (N m, one or n numbers), ``substeps`` physics steps per
+    control period, ``control_delay`` (whole control periods), and the effects the
+    controller's model never contains, added to what the file declares per joint (one number or
+    n): viscous ``joint_damping`` (N m s/rad), ``joint_friction`` (N m, MuJoCo's frictionloss)
+    and ``armature`` (kg m^2, rotor inertia)."""
 
     arm: str | ArmFile
     payload: Payload3Spec | None = None
     events: list[ArmEventSpec] = []
     torque_limit: Pos | list[Pos] | None = None
+    substeps: Annotated[int, Field(ge=1, le=1000)] = 1
+    control_delay: Annotated[int, Field(ge=0, le=1000)] = 0
+    joint_damping: NonNeg | list[NonNeg] = 0.0
+    joint_friction: NonNeg | list[NonNeg] = 0.0
+    armature: NonNeg | list[NonNeg] = 0.0
 
 
 class BodyEstimate(Strict):
@@ -139,7 +155,19 @@ class ArmConstant(Strict):
     value: Vec
 
 
-ArmDisturbance = Annotated[ArmSine | ArmConstant, Field(discriminator="type")]
+class ArmStep(Strict):
+    type: Literal["step"]
+    value: Vec
+    t0: NonNeg
+
+
+class ArmNoiseDisturbance(Strict):
+    type: Literal["noise"]
+    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=3)]
+
+
+ArmDisturbance = Annotated[ArmSine | ArmConstant | ArmStep | ArmNoiseDisturbance,
+                           Field(discriminator="type")]
 
 
 class ArmNoise(Strict):
@@ -151,6 +179,7 @@ class ArmNoise(Strict):
     tip_velocity: NonNeg = 0.0
     joint_position: NonNeg = 0.0
     joint_velocity: NonNeg = 0.0
+    quantization: Quantization = Quantization()
 
 
 class ArmScenario(Strict):

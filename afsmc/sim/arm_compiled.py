@@ -108,12 +108,13 @@ class ArmRun:
     max_torque: float = 1e5
     name: str = "run"
     sensor_noise: tuple[np.ndarray, ...] | None = None
+    readable_only: str | None = None  # an effect only the readable loop has: it runs alone
 
 
 def arm_batch_key(run: ArmRun) -> tuple | None:
     """Runs with the same key can share a batch; None: this run goes alone."""
     model = run.plant.model
-    if arm_engine_support(law=run.law, model=model) or batchable(model):
+    if run.readable_only or arm_engine_support(law=run.law, model=model) or batchable(model):
         return None
     ch = run.plant.chain
     return (str(run.plant.source.mjcf), ch.tool, ch.joints, round(run.duration / run.dt) + 1,

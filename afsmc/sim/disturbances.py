@@ -2,8 +2,8 @@
 
 In M_x Xdd + V_x + G_x + T_dX = F the disturbance enters on the model side, so the plant
 receives the external tip force F_ext = -T_dX (docs/paper.md). Each term is evaluated on the whole
-time grid before the run (``T_dX(ts, rng)``, shape (N, 2)), so a run is deterministic given
-its seed and the loop does no random draws.
+time grid before the run (``T_dX(ts, rng)``, shape (N, m), one column per task axis), so a run
+is deterministic given its seed and the loop does no random draws.
 """
 
 from __future__ import annotations
@@ -27,14 +27,14 @@ __all__ = [
 class Disturbance(ABC):
     @abstractmethod
     def T_dX(self, ts: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """T_dX at times ``ts`` (N,), shape (N, 2), in N."""
+        """T_dX at times ``ts`` (N,), shape (N, m), in N."""
 
 
 @dataclass(frozen=True)
 class Sine(Disturbance):
     """T_dX = amplitude sin(omega t + phase); the paper's is 5 sin(t) on both axes."""
 
-    amplitude: tuple[float, float] = (5.0, 5.0)
+    amplitude: tuple[float, ...] = (5.0, 5.0)
     omega: float = 1.0
     phase: float = 0.0
 
@@ -46,7 +46,7 @@ class Sine(Disturbance):
 class Step(Disturbance):
     """T_dX = value for t >= t0, 0 before."""
 
-    value: tuple[float, float]
+    value: tuple[float, ...]
     t0: float
 
     def T_dX(self, ts, rng):
@@ -55,7 +55,7 @@ class Step(Disturbance):
 
 @dataclass(frozen=True)
 class Constant(Disturbance):
-    value: tuple[float, float]
+    value: tuple[float, ...]
 
     def T_dX(self, ts, rng):
         return np.tile(np.asarray(self.value, dtype=float), (len(ts), 1))
@@ -65,17 +65,18 @@ class Constant(Disturbance):
 class WhiteNoise(Disturbance):
     """Gaussian noise of standard deviation ``sigma`` (N) per axis, drawn once per control step."""
 
-    sigma: tuple[float, float]
+    sigma: tuple[float, ...]
 
     def T_dX(self, ts, rng):
-        return rng.normal(0.0, 1.0, (len(ts), 2)) * np.asarray(self.sigma, dtype=float)
+        sigma = np.asarray(self.sigma, dtype=float)
+        return rng.normal(0.0, 1.0, (len(ts), len(sigma))) * sigma
 
 
 def total_disturbance(
-    terms: list[Disturbance], ts: np.ndarray, rng: np.random.Generator
+    terms: list[Disturbance], ts: np.ndarray, rng: np.random.Generator, m: int = 2
 ) -> np.ndarray:
-    """Sum of the terms' T_dX on the grid ``ts``, shape (N, 2)."""
-    out = np.zeros((len(ts), 2))
+    """Sum of the terms' T_dX on the grid ``ts``, shape (N, m)."""
+    out = np.zeros((len(ts), m))
     for term in terms:
         out += term.T_dX(ts, rng)
     return out

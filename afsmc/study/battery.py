@@ -56,9 +56,6 @@ def _both(key: str) -> Callable[[Any], dict[str, Any]]:
     return lambda v: {key: [v, v]}
 
 
-NO_KNOB = "the arm schema has no such knob: the MJCF's own joints are the arm's"
-
-
 def _sensor_noise(v: Any) -> dict[str, Any]:
     return {"noise.tip_position": v, "noise.joint_position": v,
             "noise.tip_velocity": 100.0 * v, "noise.joint_velocity": 100.0 * v}
@@ -70,11 +67,15 @@ def _payload(v: Any) -> dict[str, Any]:
 
 EFFECTS = (
     Effect("joint_damping", "N m s/rad", (1.0, 3.0, 10.0, 30.0, 100.0),
-           _both("plant.joint_damping"), "viscous damping on both joints", not_on_arm=NO_KNOB),
+           _both("plant.joint_damping"), "viscous damping on both joints",
+           on_arm=lambda v: {"plant.joint_damping": v},
+           what_on_arm="viscous damping on every joint, added to the file's"),
     Effect("joint_friction", "N m", (0.3, 1.0, 3.0, 10.0, 30.0), _both("plant.joint_friction"),
-           "MuJoCo friction loss on both joints", not_on_arm=NO_KNOB),
+           "MuJoCo friction loss on both joints", on_arm=lambda v: {"plant.joint_friction": v},
+           what_on_arm="MuJoCo friction loss on every joint, added to the file's"),
     Effect("armature", "kg m^2", (0.01, 0.03, 0.1, 0.3, 1.0), _both("plant.armature"),
-           "rotor inertia on both joints", not_on_arm=NO_KNOB),
+           "rotor inertia on both joints", on_arm=lambda v: {"plant.armature": v},
+           what_on_arm="rotor inertia on every joint, added to the file's"),
     Effect("links", "", ("rod",), lambda v: {"plant.links": v},
            "uniform rods instead of point masses (one level: the schema's point | rod)",
            not_on_arm="the paper arm's two point masses: an MJCF has its own bodies"),
@@ -83,12 +84,12 @@ EFFECTS = (
            on_arm=lambda v: {"plant.torque_limit": v},
            what_on_arm="actuator saturation on every joint"),
     Effect("control_delay", "periods", (1, 2, 4, 8, 16), lambda v: {"plant.control_delay": v},
-           "torque applied whole control periods late", not_on_arm=NO_KNOB),
+           "torque applied whole control periods late",
+           on_arm=lambda v: {"plant.control_delay": v}),
     Effect("control_period", "physics steps", (2, 4, 8, 16),
            lambda v: {"dt": PHYSICS_STEP * v, "plant.substeps": v},
            "control period = level x the 0.5 ms physics step (zero-order hold)",
-           not_on_arm="an arm's control period is its model's time step (the dt study varies "
-           "both)"),
+           on_arm=lambda v: {"dt": PHYSICS_STEP * v, "plant.substeps": v}),
     Effect("sensor_noise", "m, rad", (1e-6, 1e-5, 1e-4, 1e-3), _sensor_noise,
            "Gaussian sigma = level on positions (m, rad), 100 x level on velocities (per s)",
            on_arm=_sensor_noise),
@@ -96,7 +97,8 @@ EFFECTS = (
            lambda v: {"noise.quantization.joint_position": v,
                       "noise.quantization.tip_position": v},
            "encoder resolution = level rad, tip sensor resolution = level m",
-           not_on_arm="the arm schema's noise has no quantization"),
+           on_arm=lambda v: {"noise.quantization.joint_position": v,
+                             "noise.quantization.tip_position": v}),
     Effect("payload", "kg", (0.5, 1.0, 2.0, 4.0, 8.0), _payload,
            "an unknown point mass at the tip", on_arm=_payload,
            what_on_arm="an unknown point mass at the tool (the scenario's payload offset)"),
