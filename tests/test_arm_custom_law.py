@@ -151,3 +151,18 @@ def test_afsmc_laws_says_each_law_runs_on_every_arm(law_dir, capsys):
     assert main(["laws", "--arm", ARM_LAW]) == 0
     out = capsys.readouterr().out
     assert "initial switching gain" in out and "on the paper's arm  " not in out
+
+
+def test_a_users_law_is_studied_on_the_puma_as_on_the_paper_arm(law_dir, monkeypatch):
+    import csv
+
+    from afsmc.study import suite
+    from afsmc.study.dt import DtConfig
+
+    monkeypatch.setattr(suite, "QUICK_DT", DtConfig(periods=(1e-3, 5e-4), duration=0.1))
+    out = law_dir / "study"
+    assert main(["study", "dt", "--arm", "puma560", "--laws", ARM_LAW, "--quick", "--workers",
+                 "0", "--quiet", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "dt" / "dt.csv").open()))
+    assert {r["law"] for r in rows} == {ARM_LAW} and len(rows) == 2
+    assert all(r["status"] == "ok" for r in rows)

@@ -260,3 +260,13 @@ def test_the_issues_example_runs_as_written_starting_on_its_path(tmp_path):
     assert main(["run", str(_write(tmp_path, raw)), "--out", str(out), "--quiet"]) == 0
     r = mcaplog.read(out).result
     assert np.linalg.norm(r.e[0]) < 1e-9 and np.linalg.norm(r.e, axis=1).max() < 2e-3
+
+
+def test_the_run_summary_shows_every_task_axis_and_every_joint(tmp_path, capsys):
+    assert main(["run", "arms/puma_circle", "--set", "duration=0.1",
+                 "--out", str(tmp_path / "p.mcap")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    axes = next(line for line in lines if line.startswith("task axis"))
+    joints = next(line for line in lines if line.startswith("joint "))
+    assert axes.split()[2:] == ["x", "y", "z"]
+    assert joints.split()[1:] == ["1", "2", "3", "4", "5", "6"]

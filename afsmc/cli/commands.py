@@ -108,6 +108,19 @@ def _install_sigterm() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+def _axes(m: dict[str, float]) -> list[str]:
+    """The task axes a metrics row has (x, y, and z on a spatial arm)."""
+    return [a for a in ("x", "y", "z") if f"max_abs_e_{a}" in m]
+
+
+def _joints(m: dict[str, float]) -> list[int]:
+    """The joints a metrics row has (1 .. n)."""
+    n = 1
+    while f"max_abs_tau_{n + 1}" in m:
+        n += 1
+    return list(range(1, n + 1))
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.log import serve_run
     from afsmc.log.logged_run import default_log_path, run_and_log
@@ -131,17 +144,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"{scn.name}: {r.controller} on {r.info.get('backend')}, {r.steps} steps of "
               f"{r.dt * 1e3:g} ms, status {r.status}" + (f" ({r.message})" if r.message else ""))
         if m:
-            print(text_table(["metric", "x / joint 1", "y / joint 2"], [
-                [f"max |e| after t = {m['t_transient']:g} s (m)", m["max_abs_e_x"],
-                 m["max_abs_e_y"]],
-                ["rms e after the transient (m)", m["rms_e_x"], m["rms_e_y"]],
-                ["max |tau| (N m)", m["max_abs_tau_1"], m["max_abs_tau_2"]],
-                ["chattering C_j, mean |dtau_j| per step (N m)", m["chattering_1"],
-                 m["chattering_2"]],
-            ]))
-            if "max_e" in m:  # any arm: every axis and joint are in the log's metrics
-                print(f"max |e| (Euclidean, {len(r.x[0])} axes) after the transient: "
-                      f"{m['max_e']:.3g} m; max |tau| over {len(r.tau[0])} joints: "
+            axes, joints = _axes(m), _joints(m)
+            print(text_table(["task axis", *axes], [
+                [f"max |e| after t = {m['t_transient']:g} s (m)",
+                 *(m[f"max_abs_e_{a}"] for a in axes)],
+                ["rms e after the transient (m)", *(m[f"rms_e_{a}"] for a in axes)]]))
+            print(text_table(["joint", *(str(j) for j in joints)], [
+                ["max |tau| (N m)", *(m[f"max_abs_tau_{j}"] for j in joints)],
+                ["chattering C_j, mean |dtau_j| per step (N m)",
+                 *(m[f"chattering_{j}"] for j in joints)]]))
+            if "max_e" in m:
+                print(f"max |e| (Euclidean, {len(axes)} axes) after the transient: "
+                      f"{m['max_e']:.3g} m; max |tau| over {len(joints)} joints: "
                       f"{m['max_abs_tau']:.3g} N m")
         size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
         print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")
