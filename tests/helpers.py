@@ -27,3 +27,20 @@ ALL_CONTROLLER_SCENARIOS = {
     "computed_torque": "baselines/computed_torque.yaml",
     "super_twisting": "baselines/super_twisting.yaml",
 }
+
+
+def arm_scenario(name: str, *, events: bool = True, **changes: Any):
+    """A shipped arm scenario (``scenarios/arms/NAME.yaml``) with dotted keys changed;
+    ``events=False`` drops its payload events."""
+    from afsmc.scenario.arm_schema import validate_any
+
+    raw = read_yaml(scenario_path(f"arms/{name}.yaml"))
+    if not events:
+        raw["plant"].pop("events", None)
+    for key, value in changes.items():
+        target = raw
+        *path, last = key.split(".")
+        for part in path:
+            target = target.setdefault(part, {})
+        target[last] = value
+    return validate_any(raw)

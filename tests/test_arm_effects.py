@@ -8,23 +8,14 @@ import numpy as np
 import pytest
 
 from afsmc.scenario.arm_build import build_arm, run_arm
-from afsmc.scenario.arm_schema import validate_any
-from afsmc.scenario.files import read_yaml
-from afsmc.scenario.shipped import scenario_path
+
+from .helpers import arm_scenario
 
 DT = 0.0005
 
 
 def _scenario(duration: float = 0.2, **changes):
-    raw = read_yaml(scenario_path("arms/puma_circle.yaml"))
-    raw["duration"] = duration
-    for key, value in changes.items():
-        target = raw
-        *path, last = key.split(".")
-        for part in path:
-            target = target.setdefault(part, {})
-        target[last] = value
-    return validate_any(raw)
+    return arm_scenario("puma_circle", duration=duration, **changes)
 
 
 def test_joint_effects_are_in_the_true_model_only_added_to_the_files_own():

@@ -10,23 +10,14 @@ from afsmc.arm import task_kernels as TK
 from afsmc.control import kernels as LK
 from afsmc.control.registry import REGISTRY
 from afsmc.scenario.arm_build import build_arm, run_arm, run_arm_batch
-from afsmc.scenario.arm_schema import validate_any
-from afsmc.scenario.files import read_yaml
-from afsmc.scenario.shipped import scenario_path
+
+from .helpers import arm_scenario
 
 LAWS = sorted(REGISTRY)
 
 
 def _scenario(name: str, **changes):
-    raw = read_yaml(scenario_path(f"arms/{name}.yaml"))
-    raw["plant"].pop("events", None)
-    for key, value in changes.items():
-        target = raw
-        *path, last = key.split(".")
-        for part in path:
-            target = target.setdefault(part, {})
-        target[last] = value
-    return validate_any(raw)
+    return arm_scenario(name, events=False, **changes)
 
 
 def _random_task(rng, m: int, n: int, singular: bool = False):

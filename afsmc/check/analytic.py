@@ -54,7 +54,8 @@ class AnalyticModel:
         if effects is not None and effects.has_friction:
             effects = PlantEffects(joint_damping=effects.joint_damping,
                                    armature=effects.armature, links=effects.links)
-        return cls(AnalyticPlant(params, timestep=timestep, effects=effects), friction=friction)
+        return cls(AnalyticPlant(params, timestep=timestep, effects=effects),
+                   friction=(friction[0], friction[1]))
 
     @classmethod
     def of_scenario(cls, scn) -> AnalyticModel:

@@ -94,7 +94,7 @@ class AFSMC61(TaskSpaceController):
     Spec = AFSMC61Spec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "damping")
 
-    def configure(self, *, beta, rules, delta, eta0=None, eta0_gain=None) -> None:
+    def configure(self, *, beta, rules, delta, eta0=None, eta0_gain=None) -> None:  # type: ignore[override]
         self.beta = self.gain_matrix(beta, "beta")
         self.rules = rule_base(rules, self.m)
         self.delta = self.per_axis(delta, "delta", positive=False)

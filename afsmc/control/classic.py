@@ -40,7 +40,7 @@ class ComputedTorque(TaskSpaceController):
     Spec = ComputedTorqueSpec
     term_names: ClassVar[tuple[str, ...]] = ("pd",)
 
-    def configure(self, *, Kp, Kd) -> None:
+    def configure(self, *, Kp, Kd) -> None:  # type: ignore[override]
         self.Kp = self.per_axis(Kp, "Kp")
         self.Kd = self.per_axis(Kd, "Kd")
 
@@ -62,7 +62,7 @@ class SuperTwisting(TaskSpaceController):
     Spec = SuperTwistingSpec
     term_names: ClassVar[tuple[str, ...]] = ("twisting", "v", "damping")
 
-    def configure(self, *, k1, k2, beta) -> None:
+    def configure(self, *, k1, k2, beta) -> None:  # type: ignore[override]
         self.k1 = self.per_axis(k1, "k1")
         self.k2 = self.per_axis(k2, "k2")
         self.beta = self.gain_matrix(beta, "beta")

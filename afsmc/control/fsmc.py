@@ -36,7 +36,7 @@ class FSMC(TaskSpaceController):
     term_names: ClassVar[tuple[str, ...]] = ("F_p", "F_n", "w_p")
     fuzzy_rules = 2
 
-    def configure(self, *, K, beta, half_width: float = 0.5) -> None:
+    def configure(self, *, K, beta, half_width: float = 0.5) -> None:  # type: ignore[override]
         self.K = self.per_axis(K, "K")
         self.beta = self.gain_matrix(beta, "beta")
         if not half_width > 0:

@@ -76,8 +76,9 @@ class Shahnazi(TaskSpaceController):
     Spec = ShahnaziSpec
     term_names: ClassVar[tuple[str, ...]] = ("rho", "pi", "damping")
 
-    def configure(self, *, beta, rules, delta, delta_c, delta_w, kP0, kI0, gamma_p, gamma_i,
-                  zeta_min: float, eta0=None, eta0_gain=None) -> None:
+    def configure(  # type: ignore[override]
+            self, *, beta, rules, delta, delta_c, delta_w, kP0, kI0, gamma_p, gamma_i,
+            zeta_min: float, eta0=None, eta0_gain=None) -> None:
         rules = rule_base(rules, self.m)
         self.beta = self.gain_matrix(beta, "beta")
         self.M = rules.size

@@ -37,7 +37,7 @@ class SMC19(TaskSpaceController):
     Spec = SMC19Spec
     term_names: ClassVar[tuple[str, ...]] = ("switching",)
 
-    def configure(self, *, K) -> None:
+    def configure(self, *, K) -> None:  # type: ignore[override]
         self.K = self.per_axis(K, "K")
 
     def force(self, sl: Sliding, model: NominalModel):
@@ -55,7 +55,7 @@ class SMC36(TaskSpaceController):
     Spec = SMC36Spec
     term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
-    def configure(self, *, K, beta) -> None:
+    def configure(self, *, K, beta) -> None:  # type: ignore[override]
         self.K = self.per_axis(K, "K")
         self.beta = self.gain_matrix(beta, "beta")
 

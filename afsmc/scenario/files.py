@@ -77,7 +77,7 @@ def _first_error(exc: ValidationError) -> Any:
     errors = exc.errors()
     err = errors[0]
     cut = next((i for i, p in enumerate(err["loc"]) if i > 0 and _branch(p)), None)
-    if cut is None or not isinstance(err.get("input"), list) or err["loc"][cut].startswith(
+    if cut is None or not isinstance(err.get("input"), list) or str(err["loc"][cut]).startswith(
             "list["):
         return err
     head = err["loc"][:cut]

@@ -3,6 +3,8 @@ scenario file with them (``load_checked``): errors name the file and the field."
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from afsmc.arm import kinematics as kin
@@ -54,7 +56,7 @@ def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarra
         raise UserError(f"plant.{exc}") from None
     payload0 = payload_of(scn.plant.payload)
     trajectory = make_trajectory(scn)
-    held = (payload0, *(ev.payload for ev in payload_events(scn)))
+    held: tuple[Any, ...] = (payload0, *(ev.payload for ev in payload_events(scn)))
     try:
         check_path(trajectory, arm, duration=scn.duration,
                    min_sin_q2=scn.trajectory.singularity_margin, payloads=held)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numba as nb
@@ -291,7 +292,8 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
             for b in range(B):
                 while pending[b] and _step_of(pending[b][0].t, t) <= k and status[b] == RUNNING:
                     ev = pending[b].pop(0)
-                    models.set_payload(b, ev.payload, nominal=ev.update_nominal)
+                    payload: Any = ev.payload  # an arm's Payload3
+                    models.set_payload(b, payload, nominal=ev.update_nominal)
                     logs[b].append(event_record(ev, t[k], k))
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])

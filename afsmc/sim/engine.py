@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numba as nb
@@ -227,8 +228,9 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
         m.controller.reset()
     packs = [K.pack(m.controller) for m in members]
     npar = np.zeros((B, TL.SIZE))
-    for b, m in enumerate(members):
-        TL.pack(npar[b], m.controller.nominal.params, m.controller.nominal.payload)
+    nominals: list[Any] = [m.controller.nominal for m in members]  # TwoLinkNominal each
+    for b, nominal in enumerate(nominals):
+        TL.pack(npar[b], nominal.params, nominal.payload)
     code = np.array([p[0] for p in packs], dtype=np.int64)
     par = np.zeros((B, max(len(p[1]) for p in packs)))
     nst = np.array([len(p[2]) for p in packs], dtype=np.int64)
@@ -269,9 +271,10 @@ def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
             for b in range(B):
                 while pending[b] and due(pending[b][0], t[k]) and status[b] == RUNNING:
                     ev = pending[b].pop(0)
-                    set_payload(b, ev.payload)
+                    payload: Any = ev.payload  # the two-link arm's Payload
+                    set_payload(b, payload)
                     if ev.update_nominal:
-                        TL.pack(npar[b], members[b].controller.nominal.params, ev.payload)
+                        TL.pack(npar[b], nominals[b].params, payload)
                     logs[b].append(event_record(ev, t[k], k))
                     applied = True
             if applied:

@@ -7,7 +7,7 @@ within ``EVENT_TIME_TOLERANCE``, the float slack of t_k = k dt), and holds until
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -28,7 +28,7 @@ class PayloadChange(Protocol):
     def t(self) -> float: ...
 
     @property
-    def payload(self) -> Payload | None: ...
+    def payload(self) -> Any: ...
 
 
 class _Change:

@@ -133,7 +133,7 @@ def python_loop(
             if x_step > 0.0:
                 x = np.round(x / x_step) * x_step
             if feedback == "nominal_fk":  # the controller's own model, never the truth
-                x, xd = controller.nominal.tip(q, qd)
+                x, xd = controller.nominal.tip(q, qd)  # type: ignore[attr-defined]
             state[k] = controller.state
             tm = controller.model(q, qd)
             if tm.regularised:

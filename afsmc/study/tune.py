@@ -94,8 +94,8 @@ def search_space(law: str, *, arm: bool = False) -> list[Knob]:
 
     knobs = []
     # a law the user named on the command line: its module is theirs to import
-    spec = resolve_law(law, imports=True).Spec
-    spec = spec if arm else paper_defaults(spec)
+    law_spec = resolve_law(law, imports=True).Spec
+    spec = law_spec if arm else paper_defaults(law_spec)
     for name, f in spec.model_fields.items():
         fields = [(f.alias or name, f)]
         if isinstance(f.default, BaseModel):  # a nested section: the rule base

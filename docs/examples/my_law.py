@@ -36,7 +36,7 @@ class AdaptiveGainSMC(TaskSpaceController):
     Spec = AdaptiveGainSMCSpec
     term_names: ClassVar[tuple[str, ...]] = ("switching", "damping")
 
-    def configure(self, *, k0, gamma, phi, beta) -> None:
+    def configure(self, *, k0, gamma, phi, beta) -> None:  # type: ignore[override]
         self.k0, self.gamma = self.per_axis(k0, "k0"), self.per_axis(gamma, "gamma")
         self.phi, self.beta = self.per_axis(phi, "phi"), self.gain_matrix(beta, "beta")
 
