@@ -64,7 +64,8 @@ def describe_rules(spec) -> str:
 
 def _controller_settings(scn: Scenario) -> str:
     spec = scn.controller
-    data = spec.model_dump(exclude={"type", "feedback"})
+    # the posture term and M_x's pseudo-inverse act only on an arm with a null space (n > m)
+    data = spec.model_dump(exclude={"type", "feedback", "nullspace", "regularisation"})
     parts = []
     for name, value in data.items():
         if name == "rules":

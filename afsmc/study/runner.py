@@ -211,7 +211,7 @@ class StudyRunner:
             try:
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                              processes=True, dashboard_address=None,
-                                             silence_logs=40)
+                                             silence_logs=50)
             finally:
                 signal.signal(signal.SIGINT, handler)
             self.scheduler = self._cluster.scheduler_address

@@ -317,9 +317,12 @@ def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = No
             # a spawned worker would import everything and load the kernels again (~2 s each)
             _warm_engine()
             with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+                # CRITICAL: a worker whose heartbeat meets the scheduler closing at a Ctrl-C
+                # logs that as an ERROR with a traceback; a worker's real failure reaches the
+                # driver anyway (the future's exception becomes the rows' reason)
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
                                        processes=True, dashboard_address=None,
-                                       silence_logs=40)
+                                       silence_logs=50)
         finally:
             signal.signal(signal.SIGINT, handler)
         client = Client(cluster)
