@@ -15,9 +15,9 @@ from afsmc.arm.task_model import NominalArm
 from afsmc.control.base import per_axis
 from afsmc.control.registry import REGISTRY
 from afsmc.sim.loop import python_loop
-from afsmc.sim.outcome import PayloadEvent as ArmEvent
+from afsmc.sim.outcome import PayloadEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint, plane_basis
-from afsmc.sim.plant import MjcfPlant as ArmPlant
+from afsmc.sim.plant import MjcfPlant
 from afsmc.sim.trajectories import Circle, MinimumJerk
 
 
@@ -99,7 +99,7 @@ def test_a_gain_is_one_number_for_every_axis_or_one_per_axis():
 
 def _run(name, law_name, q0, duration, *, payload=None, events=(), path=None, **spec):
     source = arm_source(name)
-    plant = ArmPlant(source, timestep=0.0005, payload=payload)
+    plant = MjcfPlant(source, timestep=0.0005, payload=payload)
     nominal = _nominal(name, mass_scale=0.85, length_scale=1.05)
     q0 = np.asarray(q0, dtype=float)
     plant.reset(q0, np.zeros(q0.size))
@@ -137,7 +137,7 @@ def test_afsmc80_beats_computed_torque_on_the_ur5e_with_an_unknown_payload():
 
 def test_the_posture_term_holds_the_redundant_joint_of_the_three_link_arm():
     q0 = [0.6, 0.6, 0.6]
-    start = ArmPlant(arm_source("three_link"), timestep=0.0005)
+    start = MjcfPlant(arm_source("three_link"), timestep=0.0005)
     start.reset(np.array(q0), np.zeros(3))
     hold = HoldPoint(tuple(start.observe()[2]))
     held = _run("three_link", "afsmc80", q0, 1.0, path=hold)
@@ -149,7 +149,7 @@ def test_the_posture_term_holds_the_redundant_joint_of_the_three_link_arm():
 
 def test_a_grasp_mid_run_changes_the_plant_as_a_model_built_with_the_payload():
     source = arm_source("ur5e")
-    plant = ArmPlant(source, timestep=0.0005)
+    plant = MjcfPlant(source, timestep=0.0005)
     plant.reset(np.array(UR5E_Q0), np.zeros(6))
     payload = Payload3(2.0, (0.01, 0.0, 0.05))
     plant.set_payload(payload)
@@ -159,7 +159,7 @@ def test_a_grasp_mid_run_changes_the_plant_as_a_model_built_with_the_payload():
     mujoco.mj_forward(built, data)
     np.testing.assert_allclose(plant.data.qfrc_bias, data.qfrc_bias, rtol=1e-12)
     assert plant.model.body(PAYLOAD_BODY).mass[0] == 2.0
-    r = _run("puma560", "afsmc80", PUMA_Q0, 0.3, events=(ArmEvent(0.1, payload),))
+    r = _run("puma560", "afsmc80", PUMA_Q0, 0.3, events=(PayloadEvent(0.1, payload),))
     assert [e.kind for e in r.events][:1] == ["grasp"] and r.events[0].step == 200
 
 
@@ -179,7 +179,7 @@ def test_on_the_puma_smc36_chatters_and_the_fuzzy_smc_does_not():
 def test_the_arm_plant_of_the_paper_arm_steps_as_its_own_plant():
     from afsmc.sim.plant import MujocoPlant
 
-    ours = ArmPlant(arm_source("two_link_elbow"), timestep=0.0005)
+    ours = MjcfPlant(arm_source("two_link_elbow"), timestep=0.0005)
     paper = MujocoPlant(TABLE1_TRUE, timestep=0.0005)
     q0, qd0 = np.array([0.4, 1.1]), np.array([0.2, -0.3])
     ours.reset(q0, qd0)
@@ -197,7 +197,7 @@ def test_a_grasp_that_updates_the_nominal_model_puts_the_payload_in_it_too():
     from afsmc.arm.estimate import PAYLOAD_BODY
 
     source = arm_source("puma560")
-    plant = ArmPlant(source, timestep=0.0005)
+    plant = MjcfPlant(source, timestep=0.0005)
     nominal = _nominal("puma560")
     q0 = np.asarray(PUMA_Q0)
     plant.reset(q0, np.zeros(6))
@@ -207,6 +207,6 @@ def test_a_grasp_that_updates_the_nominal_model_puts_the_payload_in_it_too():
     payload = Payload3(2.0, (0.0, 0.0, 0.05))
     r = python_loop(plant=plant, controller=law, trajectory=HoldPoint(tuple(x0)),
                     duration=0.1, dt=0.0005, q0=q0, qd0=np.zeros(6),
-                    events=(ArmEvent(0.05, payload, update_nominal=True),))
+                    events=(PayloadEvent(0.05, payload, update_nominal=True),))
     assert r.ok
     assert nominal.model.body(PAYLOAD_BODY).mass[0] == 2.0 == plant.model.body(PAYLOAD_BODY).mass[0]

@@ -10,8 +10,8 @@ import yaml
 
 from afsmc.cli import main
 from afsmc.scenario.shipped import scenario_path
+from afsmc.sweep.execute import arm_metric_columns, metric_columns
 from afsmc.sweep.file import expand, load_sweep
-from afsmc.sweep.runner import arm_metric_columns, metric_columns
 
 
 def test_a_larger_mass_error_on_the_puma_gives_a_larger_error_in_a_row_with_all_six_joints(
@@ -54,7 +54,7 @@ def test_the_shipped_arm_sweep_samples_the_pumas_model_and_a_paper_sweep_keeps_i
 def test_a_sweep_steps_an_arms_samples_as_one_batch_with_the_rows_each_gives_alone(
         tmp_path, monkeypatch):
     from afsmc.sim import arm_compiled
-    from afsmc.sweep.runner import run_sample, run_samples
+    from afsmc.sweep.execute import run_sample, run_samples
 
     sizes: list[int] = []
     real = arm_compiled.simulate_arm_batch

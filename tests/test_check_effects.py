@@ -21,7 +21,7 @@ from afsmc.check.rounding import boundary_distance, first_rounding_tie
 from afsmc.check.validate import validate_data
 from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.files import scenario_from_dict
-from afsmc.study.runner import paper_raw
+from afsmc.study.shared import paper_raw
 
 ALL_CHECKS = {"model", "forward_dynamics", "pinocchio", "tip_sensor", "tau_ext", "replay_q",
               "replay_qd", "trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau"}

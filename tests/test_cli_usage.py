@@ -15,8 +15,8 @@ from afsmc.cli import main
 from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import run
 from afsmc.scenario.shipped import resolve, scenario_path, shipped_files
+from afsmc.sweep.execute import METRIC_COLUMNS
 from afsmc.sweep.output import write_outputs
-from afsmc.sweep.runner import METRIC_COLUMNS
 from afsmc.view import compare, plots
 from tests.helpers import shipped
 

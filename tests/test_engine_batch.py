@@ -10,9 +10,9 @@ import pytest
 from afsmc import metrics
 from afsmc.scenario.build import build
 from afsmc.sim.batch import batch_key, simulate_batch
-from afsmc.sim.runner import simulate
+from afsmc.sim.simulate import simulate
+from afsmc.sweep.execute import run_sample, run_sweep
 from afsmc.sweep.file import expand, load_sweep
-from afsmc.sweep.runner import run_sample, run_sweep
 
 from .helpers import shipped
 

@@ -11,7 +11,7 @@ from afsmc.arm import two_link_kernels as TL
 from afsmc.arm.params import Payload
 from afsmc.control import kernels as K
 from afsmc.scenario.build import build
-from afsmc.sim.runner import simulate
+from afsmc.sim.simulate import simulate
 
 from .conftest import random_states
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped

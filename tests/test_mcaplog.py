@@ -184,7 +184,7 @@ def test_a_failed_write_leaves_no_file_behind(tmp_path, monkeypatch):
 def test_a_grasp_really_changes_the_plant_and_shows_in_the_error():
     scn = shipped("payload_grasp.yaml", duration=7.0)
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     setup = build(scn)
     result = simulate(**setup.simulate_kwargs())

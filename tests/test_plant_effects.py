@@ -147,7 +147,7 @@ def test_the_controller_sees_quantized_positions_within_half_a_step_of_the_truth
         return inner(**kw)
 
     setup.controller.step = spy  # type: ignore[method-assign]
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     r = simulate(**setup.simulate_kwargs())
     assert len(seen) == r.steps
@@ -164,8 +164,8 @@ def test_a_sweep_with_plant_effects_gives_the_rows_each_run_gives_alone():
     compiled single-run path, with the plant's own model), never silently without the effect."""
     from afsmc.scenario.files import read_yaml
     from afsmc.scenario.shipped import scenario_path
+    from afsmc.sweep.execute import run_sample, run_samples
     from afsmc.sweep.file import Sample
-    from afsmc.sweep.runner import run_sample, run_samples
 
     raw = read_yaml(scenario_path("paper/step1_smc.yaml"))
     samples = []

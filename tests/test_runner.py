@@ -197,7 +197,7 @@ def test_a_start_at_the_elbow_singularity_fails_cleanly():
 def test_nominal_kinematics_feedback_reads_the_controllers_nominal_model_not_the_truth():
     from afsmc.arm import kinematics as kin
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     scn = shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.01,
                   **{"controller.feedback": "nominal_fk"})
@@ -221,7 +221,7 @@ def test_a_programming_error_in_a_law_is_raised_not_recorded_as_a_failed_run():
     import pytest
 
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     setup = build(shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.01))
 

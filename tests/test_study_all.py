@@ -13,7 +13,7 @@ from afsmc.scenario.preflight import load_checked
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig
 from afsmc.study.dt import DT_COLUMNS, DtConfig
-from afsmc.study.runner import PAPER_LAWS
+from afsmc.study.shared import PAPER_LAWS
 from afsmc.study.tune import TuneConfig
 
 TINY = {

@@ -16,7 +16,7 @@ from afsmc.scenario.shipped import ARM_SCENARIOS, scenario_path
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig, effects_on
 from afsmc.study.dt import DtConfig
-from afsmc.study.runner import PAPER_LAWS, StudyRunner, law_raw
+from afsmc.study.shared import PAPER_LAWS, StudyRunner, law_raw
 from afsmc.study.tune import TuneConfig, draw_arms, run_tune, search_space
 from afsmc.tables import fmt
 

@@ -15,7 +15,7 @@ from afsmc.scenario.preflight import load_checked
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig
 from afsmc.study.dt import DtConfig
-from afsmc.study.runner import law_raw, paper_raw
+from afsmc.study.shared import law_raw, paper_raw
 from afsmc.study.tune import TuneConfig
 
 EXAMPLE = Path(__file__).parents[1] / "docs" / "examples" / "my_law.py"

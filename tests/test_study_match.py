@@ -23,7 +23,7 @@ from afsmc.study.match import (
     distance,
     worst_ratio,
 )
-from afsmc.study.runner import PAPER_LAWS
+from afsmc.study.shared import PAPER_LAWS
 
 
 def test_the_distance_is_zero_on_the_paper_table_and_one_a_decade_off():

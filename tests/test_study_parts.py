@@ -9,7 +9,7 @@ import pytest
 
 from afsmc.study.battery import tracked_up_to
 from afsmc.study.dt import reached_period
-from afsmc.study.runner import StudyInterrupted, StudyRunner
+from afsmc.study.shared import StudyInterrupted, StudyRunner
 from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneConfig, cost_of, run_tune
 
 

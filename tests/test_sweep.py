@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
+from afsmc.sweep.execute import run_sweep
 from afsmc.sweep.file import expand, load_sweep
-from afsmc.sweep.runner import run_sweep
 
 from .test_reliability import _default_sigint, _interrupt
 
@@ -170,7 +170,7 @@ def test_a_ctrl_c_that_lands_as_a_batch_finishes_still_stops_the_sweep(tmp_path,
     finished by then, the engine flags its results, and the sweep must stop, not go on."""
     import afsmc.sim.batch as batch
     from afsmc.sim.outcome import LATE_INTERRUPT
-    from afsmc.sweep.runner import run_samples
+    from afsmc.sweep.execute import run_samples
 
     spec, bases = load_sweep(_sweep_file(tmp_path))
     samples = list(expand(spec, bases))[:4]

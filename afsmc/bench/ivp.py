@@ -109,7 +109,7 @@ def solve_ivp_per_period(scn) -> dict[str, Any]:
     RK45 solve per control period). Returns {seconds, nfev, q}: q (N, 2) at the control
     instants."""
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     setup = build(scn)
     plant = SolveIvpPlant(setup.plant.true_params, timestep=scn.dt, payload=setup.plant.payload)

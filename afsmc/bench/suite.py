@@ -97,7 +97,7 @@ def bare_mj_step_us(steps: int, repeats: int) -> float:
 def closed_loop_step_us(scn, repeats: int) -> tuple[float, Any]:
     """µs per control step of ``simulate()`` (the model build is outside the timing)."""
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     times, result = [], None
     for _ in range(repeats):
@@ -166,8 +166,8 @@ def batch_step_us(scn, size: int) -> float:
 def sweep_throughput(*, workers: int, quick: bool, repeats: int = 1) -> dict[str, Any]:
     """Wall time (median and spread over ``repeats``, each with its own Dask cluster) and
     arm-steps per second of ``run_sweep`` over the robustness sweep."""
+    from afsmc.sweep.execute import run_sweep
     from afsmc.sweep.file import expand, load_sweep
-    from afsmc.sweep.runner import run_sweep
 
     samples = list(expand(*load_sweep(scenario_path(SWEEP_FILE))))
     if quick:

@@ -91,7 +91,7 @@ def synced_residuals(scn, log: RunResult, *, every: int) -> dict[str, np.ndarray
     components (``{"q": (n,), "x": (n,), "tau": (n,)}``; q and x are 0 at row 0, and every
     residual is inf at a row the synced rerun does not reach)."""
     from afsmc.scenario.build import build
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     setup = build(scn.model_copy(update={"plant": scn.plant.model_copy(
         update={"backend": "analytic"})}))

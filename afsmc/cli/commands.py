@@ -225,9 +225,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import time
 
     from afsmc.scenario.shipped import resolve
+    from afsmc.sweep.execute import metric_columns, run_sweep
     from afsmc.sweep.file import expand, load_sweep
     from afsmc.sweep.output import CsvRows, columns_for, summarize, write_outputs
-    from afsmc.sweep.runner import metric_columns, run_sweep
 
     spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
     samples = list(expand(spec, bases))
@@ -355,7 +355,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
     from afsmc.scenario.shipped import resolve
     from afsmc.study.report import count_table
-    from afsmc.study.runner import StudyInterrupted
+    from afsmc.study.shared import StudyInterrupted
     from afsmc.study.suite import run_studies
 
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)

@@ -60,7 +60,7 @@ class ArmEventSpec(Strict):
         return self
 
 
-class ArmPlant(Strict):
+class ArmPlantSpec(Strict):
     """The true arm: ``arm`` (a shipped name or {mjcf, tool, joints}), ``payload`` held from
     t = 0, ``events``, ``torque_limit`` (N m, one or n numbers), ``substeps`` physics steps per
     control period, ``control_delay`` (whole control periods), and the effects the
@@ -187,7 +187,7 @@ class ArmScenario(Strict):
     description: str = ""
     duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 4.0
     dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005
-    plant: ArmPlant
+    plant: ArmPlantSpec
     nominal: ArmNominal = ArmNominal()
     controller: SerializeAsAny[LawSpec]
     trajectory: PathSpec

@@ -1,4 +1,4 @@
-"""A scenario as a ``Setup`` of plain values for ``runner.simulate``, and the one call that
+"""A scenario as a ``Setup`` of plain values for ``simulate.simulate``, and the one call that
 runs it.
 
 ``build`` turns a ``Scenario`` (afsmc.scenario.schema), once ``preflight`` has checked it, into a
@@ -30,7 +30,7 @@ from afsmc.sim.disturbances import (
 )
 from afsmc.sim.plant import make_plant
 from afsmc.sim.result import RunResult
-from afsmc.sim.runner import PayloadEvent, simulate
+from afsmc.sim.simulate import PayloadEvent, simulate
 from afsmc.sim.trajectories import (
     Trajectory,
 )
@@ -40,7 +40,7 @@ __all__ = ["Setup", "annotate", "build", "run"]
 
 @dataclass
 class Setup:
-    """Everything ``runner.simulate`` needs, as plain values."""
+    """Everything ``simulate.simulate`` needs, as plain values."""
 
     plant: Any
     controller: TaskSpaceController

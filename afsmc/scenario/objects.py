@@ -17,7 +17,7 @@ from afsmc.sim.disturbances import (
     Step,
     WhiteNoise,
 )
-from afsmc.sim.runner import PayloadEvent
+from afsmc.sim.simulate import PayloadEvent
 from afsmc.sim.trajectories import (
     Circle,
     FigureEight,

@@ -65,7 +65,7 @@ class Event(Strict):
         return self
 
 
-class Plant(Arm):
+class TwoLinkPlantSpec(Arm):
     """The true arm (Table 1, left column) and how it is simulated."""
 
     L1: Pos = 1.0
@@ -204,7 +204,7 @@ class Scenario(Strict):
     description: str = ""
     duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 10.0  # s
     dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005  # s
-    plant: Plant = Plant()
+    plant: TwoLinkPlantSpec = TwoLinkPlantSpec()
     nominal: Nominal = Nominal()
     controller: SerializeAsAny[LawSpec]  # the law's own Spec: see validate_scenario
     trajectory: TrajectorySpec = CircleSpec(type="circle")

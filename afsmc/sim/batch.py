@@ -8,7 +8,7 @@ test_engine_batch.py holds q, qd, tau equal to the single run's, bit for bit). W
 picture needs (the light, the base and link capsules, the elbow and tip sites, the joint
 sensors) is left out of the batch model: none of it has mass or enters the dynamics.
 
-``simulate_batch`` takes the arguments of ``runner.simulate`` for each member; the members
+``simulate_batch`` takes the arguments of ``simulate.simulate`` for each member; the members
 share the time step, the number of steps, the substeps and gravity (``batch_key`` says
 which runs can share a batch).
 """
@@ -28,7 +28,7 @@ from afsmc.arm.mjcf import ModelIds, build_spec
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 from afsmc.sim import engine
 from afsmc.sim.result import RunResult
-from afsmc.sim.runner import engine_support
+from afsmc.sim.simulate import engine_support
 
 __all__ = ["BatchModel", "batch_key", "simulate_batch"]
 

@@ -1,6 +1,6 @@
 """The compiled closed loop: B arms in one MuJoCo model, stepped together from one numba loop.
 
-``run_members`` runs the same control loop as ``runner.simulate`` (read its docstring for the
+``run_members`` runs the same control loop as ``simulate.simulate`` (read its docstring for the
 order of a step) for B members at once, B = 1 for a single run. Per control step k:
 
 1. ``mj_step1`` (all members): the position and velocity stages and the tip sensors at state
@@ -59,7 +59,7 @@ REC = ("q", "qd", "x", "xd", "s", "F", "tau", "tau_ext")
 
 @dataclass
 class Member:
-    """One run of a batch, as plain values (the arguments of ``runner.simulate``)."""
+    """One run of a batch, as plain values (the arguments of ``simulate.simulate``)."""
 
     controller: TaskSpaceController
     x_ref: np.ndarray  # (N, 6): x_des, xd_des, xdd_des

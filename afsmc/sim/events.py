@@ -22,7 +22,7 @@ EVENT_TIME_TOLERANCE = 1e-12
 
 class PayloadChange(Protocol):
     """Anything with a time ``t`` (s) and the ``payload`` held from then on (None: released),
-    e.g. ``afsmc.sim.runner.PayloadEvent``."""
+    e.g. ``afsmc.sim.simulate.PayloadEvent``."""
 
     @property
     def t(self) -> float: ...

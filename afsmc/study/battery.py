@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from afsmc.paper.claims import Condition
-from afsmc.study.runner import (
+from afsmc.study.shared import (
     PAPER_LAWS,
     StudyRunner,
     arm_of,

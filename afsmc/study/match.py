@@ -30,7 +30,7 @@ from afsmc.paper.choices import CHOICES, overrides, param_name, readings
 from afsmc.paper.claims import Condition
 from afsmc.paper.results import PAPER_RESULTS
 from afsmc.scenario.files import scenario_from_dict, to_yaml
-from afsmc.study.runner import (
+from afsmc.study.shared import (
     PAPER_LAWS,
     PAPER_STEP,
     StudyInterrupted,

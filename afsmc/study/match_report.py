@@ -23,7 +23,7 @@ from afsmc.study.match import (
     distance,
     worst_ratio,
 )
-from afsmc.study.runner import PAPER_STEP
+from afsmc.study.shared import PAPER_STEP
 from afsmc.tables import fmt, markdown_table
 
 __all__ = ["match_lines", "match_section"]

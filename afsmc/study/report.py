@@ -16,7 +16,7 @@ from afsmc.study.battery import EFFECTS, TRACKS_WITHIN, BatteryStudy, level_labe
 from afsmc.study.dt import DtStudy
 from afsmc.study.match import MatchStudy
 from afsmc.study.match_report import match_section
-from afsmc.study.runner import error_of, paper_error
+from afsmc.study.shared import error_of, paper_error
 from afsmc.study.tune import CHATTER_LIMIT, TORQUE_LIMIT, TuneStudy, base_gains, draws_file
 from afsmc.study.versus import versus, versus_table
 from afsmc.tables import fmt, markdown_table

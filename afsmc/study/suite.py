@@ -22,7 +22,7 @@ from afsmc.study.battery import EFFECTS, QUICK_BATTERY, BatteryConfig, effects_o
 from afsmc.study.dt import QUICK_DT, DtConfig, run_dt
 from afsmc.study.match import CELLS, FIT_CELLS, QUICK_MATCH, MatchConfig, run_match
 from afsmc.study.report import StudyResults, write_report
-from afsmc.study.runner import PAPER_LAWS, StudyInterrupted, StudyRunner, arm_of, law_raw
+from afsmc.study.shared import PAPER_LAWS, StudyInterrupted, StudyRunner, arm_of, law_raw
 from afsmc.study.tune import QUICK_TUNE, TuneConfig, run_tune
 
 __all__ = ["STUDIES", "arm_base", "check_inputs", "describe_sizes", "run_studies"]
@@ -215,7 +215,7 @@ def run_studies(which: str, out: Path, *, quick: bool = False, workers: int = 0,
     studied = dict.fromkeys(law for k in chosen for law in getattr(cfg[k], "laws", PAPER_LAWS))
     res.notes.append("laws: " + ", ".join(studied)
                      + "; base condition: " + (f"{_shown(scenario, arm)} (every law's "
-                                               "controller as afsmc/study/runner.py law_raw "
+                                               "controller as afsmc/study/shared.py law_raw "
                                                "says)" if scenario else "the paper's scenarios")
                      + ("; arm: the scenario's (the shipped two-link arm)" if res.arm is None
                         else f"; arm: {res.arm}, an arm from an MJCF: every run drives it "

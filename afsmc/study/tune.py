@@ -36,7 +36,7 @@ from pydantic import BaseModel
 from afsmc.paper.claims import Condition
 from afsmc.scenario.files import apply_overrides, scenario_from_dict, to_yaml
 from afsmc.scenario.shipped import scenario_path
-from afsmc.study.runner import (
+from afsmc.study.shared import (
     PAPER_LAWS,
     StudyInterrupted,
     StudyRunner,
@@ -121,7 +121,7 @@ class TuneConfig:
     duration: float = 3.0  # s per run
     seed: int = 0
     laws: tuple[str, ...] = PAPER_LAWS
-    scenario: str | None = None  # the base condition (None: the paper's; runner.law_raw)
+    scenario: str | None = None  # the base condition (None: the paper's; shared.law_raw)
 
 
 QUICK_TUNE = TuneConfig(trials=4, batch=4, train_arms=2, heldout_arms=3, duration=1.5)

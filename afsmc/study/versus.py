@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from afsmc.paper.claims import Condition, LawMetrics
-from afsmc.study.runner import PAPER_LAWS
+from afsmc.study.shared import PAPER_LAWS
 from afsmc.tables import fmt, markdown_table
 
 __all__ = ["Versus", "beats", "versus", "versus_table"]

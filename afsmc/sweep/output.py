@@ -10,14 +10,14 @@ from typing import Any
 
 import numpy as np
 
-from afsmc.sweep.runner import METRIC_COLUMNS, row_error
+from afsmc.sweep.execute import METRIC_COLUMNS, row_error
 from afsmc.tables import markdown_table
 
 __all__ = ["CsvRows", "columns_for", "summarize", "write_outputs"]
 
 
 def columns_for(varied: Sequence[str], metrics: Sequence[str] = METRIC_COLUMNS) -> list[str]:
-    """results.csv's columns; ``metrics``: ``runner.metric_columns`` of the samples (an arm
+    """results.csv's columns; ``metrics``: ``execute.metric_columns`` of the samples (an arm
     from an MJCF adds its third axis and joints)."""
     return ["run_id", "base", *varied, "controller", "status", *metrics, "wall_s", "message"]
 

@@ -147,7 +147,7 @@ def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dic
     but for a Ctrl-C."""
     from afsmc.log.logged_run import log_result
     from afsmc.scenario.build import annotate
-    from afsmc.sim.runner import simulate
+    from afsmc.sim.simulate import simulate
 
     try:
         result = annotate(simulate(**setup.simulate_kwargs()), setup)

@@ -21,8 +21,8 @@ from afsmc.paper.results import PAPER_RESULTS, STEP_SCENARIOS
 from afsmc.scenario.arm_schema import is_arm_scenario
 from afsmc.scenario.files import apply_overrides, read_yaml
 from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
+from afsmc.sweep.execute import row_error, run_sweep
 from afsmc.sweep.file import Sample
-from afsmc.sweep.runner import row_error, run_sweep
 
 __all__ = [
     "PAPER_LAWS",
