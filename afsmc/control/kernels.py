@@ -27,7 +27,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from afsmc.arm.numpy_math import MAX_RULES, basis, dot, mv, mvf, sign, tmv
+from afsmc.arm.numpy_math import MAX_RULES, basis, dot, fma, mv, sign, tmv
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.classic import ComputedTorque, SuperTwisting
@@ -101,6 +101,36 @@ def _at(par, slot):
     return int(par[HEADER + slot])
 
 
+@nb.njit(cache=True, inline="always")
+def _mx_row(A, V, i, W, j, m):
+    """W[j] = A @ V[i] for a 2-D A (m, m) and rows of V, W (numpy's rounding at m = 2). Rows
+    by index, not views: a view costs a reference count, which this hot path cannot afford."""
+    if m == 2:
+        v0, v1 = V[i, 0], V[i, 1]
+        W[j, 0] = fma(A[0, 0], v0, A[0, 1] * v1)
+        W[j, 1] = fma(A[1, 0], v0, A[1, 1] * v1)
+        return
+    for r in range(m):
+        acc = 0.0
+        for c in range(m):
+            acc += A[r, c] * V[i, c]
+        W[j, r] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def _gain_s(par, o, s, W, j, m):
+    """W[j] = beta @ s for beta flat row-major at par[o:] (numpy's rounding at m = 2)."""
+    if m == 2:
+        W[j, 0] = fma(par[o], s[0], par[o + 1] * s[1])
+        W[j, 1] = fma(par[o + 2], s[0], par[o + 3] * s[1])
+        return
+    for r in range(m):
+        acc = 0.0
+        for c in range(m):
+            acc += par[o + r * m + c] * s[c]
+        W[j, r] = acc
+
+
 @nb.njit(cache=True)
 def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, tau, s,
              terms, null, lv, psi, rate):
@@ -108,39 +138,41 @@ def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, t
     posture term ``null`` (n), written in place; the state ``st`` advances (after F used the
     old state). ``J`` (m, n), ``Mx`` (m, m), ``Hx`` (m): the nominal task model; for n > m
     also ``NT`` (n, n), ``Mv`` = M_hat (kp (posture - q) - kd qd) (n,) and ``h`` = h_hat (n,),
-    used as scratch (overwritten). Scratch: ``lv`` (6, m), ``psi`` (m, >= M) and ``rate``
-    (the state's size)."""
+    used as scratch (overwritten). Scratch: ``lv`` (6, m): rows e, edot, xdd_r, F_hat, beta s
+    and one more; ``psi`` (m, >= M) and ``rate`` (the state's size). Only the rows of ``terms``
+    that the law names are written."""
     m, n, dt, M = int(par[0]), int(par[1]), par[2], int(par[6])
-    lam = par[LAM:LAM + m]
-    e, ed, xr_dd, Fh, dm, tmp = lv[0], lv[1], lv[2], lv[3], lv[4], lv[5]
+    E, ED, XR, FH, DM = 0, 1, 2, 3, 4  # rows of lv
     # base.sliding, eq. (14)-(17), (20)
     for a in range(m):
-        e[a], ed[a] = x[a] - xr[a], xd[a] - vr[a]
-        s[a] = ed[a] + lam[a] * e[a]
-        xr_dd[a] = ar[a] - lam[a] * ed[a]
-    mv(Mx, xr_dd, Fh)
+        lam = par[LAM + a]
+        e, ed = x[a] - xr[a], xd[a] - vr[a]
+        lv[E, a], lv[ED, a] = e, ed
+        s[a] = ed + lam * e
+        lv[XR, a] = ar[a] - lam * ed
+    _mx_row(Mx, lv, XR, lv, FH, m)
     for a in range(m):
-        Fh[a] += Hx[a]
-    terms[:, :] = 0.0
+        lv[FH, a] += Hx[a]
     if code == CT_:  # computed torque
-        Kp, Kd = par[_at(par, KP_):], par[_at(par, KD_):]
+        oKp, oKd = _at(par, KP_), _at(par, KD_)
         for a in range(m):
-            terms[0, a] = -Kd[a] * ed[a] - Kp[a] * e[a]
-            xr_dd[a] = ar[a] + terms[0, a]
-        mv(Mx, xr_dd, F)
+            terms[0, a] = -par[oKd + a] * lv[ED, a] - par[oKp + a] * lv[E, a]
+            lv[XR, a] = ar[a] + terms[0, a]
+        _mx_row(Mx, lv, XR, lv, DM, m)
         for a in range(m):
-            F[a] += Hx[a]
+            F[a] = lv[DM, a] + Hx[a]
     elif code == SMC19_:  # eq. (19)
-        K = par[_at(par, K_):]
+        oK = _at(par, K_)
         for a in range(m):
-            terms[0, a] = K[a] * sign(s[a])
-            F[a] = Fh[a] - terms[0, a]
+            terms[0, a] = par[oK + a] * sign(s[a])
+            F[a] = lv[FH, a] - terms[0, a]
     elif code in (SMC36_, BOUNDARY_, FSMC_):
-        K = par[_at(par, K_):]
-        mvf(par[_at(par, BETA_):], s, dm, m)  # beta s
+        oK = _at(par, K_)
+        _gain_s(par, _at(par, BETA_), s, lv, DM, m)  # beta s
         for a in range(m):
+            Fh, K, dm = lv[FH, a], par[oK + a], lv[DM, a]
             if code == FSMC_:  # eq. (47)-(54)
-                Fp, Fn = Fh[a] + K[a] - dm[a], Fh[a] - K[a] - dm[a]
+                Fp, Fn = Fh + K - dm, Fh - K - dm
                 hw2 = 2.0 * par[_at(par, HALF_WIDTH_)]
                 u = min(max(s[a] / hw2 + 0.5, 0.0), 1.0) if s[a] == s[a] else s[a]
                 f1 = 1.0 - 2.0 * u * u if u <= 0.5 else 2.0 * (u - 1.0) * (u - 1.0)
@@ -149,48 +181,47 @@ def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, t
                 terms[0, a], terms[1, a], terms[2, a] = Fp, Fn, f1 / (f1 + f2)
             else:
                 if code == SMC36_:  # eq. (36)
-                    sw = K[a] * sign(s[a])
+                    sw = K * sign(s[a])
                 else:  # boundary layer: K sat(s / phi)
                     v = s[a] / par[_at(par, PHI_) + a]
-                    sw = K[a] * (-1.0 if v < -1.0 else (1.0 if v > 1.0 else v))
-                F[a] = Fh[a] - sw - dm[a]
-                terms[0, a], terms[1, a] = sw, dm[a]
+                    sw = K * (-1.0 if v < -1.0 else (1.0 if v > 1.0 else v))
+                F[a] = Fh - sw - dm
+                terms[0, a], terms[1, a] = sw, dm
     elif code in (AFSMC61_, AFSMC80_):  # eq. (61), (80), rate (77)
-        mvf(par[_at(par, BETA_):], s, dm, m)
-        delta, cen, wid = par[_at(par, DELTA_):], par[_at(par, CENTRES_):], \
-            par[_at(par, WIDTHS_):]
+        _gain_s(par, _at(par, BETA_), s, lv, DM, m)
+        oD, oC, oW = _at(par, DELTA_), _at(par, CENTRES_), _at(par, WIDTHS_)
         for a in range(m):
-            basis(s[a], cen[a * M:(a + 1) * M], wid[a * M:(a + 1) * M], M, psi[a])
+            basis(s[a], par[oC + a * M:oC + (a + 1) * M], par[oW + a * M:oW + (a + 1) * M], M,
+                  psi[a])
             rho = dot(st[a * M:(a + 1) * M], psi[a], M, rate)
             if code == AFSMC61_:  # eq. (61): no robust term
-                F[a] = Fh[a] - rho - dm[a]
-                terms[0, a], terms[1, a] = rho, dm[a]
+                F[a] = lv[FH, a] - rho - lv[DM, a]
+                terms[0, a], terms[1, a] = rho, lv[DM, a]
             else:  # eq. (80): Gamma sgn(s) or Gamma tanh(s / width)
                 G = par[_at(par, GAMMA_) + a]
                 if par[_at(par, GAMMA_TANH_)] == 0.0:
                     rb = G * sign(s[a])
                 else:
                     rb = G * math.tanh(s[a] / par[_at(par, GAMMA_WIDTH_)])
-                F[a] = Fh[a] - rb - rho - dm[a]
-                terms[0, a], terms[1, a], terms[2, a] = rho, rb, dm[a]
+                F[a] = lv[FH, a] - rb - rho - lv[DM, a]
+                terms[0, a], terms[1, a], terms[2, a] = rho, rb, lv[DM, a]
         for a in range(m):
-            k = delta[a] * s[a]
+            k = par[oD + a] * s[a]
             for r in range(M):
                 st[a * M + r] = st[a * M + r] + dt * (k * psi[a, r])
     elif code == SHAHNAZI_:
-        _shahnazi(par, st, m, M, s, Fh, dt, F, terms, dm, psi, tmp, rate)
+        _shahnazi(par, st, m, M, s, lv, dt, F, terms, psi, rate)
     else:  # super-twisting
-        mvf(par[_at(par, BETA_):], s, dm, m)
-        k1, k2 = par[_at(par, K1_):], par[_at(par, K2_):]
+        _gain_s(par, _at(par, BETA_), s, lv, DM, m)
+        o1, o2 = _at(par, K1_), _at(par, K2_)
         for a in range(m):
-            tw = k1[a] * math.sqrt(abs(s[a])) * sign(s[a])
-            F[a] = Fh[a] - dm[a] - tw + st[a]
-            terms[0, a], terms[1, a], terms[2, a] = tw, st[a], dm[a]
+            tw = par[o1 + a] * math.sqrt(abs(s[a])) * sign(s[a])
+            F[a] = lv[FH, a] - lv[DM, a] - tw + st[a]
+            terms[0, a], terms[1, a], terms[2, a] = tw, st[a], lv[DM, a]
         for a in range(m):
-            st[a] = st[a] + dt * (-k2[a] * sign(s[a]))
+            st[a] = st[a] + dt * (-par[o2 + a] * sign(s[a]))
     tmv(J, F, tau)  # J^T F
     if n == m:
-        null[:] = 0.0
         return
     for j in range(n):
         h[j] = Mv[j] + h[j]  # h is the engine's scratch copy of h_hat
@@ -210,35 +241,36 @@ def posture_vector(par, q, qd, out):
 
 
 @nb.njit(cache=True)
-def _shahnazi(par, st, m, M, s, Fh, dt, F, terms, dm, psi, rho, rate):
+def _shahnazi(par, st, m, M, s, lv, dt, F, terms, psi, rate):
     """Shahnazi.force, .rate and the projection of .step (state [eta, c, zeta, kP, kI,
-    z]); ``dm``, ``psi``, ``rho``, ``rate``: scratch."""
-    mvf(par[_at(par, BETA_):], s, dm, m)
-    delta, delta_c, delta_w = par[_at(par, DELTA_):], par[_at(par, DELTA_C_):], \
-        par[_at(par, DELTA_W_):]
-    gamma_p, gamma_i = par[_at(par, GAMMA_P_):], par[_at(par, GAMMA_I_):]
+    z]); ``lv``: law_step's rows (F_hat in row 3; beta s, rho written in rows 4, 5),
+    ``psi``, ``rate``: scratch."""
+    FH, DM, RHO = 3, 4, 5
+    _gain_s(par, _at(par, BETA_), s, lv, DM, m)
+    oD, oDc, oDw = _at(par, DELTA_), _at(par, DELTA_C_), _at(par, DELTA_W_)
+    oGp, oGi = _at(par, GAMMA_P_), _at(par, GAMMA_I_)
     zeta_min = par[_at(par, ZETA_MIN_)]
     N = m * M
     for a in range(m):
         basis(s[a], st[N + a * M:N + (a + 1) * M], st[2 * N + a * M:2 * N + (a + 1) * M], M,
               psi[a])
-        rho[a] = dot(st[a * M:(a + 1) * M], psi[a], M, rate)
+        lv[RHO, a] = dot(st[a * M:(a + 1) * M], psi[a], M, rate)
     for a in range(m):
         pi = st[3 * N + a] * s[a] + st[3 * N + m + a] * st[3 * N + 2 * m + a]
-        F[a] = Fh[a] - dm[a] - rho[a] - pi
-        terms[0, a], terms[1, a], terms[2, a] = rho[a], pi, dm[a]
+        F[a] = lv[FH, a] - lv[DM, a] - lv[RHO, a] - pi
+        terms[0, a], terms[1, a], terms[2, a] = lv[RHO, a], pi, lv[DM, a]
     # rate, from the state before the update; then state += dt rate and the projection
     for a in range(m):
         for r in range(M):
             k = a * M + r
             eta, c, zeta = st[k], st[N + k], st[2 * N + k]
             d = s[a] - c
-            common = (eta - rho[a]) * psi[a, r]
-            rate[k] = delta[a] * s[a] * psi[a, r]
-            rate[N + k] = delta_c[a] * s[a] * common * 2.0 * d / (zeta * zeta)
-            rate[2 * N + k] = delta_w[a] * s[a] * common * 2.0 * d * d / math.pow(zeta, 3.0)
-        rate[3 * N + a] = gamma_p[a] * s[a] * s[a]
-        rate[3 * N + m + a] = gamma_i[a] * s[a] * st[3 * N + 2 * m + a]
+            common = (eta - lv[RHO, a]) * psi[a, r]
+            rate[k] = par[oD + a] * s[a] * psi[a, r]
+            rate[N + k] = par[oDc + a] * s[a] * common * 2.0 * d / (zeta * zeta)
+            rate[2 * N + k] = par[oDw + a] * s[a] * common * 2.0 * d * d / math.pow(zeta, 3.0)
+        rate[3 * N + a] = par[oGp + a] * s[a] * s[a]
+        rate[3 * N + m + a] = par[oGi + a] * s[a] * st[3 * N + 2 * m + a]
         rate[3 * N + 2 * m + a] = s[a]
     for k in range(3 * N + 3 * m):
         st[k] = st[k] + dt * rate[k]
