@@ -40,6 +40,29 @@ def test_the_mujoco_task_model_of_the_paper_arm_is_the_closed_form_of_eq_11_12()
         np.testing.assert_allclose(tm.H_x, H_x, rtol=1e-7, atol=1e-7)
 
 
+def test_table_1s_nominal_is_the_two_link_arms_nominal_written_per_body():
+    """L1 and L2 mis-estimated by different factors (1.1 and 1.125), the masses too: per-body
+    scales of the MJCF give the closed forms of the paper's nominal model."""
+    from afsmc.arm.params import TABLE1_NOMINAL
+
+    nominal = _nominal("two_link_elbow",
+                       body_length_scale=(("link1", 1.1), ("link2", 1.125)),
+                       body_mass_scale=(("link1", 0.9), ("link2", 0.875)))
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        q = np.array([rng.uniform(-3, 3), rng.uniform(0.3, 2.8)])
+        qd = rng.uniform(-2, 2, 2)
+        tm = nominal.at(q, qd)
+        J, M_x, H_x = dyn.task_space_model(q, qd, TABLE1_NOMINAL)
+        np.testing.assert_allclose(tm.J, J, atol=1e-12)
+        np.testing.assert_allclose(tm.M_x, M_x, rtol=1e-7)
+        np.testing.assert_allclose(tm.H_x, H_x, rtol=1e-7, atol=1e-7)
+    plain = _nominal("two_link_elbow", length_scale=1.1)  # one global scale: L2 would be 0.88
+    q = np.array([0.4, 1.1])
+    assert np.abs(plain.at(q, np.zeros(2)).J - dyn.task_space_model(
+        q, np.zeros(2), TABLE1_NOMINAL)[0]).max() > 1e-3
+
+
 def test_the_posture_term_produces_no_task_acceleration():
     nominal = _nominal("puma560")
     rng = np.random.default_rng(1)

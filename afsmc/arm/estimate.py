@@ -41,8 +41,11 @@ class Payload3:
 @dataclass(frozen=True)
 class Misestimate:
     """The controller's model error: global ``mass_scale``, ``inertia_scale`` (on top of the
-    mass scale) and ``length_scale``; ``body_mass_scale`` and ``com_offset`` (m, body frame)
-    per body name; ``payload`` it believes it holds."""
+    mass scale) and ``length_scale``; per body name ``body_mass_scale``, ``body_inertia_scale``,
+    ``body_length_scale`` (on top of the global ones: a body's lengths are those measured in its
+    frame, its children's positions, its centre of mass, its sites and geoms, so a link's
+    length is its body's) and ``com_offset`` (m, body frame); ``payload`` it believes it
+    holds."""
 
     mass_scale: float = 1.0
     inertia_scale: float = 1.0
@@ -50,6 +53,8 @@ class Misestimate:
     body_mass_scale: tuple[tuple[str, float], ...] = ()
     com_offset: tuple[tuple[str, tuple[float, float, float]], ...] = ()
     payload: Payload3 | None = None
+    body_length_scale: tuple[tuple[str, float], ...] = ()
+    body_inertia_scale: tuple[tuple[str, float], ...] = ()
 
 
 def explicit_inertials(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
@@ -135,21 +140,30 @@ def arm_spec(source: ArmSource, *, payload: Payload3 | None = None,
     e = misestimate
     explicit_inertials(spec, spec.compile())
     names = {b.name for b in spec.bodies}
-    for name, _ in (*e.body_mass_scale, *e.com_offset):
+    for name, _ in (*e.body_mass_scale, *e.com_offset, *e.body_length_scale,
+                    *e.body_inertia_scale):
         if name not in names:
             raise ArmError(f"nominal: no body named {name!r} in {source.mjcf}")
     per_body = dict(e.body_mass_scale)
     offsets = dict(e.com_offset)
-    L = e.length_scale
+    lengths, inertias = dict(e.body_length_scale), dict(e.body_inertia_scale)
+
+    def scale_in(body) -> float:
+        """The length scale of what is measured in ``body``'s frame (the world's: global)."""
+        return e.length_scale * lengths.get(body.name, 1.0)
+
     for body in spec.bodies[1:]:
         k = e.mass_scale * per_body.get(body.name, 1.0)
-        body.pos = np.array(body.pos) * L
+        L = scale_in(body)
+        body.pos = np.array(body.pos) * scale_in(body.parent)
         body.ipos = np.array(body.ipos) * L + np.asarray(offsets.get(body.name, (0, 0, 0)))
         body.mass = body.mass * k
-        body.inertia = _triangle(np.array(body.inertia) * k * e.inertia_scale * L * L)
+        body.inertia = _triangle(np.array(body.inertia) * k * e.inertia_scale
+                                 * inertias.get(body.name, 1.0) * L * L)
     for site in spec.sites:
-        site.pos = np.array(site.pos) * L
+        site.pos = np.array(site.pos) * scale_in(site.parent)
     for geom in spec.geoms:
+        L = scale_in(geom.parent)
         geom.pos = np.array(geom.pos) * L
         if not np.isnan(geom.fromto[0]):
             geom.fromto = np.array(geom.fromto) * L

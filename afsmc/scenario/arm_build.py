@@ -166,6 +166,8 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
         length_scale=est.length_scale,
         body_mass_scale=tuple((k, b.mass_scale) for k, b in est.bodies.items()),
         com_offset=tuple((k, _xyz(b.com_offset)) for k, b in est.bodies.items()),
+        body_length_scale=tuple((k, b.length_scale) for k, b in est.bodies.items()),
+        body_inertia_scale=tuple((k, b.inertia_scale) for k, b in est.bodies.items()),
         payload=_payload(est.payload))
     nominal_spec = arm_spec(source, misestimate=misestimate, timestep=scn.dt)
     nominal_model = nominal_spec.copy().compile()

@@ -80,7 +80,13 @@ class ArmPlantSpec(Strict):
 
 
 class BodyEstimate(Strict):
+    """One body's estimate, on top of the global scales: its mass, its inertia, its lengths (its
+    children's positions, centre of mass, sites and geoms: the link it carries) and an offset
+    of its centre of mass (m, body frame)."""
+
     mass_scale: Pos = 1.0
+    inertia_scale: Pos = 1.0
+    length_scale: Pos = 1.0
     com_offset: Vec3 = [0.0, 0.0, 0.0]  # m, in the body frame
 
 
