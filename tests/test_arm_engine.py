@@ -125,10 +125,9 @@ def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
         Mv = tm.M @ Mv
         F, tau, s = np.zeros(ch.m), np.zeros(ch.n), np.zeros(ch.m)
         terms, null = np.zeros((3, ch.m)), np.zeros(ch.n)
-        LK.law_step(code, par, st, q, qd, x, xd, ref[:ch.m], ref[ch.m:2 * ch.m],
-                        ref[2 * ch.m:], tm.J, tm.M_x, tm.H_x, tm.N_T, Mv, tm.h.copy(), F, tau,
-                        s, terms, null, np.zeros((6, ch.m)), np.zeros((ch.m, max(1, int(par[6])))),
-                        np.zeros(max(1, st.size)))
+        LK.law_step(code, par, st, q, qd, x, xd, ref, tm.J, tm.M_x, tm.H_x, tm.N_T, Mv,
+                    tm.h.copy(), F, tau, s, terms, null, np.zeros((6, ch.m)),
+                    np.zeros((ch.m, max(1, int(par[6])))), np.zeros(max(1, st.size)))
         scale = 1.0 + np.abs(out.tau).max()
         assert np.abs(tau - out.tau).max() <= 1e-12 * scale
         assert np.abs(F - out.F).max() <= 1e-12 * (1.0 + np.abs(out.F).max())

@@ -52,7 +52,7 @@ def kernel_step(c, q, qd, x, xd, ref, *, par=None):
     F, tau, s, null = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
     terms = np.zeros((3, 2))
     K.law_step(code, par, st, np.asarray(q, float), np.asarray(qd, float), np.asarray(x, float),
-               np.asarray(xd, float), ref[0:2], ref[2:4], ref[4:6], J, Mx, Hx,
+               np.asarray(xd, float), np.asarray(ref, float), J, Mx, Hx,
                np.zeros((2, 2)), np.zeros(2), np.zeros(2), F, tau, s, terms, null,
                np.zeros((6, 2)), np.zeros((2, K.MAX_RULES)), np.zeros(max(K.MAX_RULES, st.size)))
     return F, tau, s, terms, st

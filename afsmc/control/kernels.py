@@ -132,11 +132,12 @@ def _gain_s(par, o, s, W, j, m):
 
 
 @nb.njit(cache=True)
-def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, tau, s,
-             terms, null, lv, psi, rate):
+def law_step(code, par, st, q, qd, x, xd, ref, J, Mx, Hx, NT, Mv, h, F, tau, s, terms, null,
+             lv, psi, rate):
     """One step of law ``code`` (``law.step``): F (m), tau (n), s (m), terms (3, m) and the
     posture term ``null`` (n), written in place; the state ``st`` advances (after F used the
-    old state). ``J`` (m, n), ``Mx`` (m, m), ``Hx`` (m): the nominal task model; for n > m
+    old state). ``ref`` (3 m): x_d, xd_d, xdd_d. ``J`` (m, n), ``Mx`` (m, m), ``Hx`` (m): the
+    nominal task model; for n > m
     also ``NT`` (n, n), ``Mv`` = M_hat (kp (posture - q) - kd qd) (n,) and ``h`` = h_hat (n,),
     used as scratch (overwritten). Scratch: ``lv`` (6, m): rows e, edot, xdd_r, F_hat, beta s
     and one more; ``psi`` (m, >= M) and ``rate`` (the state's size). Only the rows of ``terms``
@@ -146,10 +147,10 @@ def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, t
     # base.sliding, eq. (14)-(17), (20)
     for a in range(m):
         lam = par[LAM + a]
-        e, ed = x[a] - xr[a], xd[a] - vr[a]
+        e, ed = x[a] - ref[a], xd[a] - ref[m + a]
         lv[E, a], lv[ED, a] = e, ed
         s[a] = ed + lam * e
-        lv[XR, a] = ar[a] - lam * ed
+        lv[XR, a] = ref[2 * m + a] - lam * ed
     _mx_row(Mx, lv, XR, lv, FH, m)
     for a in range(m):
         lv[FH, a] += Hx[a]
@@ -157,7 +158,7 @@ def law_step(code, par, st, q, qd, x, xd, xr, vr, ar, J, Mx, Hx, NT, Mv, h, F, t
         oKp, oKd = _at(par, KP_), _at(par, KD_)
         for a in range(m):
             terms[0, a] = -par[oKd + a] * lv[ED, a] - par[oKp + a] * lv[E, a]
-            lv[XR, a] = ar[a] + terms[0, a]
+            lv[XR, a] = ref[2 * m + a] + terms[0, a]
         _mx_row(Mx, lv, XR, lv, DM, m)
         for a in range(m):
             F[a] = lv[DM, a] + Hx[a]

@@ -191,9 +191,8 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                     reg[b, 1] = k
                 reg[b, 0] += 1
             r = ref[b, k]
-            LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r[0:m],
-                            r[m:2 * m], r[2 * m:3 * m], J, Mx, Hx, NT, Mv, h, F, tau, s,
-                            terms, null, lv, psi, rate)
+            LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r, J, Mx,
+                        Hx, NT, Mv, h, F, tau, s, terms, null, lv, psi, rate)
             raw_max, finite = 0.0, True
             for j in range(n):
                 raw_max = max(raw_max, abs(tau[j]))

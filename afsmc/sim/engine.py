@@ -130,9 +130,8 @@ def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtre
                     Mx[1, 0] = Mx[0, 1]
                     q[0], q[1], qd[0], qd[1] = q1, q2, qd1, qd2
                     x[0], x[1], xd[0], xd[1] = x1, x2, xd1, xd2
-                    K.law_step(code[b], par[b], state[b], q, qd, x, xd, r[0:2], r[2:4],
-                               r[4:6], J, Mx, Hx, none, Mv, h, F, tau, s, term, null, lv, psi,
-                               rate)
+                    K.law_step(code[b], par[b], state[b], q, qd, x, xd, r, J, Mx, Hx, none, Mv,
+                               h, F, tau, s, term, null, lv, psi, rate)
                     t1, t2 = tau[0], tau[1]
                     if t1 < -lim[b, 0]:
                         t1 = -lim[b, 0]
