@@ -43,7 +43,7 @@ def test_every_member_of_a_batch_computes_what_it_computes_alone():
     statuses = []
     for scn, got in zip(scns, batch, strict=True):
         alone = simulate(**build(scn).simulate_kwargs())
-        reference = simulate(**build(scn).simulate_kwargs(), engine="python")
+        reference = simulate(**build(scn).simulate_kwargs(), engine="readable")
         assert (got.status, got.message, got.steps) == (alone.status, alone.message,
                                                         alone.steps) == (
             reference.status, reference.message, reference.steps)
@@ -116,7 +116,7 @@ def test_a_batched_sweep_gives_the_rows_of_each_sample_run_alone(tmp_path):
         from afsmc.scenario.files import scenario_from_dict
 
         scn = scenario_from_dict(sample.scenario, source="t")
-        ref = simulate(**build(scn).simulate_kwargs(), engine="python")
+        ref = simulate(**build(scn).simulate_kwargs(), engine="readable")
         want = metrics.summary(ref.t, ref.e, ref.tau, ref.dt) if ref.steps else {}
         assert row["status"] == ref.status
         for key in ("max_abs_e_x", "rms_e", "max_abs_tau", "chattering"):

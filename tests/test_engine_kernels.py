@@ -143,9 +143,9 @@ RUNS = {
 def test_a_compiled_run_equals_the_readable_loop(name):
     path, sets = RUNS[name]
     scn = shipped(path, **{"duration": 0.5, **sets})
-    ref = simulate(**build(scn).simulate_kwargs(), engine="python")
+    ref = simulate(**build(scn).simulate_kwargs(), engine="readable")
     fast = simulate(**build(scn).simulate_kwargs())
-    assert fast.info["engine"] == "compiled" and ref.info["engine"] == "python"
+    assert fast.info["engine"] == "compiled" and ref.info["engine"] == "readable"
     assert (fast.status, fast.message, fast.steps) == (ref.status, ref.message, ref.steps)
     assert [e.message for e in fast.events] == [e.message for e in ref.events]
     for key in ("q", "qd"):
@@ -162,4 +162,4 @@ def test_a_compiled_run_equals_the_readable_loop(name):
 def test_the_analytic_backend_falls_back_to_the_readable_loop_and_says_why():
     scn = shipped("paper/step1_smc.yaml", duration=0.05, **{"plant.backend": "analytic"})
     res = simulate(**build(scn).simulate_kwargs())
-    assert res.info["engine"] == "python" and "MuJoCo only" in res.info["engine_reason"]
+    assert res.info["engine"] == "readable" and "MuJoCo only" in res.info["engine_reason"]

@@ -99,7 +99,7 @@ def synced_residuals(scn, log: RunResult, *, every: int) -> dict[str, np.ndarray
         raise TypeError(f"the analytic backend built a {type(setup.plant).__name__}")
     synced = SyncedPlant(setup.plant, log, every=every)
     setup.plant = synced
-    rerun = simulate(**setup.simulate_kwargs(), engine="python")
+    rerun = simulate(**setup.simulate_kwargs(), engine="readable")
     at = np.arange(log.steps) * every
     reached = at < rerun.steps
     res = {"q": np.abs(synced.reached_q - log.q).max(axis=1),

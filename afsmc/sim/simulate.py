@@ -26,7 +26,9 @@ from afsmc.sim.trajectories import Trajectory
 __all__ = ["ENGINES", "FEEDBACK_MODES", "PayloadEvent", "engine_support", "python_loop",
            "simulate"]
 
-ENGINES = ("auto", "compiled", "python")
+ENGINES = ("auto", "compiled", "readable")
+#: the readable loop's former name, still accepted
+ENGINE_ALIASES = {"python": "readable"}
 
 
 def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: int = 1,
@@ -86,10 +88,12 @@ def simulate(
     recorded ``tau`` is the applied one). quantization: (joint_position rad, tip_position m)
     resolutions of the measurement, 0 = none.
     engine: "auto" (compiled when ``engine_support`` allows, else the readable loop),
-    "compiled" (ValueError when it cannot) or "python" (the readable reference loop).
+    "compiled" (ValueError when it cannot) or "readable" (the reference loop; "python" is
+    accepted for it). ``result.info["engine"]`` says which ran: "compiled" or "readable".
     """
     if feedback not in FEEDBACK_MODES:
         raise ValueError(f"feedback must be one of {FEEDBACK_MODES}")
+    engine = ENGINE_ALIASES.get(engine, engine)
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}")
     args: dict[str, Any] = dict(
@@ -98,12 +102,12 @@ def simulate(
                 torque_limit=torque_limit, feedback=feedback, events=events,
                 max_error=max_error, max_torque=max_torque, control_delay=control_delay,
                 quantization=quantization, name=name, progress=progress)
-    reason = None if engine == "python" else engine_support(**args)
+    reason = None if engine == "readable" else engine_support(**args)
     if engine == "compiled" and reason is not None:
         raise ValueError(f"engine compiled: {reason}")
-    if engine == "python" or reason is not None:
+    if engine == "readable" or reason is not None:
         result = python_loop(**args)
-        result.info["engine"] = "python"
+        result.info["engine"] = "readable"
         result.info["engine_reason"] = reason or "asked for"
         return result
     del args["control_delay"], args["quantization"]  # engine_support refused them unless 0
