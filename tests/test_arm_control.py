@@ -27,17 +27,22 @@ def _nominal(name: str, **scales) -> NominalArm:
     return NominalArm(model, Chain.of(model, source.tool))
 
 
-def test_the_mujoco_task_model_of_the_paper_arm_is_the_closed_form_of_eq_11_12():
-    nominal = _nominal("two_link_elbow")
-    rng = np.random.default_rng(0)
+def _is_the_closed_form(nominal: NominalArm, params, seed: int) -> None:
+    """MuJoCo's task model of the two-link MJCF is eq. (11)-(12) of ``params`` at random
+    states (to 1e-7: the file's 1e-9 kg m^2 inertias)."""
+    rng = np.random.default_rng(seed)
     for _ in range(20):
         q = np.array([rng.uniform(-3, 3), rng.uniform(0.3, 2.8)])
         qd = rng.uniform(-2, 2, 2)
         tm = nominal.at(q, qd)
-        J, M_x, H_x = dyn.task_space_model(q, qd, TABLE1_TRUE)
+        J, M_x, H_x = dyn.task_space_model(q, qd, params)
         np.testing.assert_allclose(tm.J, J, atol=1e-12)
-        np.testing.assert_allclose(tm.M_x, M_x, rtol=1e-7)  # the file's 1e-9 kg m^2 inertias
+        np.testing.assert_allclose(tm.M_x, M_x, rtol=1e-7)
         np.testing.assert_allclose(tm.H_x, H_x, rtol=1e-7, atol=1e-7)
+
+
+def test_the_mujoco_task_model_of_the_paper_arm_is_the_closed_form_of_eq_11_12():
+    _is_the_closed_form(_nominal("two_link_elbow"), TABLE1_TRUE, 0)
 
 
 def test_table_1s_nominal_is_the_two_link_arms_nominal_written_per_body():
@@ -48,15 +53,7 @@ def test_table_1s_nominal_is_the_two_link_arms_nominal_written_per_body():
     nominal = _nominal("two_link_elbow",
                        body_length_scale=(("link1", 1.1), ("link2", 1.125)),
                        body_mass_scale=(("link1", 0.9), ("link2", 0.875)))
-    rng = np.random.default_rng(5)
-    for _ in range(20):
-        q = np.array([rng.uniform(-3, 3), rng.uniform(0.3, 2.8)])
-        qd = rng.uniform(-2, 2, 2)
-        tm = nominal.at(q, qd)
-        J, M_x, H_x = dyn.task_space_model(q, qd, TABLE1_NOMINAL)
-        np.testing.assert_allclose(tm.J, J, atol=1e-12)
-        np.testing.assert_allclose(tm.M_x, M_x, rtol=1e-7)
-        np.testing.assert_allclose(tm.H_x, H_x, rtol=1e-7, atol=1e-7)
+    _is_the_closed_form(nominal, TABLE1_NOMINAL, 5)
     plain = _nominal("two_link_elbow", length_scale=1.1)  # one global scale: L2 would be 0.88
     q = np.array([0.4, 1.1])
     assert np.abs(plain.at(q, np.zeros(2)).J - dyn.task_space_model(

@@ -1,6 +1,7 @@
 """Layer 1, the control laws: one module per family, the fuzzy basis, and the registry.
 
-Nothing here imports MuJoCo or does I/O: a law sees the nominal parameters and the measurement.
+Nothing here does I/O: a law sees its nominal model source (``afsmc.arm.task_model``) and the
+measurement, never the true arm. One class per law, the same on every arm.
 """
 
 from afsmc.control.base import ControlOutput, NominalModel, Sliding, TaskSpaceController
