@@ -116,6 +116,19 @@ def test_the_papers_disturbance_acts_as_minus_t_dx_at_the_tip():
         np.testing.assert_allclose(result.tau_ext[k], J.T @ result.F_ext[k], atol=1e-10)
 
 
+def test_step_and_noise_disturbances_act_at_the_tip_as_declared():
+    dist = [{"type": "step", "value": [0.0, 30.0], "t0": 0.05},
+            {"type": "noise", "sigma": [2.0, 0.0]}]
+    result = run(shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.1, disturbance=dist))
+    assert result.ok
+    before, after = result.t < 0.05 - 1e-12, result.t >= 0.05 - 1e-12
+    np.testing.assert_array_equal(result.F_ext[before, 1], 0.0)
+    np.testing.assert_array_equal(result.F_ext[after, 1], -30.0)
+    assert 1.5 < result.F_ext[:, 0].std() < 2.5
+    again = run(shipped(ALL_CONTROLLER_SCENARIOS["smc36"], duration=0.1, disturbance=dist))
+    np.testing.assert_array_equal(again.F_ext, result.F_ext)  # the same seed, the same draws
+
+
 def test_torque_limits_clip_the_applied_torque():
     result = run(
         shipped(
