@@ -1,6 +1,7 @@
 """Every effect of the paper arm's scenarios runs on an arm from an MJCF too: the PUMA 560 with
 joint damping, friction and armature in the true model only, control delay, measurement
-quantization, substeps, nominal-kinematics feedback, and step and noise disturbances."""
+quantization, substeps, nominal-kinematics feedback, and step and noise disturbances, on the
+compiled engine as on the readable loop."""
 
 from __future__ import annotations
 
@@ -48,10 +49,19 @@ def test_a_wrong_count_of_joint_effects_is_refused_naming_the_field():
         build_arm(_scenario(**{"plant.joint_damping": [1.0, 2.0]}))
 
 
+def _compiled_is_readable(scn) -> tuple:
+    """The run on the compiled engine and on the readable loop, held to each other."""
+    fast, slow = run_arm(scn, engine="compiled"), run_arm(scn, engine="readable")
+    assert fast.info["arm_engine"] == "compiled" and slow.info["arm_engine"] == "readable"
+    assert (fast.status, fast.steps) == (slow.status, slow.steps)
+    assert np.abs(fast.q - slow.q).max() < 1e-12
+    assert np.abs(fast.tau - slow.tau).max() < 1e-9
+    return fast, slow
+
+
 def test_a_control_delay_applies_nothing_for_d_periods_then_the_delayed_command():
-    r = run_arm(_scenario(0.1, **{"plant.control_delay": 3}))
-    assert r.ok and r.info["arm_engine"] == "readable"
-    assert "control_delay" in r.info["engine_reason"]
+    r, _ = _compiled_is_readable(_scenario(0.1, **{"plant.control_delay": 3}))
+    assert r.ok
     assert np.all(r.tau[:3] == 0.0) and np.abs(r.tau[3]).max() > 0.0
     prompt = run_arm(_scenario(0.1))
     assert np.abs(r.tau[3] - prompt.tau[0]).max() < 1e-9  # the command of step 0, at step 3
@@ -60,9 +70,9 @@ def test_a_control_delay_applies_nothing_for_d_periods_then_the_delayed_command(
 def test_quantization_is_what_the_controller_measures_not_what_the_log_keeps():
     fine = run_arm(_scenario(0.1, **{"noise.quantization": {"joint_position": 1e-14}}))
     plain = run_arm(_scenario(0.1), engine="readable")
-    coarse = run_arm(_scenario(0.1, **{"noise.quantization": {"joint_position": 1e-3,
-                                                              "tip_position": 1e-3}}))
-    assert fine.ok and coarse.ok and "quantization" in coarse.info["engine_reason"]
+    coarse, _ = _compiled_is_readable(_scenario(0.1, **{"noise.quantization": {
+        "joint_position": 1e-3, "tip_position": 1e-3}}))
+    assert fine.ok and coarse.ok
     assert np.abs(fine.tau - plain.tau).max() < 1e-6
     assert np.abs(coarse.tau - plain.tau).max() > 1e-3
     # the record keeps the true, unquantized joint angles
@@ -72,15 +82,15 @@ def test_quantization_is_what_the_controller_measures_not_what_the_log_keeps():
 def test_substeps_step_the_plant_at_a_fraction_of_the_control_period():
     s = build_arm(_scenario(**{"plant.substeps": 4}))
     assert s.plant.model.opt.timestep == pytest.approx(DT / 4)
-    r = run_arm(_scenario(0.2, **{"plant.substeps": 4}))
-    assert r.ok and "substeps" in r.info["engine_reason"]
+    r, _ = _compiled_is_readable(_scenario(0.2, **{"plant.substeps": 4}))
+    assert r.ok and r.info["substeps"] == 4
     assert np.linalg.norm(r.e, axis=1)[200:].max() < 5e-3
 
 
 def test_nominal_kinematics_feedback_tracks_the_wrong_point_on_a_misestimated_arm():
     sensor = run_arm(_scenario(0.5))
-    fk = run_arm(_scenario(0.5, **{"controller.feedback": "nominal_fk"}))
-    assert sensor.ok and fk.ok
+    fk, _ = _compiled_is_readable(_scenario(0.5, **{"controller.feedback": "nominal_fk"}))
+    assert sensor.ok and fk.ok and fk.info["feedback"] == "nominal_fk"
     late = slice(600, None)
     # the nominal lengths are 1.05 of the true ones: the law puts its model's tool on the path
     assert np.linalg.norm(fk.e, axis=1)[late].min() > 5 * np.linalg.norm(sensor.e,
@@ -100,3 +110,17 @@ def test_step_and_noise_disturbances_act_at_the_tool_as_declared():
                                                  "t0": 0.05},
                                                 {"type": "noise", "sigma": [2.0, 0.0, 0.0]}]))
     np.testing.assert_array_equal(again.series["F_ext"], r.series["F_ext"])  # same seed
+
+
+def test_a_batch_member_with_the_loop_effects_is_bit_for_bit_the_same_run_alone():
+    from afsmc.scenario.arm_build import run_arm_batch
+
+    scns = [_scenario(0.1, **{"plant.control_delay": 2, "plant.substeps": 2,
+                              "noise.quantization": {"joint_position": 1e-4}}),
+            _scenario(0.1, **{"plant.substeps": 2, "controller.feedback": "nominal_fk",
+                              "nominal.mass_scale": 0.9})]
+    for member, scn in zip(run_arm_batch(scns), scns, strict=True):
+        alone = run_arm(scn, engine="compiled")
+        assert member.ok and alone.ok
+        for key in ("q", "qd", "tau", "x", "F", "s"):
+            assert np.array_equal(member.series[key], alone.series[key]), key

@@ -64,17 +64,10 @@ class ArmSetup:
     quantization: tuple[float, float] = (0.0, 0.0)
     feedback: str = "sensor"
 
-    def readable_only(self) -> str | None:
-        """The effects only the readable loop has (None: the compiled engine runs them)."""
-        if self.substeps != 1:
-            return "plant.substeps: the compiled arm engine steps once per control period"
-        if self.control_delay:
-            return "plant.control_delay: the compiled arm engine applies each torque at once"
-        if any(self.quantization):
-            return "noise.quantization: the compiled arm engine does not quantize"
-        if self.feedback != "sensor":
-            return "controller.feedback: the compiled arm engine reads the tool sensor"
-        return None
+    def effects(self) -> dict[str, Any]:
+        """The loop effects beyond the plant's model, as both loops take them."""
+        return {"substeps": self.substeps, "control_delay": self.control_delay,
+                "quantization": self.quantization, "feedback": self.feedback}
 
 
 def _payload(spec) -> Payload3 | None:
@@ -263,8 +256,8 @@ def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResu
     if engine not in ARM_ENGINES:
         raise ValueError(f"engine must be one of {ARM_ENGINES}")
     s = arm_preflight(scn)
-    reason = None if engine == "readable" else (
-        s.readable_only() or arm_engine_support(law=s.law, model=s.plant.model))
+    reason = None if engine == "readable" else arm_engine_support(law=s.law,
+                                                                  model=s.plant.model)
     if engine == "compiled" and reason is not None:
         raise UserError(f"engine compiled: {reason}")
     if engine == "readable" or reason is not None:
@@ -275,7 +268,7 @@ def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResu
             plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
             duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
             events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-            name=scn.name, sensor_noise=s.sensor_noise, progress=progress)
+            name=scn.name, sensor_noise=s.sensor_noise, progress=progress, **s.effects())
     result.info.update(s.info)
     return result
 
@@ -286,13 +279,11 @@ def readable_run(s: ArmSetup, scn: ArmScenario, *, progress=None) -> RunResult:
     plant, ch = s.plant, s.plant.chain
     limit = plant.ctrl_limit if s.torque_limit is None else np.minimum(s.torque_limit,
                                                                        plant.ctrl_limit)
-    q_step, x_step = s.quantization
     result = python_loop(plant=plant, controller=s.law, trajectory=s.trajectory,
                          duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, T_dX=-s.F_ext,
-                         sensor_noise=s.sensor_noise, substeps=s.substeps, torque_limit=limit,
-                         feedback=s.feedback, events=s.events, max_error=scn.max_error,
-                         control_delay=s.control_delay, quantization=(q_step, x_step),
-                         name=scn.name, progress=progress)
+                         sensor_noise=s.sensor_noise, torque_limit=limit, events=s.events,
+                         max_error=scn.max_error, name=scn.name, progress=progress,
+                         **s.effects())
     result.info.update(engine="arm", arm_engine="readable", arm=plant.source.name,
                        joints=ch.joints, task_axes=ch.axes)
     return result
@@ -317,5 +308,4 @@ def arm_run_of(scn: ArmScenario) -> tuple[ArmSetup, ArmRun]:
                      nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
                      duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
                      events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-                     name=scn.name, sensor_noise=s.sensor_noise,
-                     readable_only=s.readable_only())
+                     name=scn.name, sensor_noise=s.sensor_noise, **s.effects())

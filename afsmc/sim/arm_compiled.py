@@ -49,14 +49,20 @@ def _limit(plant_limit: np.ndarray, torque_limit: np.ndarray | None) -> np.ndarr
 
 
 def _member(*, law: TaskSpaceController, trajectory: Trajectory, t: np.ndarray, q0, qd0,
-            F_ext, events, limit, max_error, max_torque, name, sensor_noise, m: int) -> ArmMember:
+            F_ext, events, limit, max_error, max_torque, name, sensor_noise, m: int,
+            substeps: int = 1, control_delay: int = 0,
+            quantization: tuple[float, float] = (0.0, 0.0),
+            feedback: str = "sensor") -> ArmMember:
     n = len(t)
     return ArmMember(
         law=law, x_ref=np.concatenate(trajectory.sample(t), axis=1),
         F_ext=np.zeros((n, m)) if F_ext is None else np.asarray(F_ext, dtype=float),
         noise=None if sensor_noise is None else np.concatenate(sensor_noise, axis=1),
         q0=np.asarray(q0, dtype=float), qd0=np.asarray(qd0, dtype=float), torque_limit=limit,
-        events=tuple(events), max_error=max_error, max_torque=max_torque, name=name)
+        events=tuple(events), max_error=max_error, max_torque=max_torque, name=name,
+        substeps=int(substeps), control_delay=int(control_delay),
+        quantization=(float(quantization[0]), float(quantization[1])),
+        nominal_fk=feedback == "nominal_fk")
 
 
 def simulate_arm_compiled(*, plant: MjcfPlant, law: TaskSpaceController, nominal: NominalArm,
@@ -66,10 +72,13 @@ def simulate_arm_compiled(*, plant: MjcfPlant, law: TaskSpaceController, nominal
                           torque_limit: np.ndarray | None = None, max_error: float = 0.5,
                           max_torque: float = 1e5, name: str = "run",
                           sensor_noise: tuple[np.ndarray, ...] | None = None,
-                          progress=None) -> RunResult:
-    """the readable loop on the compiled engine (same arguments, same result)."""
-    if abs(plant.timestep - dt) > 1e-15:
-        raise ValueError(f"dt {dt:g} s: the arm's model steps {plant.timestep:g} s")
+                          substeps: int = 1, control_delay: int = 0,
+                          quantization: tuple[float, float] = (0.0, 0.0),
+                          feedback: str = "sensor", progress=None) -> RunResult:
+    """The readable loop's run on the compiled engine (same arguments, same result)."""
+    if abs(plant.timestep * substeps - dt) > 1e-15:
+        raise ValueError(f"dt {dt:g} s: the arm's model steps {plant.timestep:g} s "
+                         f"({substeps} substeps)")
     reason = arm_engine_support(law=law, model=plant.model)
     if reason is not None:
         raise ValueError(f"engine compiled: {reason}")
@@ -78,7 +87,9 @@ def simulate_arm_compiled(*, plant: MjcfPlant, law: TaskSpaceController, nominal
     member = _member(law=law, trajectory=trajectory, t=t, q0=q0, qd0=qd0, F_ext=F_ext,
                      events=events, limit=_limit(plant.ctrl_limit, torque_limit),
                      max_error=max_error, max_torque=max_torque, name=name,
-                     sensor_noise=sensor_noise, m=plant.chain.m)
+                     sensor_noise=sensor_noise, m=plant.chain.m, substeps=substeps,
+                     control_delay=control_delay, quantization=quantization,
+                     feedback=feedback)
     models = MemberModels.single(name=plant.source.name, chain=plant.chain,
                                  true_model=plant.model, true_data=plant.data, nominal=nominal)
     (result,) = run_arm_members(models, [member], dt=dt, n=n, progress=progress)
@@ -108,17 +119,20 @@ class ArmRun:
     max_torque: float = 1e5
     name: str = "run"
     sensor_noise: tuple[np.ndarray, ...] | None = None
-    readable_only: str | None = None  # an effect only the readable loop has: it runs alone
+    substeps: int = 1
+    control_delay: int = 0
+    quantization: tuple[float, float] = (0.0, 0.0)
+    feedback: str = "sensor"
 
 
 def arm_batch_key(run: ArmRun) -> tuple | None:
     """Runs with the same key can share a batch; None: this run goes alone."""
     model = run.plant.model
-    if run.readable_only or arm_engine_support(law=run.law, model=model) or batchable(model):
+    if arm_engine_support(law=run.law, model=model) or batchable(model):
         return None
     ch = run.plant.chain
     return (str(run.plant.source.mjcf), ch.tool, ch.joints, round(run.duration / run.dt) + 1,
-            float(run.dt), tuple(model.opt.gravity), int(model.opt.integrator),
+            float(run.dt), run.substeps, tuple(model.opt.gravity), int(model.opt.integrator),
             int(model.nbody), int(run.nominal.model.nbody))
 
 
@@ -141,6 +155,7 @@ def simulate_arm_batch(runs: Sequence[ArmRun], *, full: bool = True,
                        F_ext=r.F_ext, events=r.events,
                        limit=_limit(r.plant.ctrl_limit, r.torque_limit), max_error=r.max_error,
                        max_torque=r.max_torque, name=r.name, sensor_noise=r.sensor_noise,
-                       m=chain.m) for r in runs]
+                       m=chain.m, substeps=r.substeps, control_delay=r.control_delay,
+                       quantization=r.quantization, feedback=r.feedback) for r in runs]
     return run_arm_members(models, members, dt=r0.dt, n=n, full=full, progress=progress,
                            info={"batch_size": len(runs)})

@@ -81,6 +81,10 @@ class ArmMember:
     max_error: float
     max_torque: float
     name: str
+    substeps: int = 1  # physics steps per control period (the model's step is dt / substeps)
+    control_delay: int = 0  # whole control periods between computing a torque and applying it
+    quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
+    nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
 
 
 @nb.njit(cache=True)
@@ -89,10 +93,11 @@ def _jac(ma, da, jacp, point, body):
 
 
 @nb.njit(cache=True)
-def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, gear, qpos, qvel,
-         ctrl, qfrc, site_xpos, xpos, nqpos, nqvel, nbias, nsite_xpos, nxpos, code, par, state,
-         ref, fext, noise, has_noise, lim, max_error, max_torque, status, kept, value, full,
-         rec_j, rec_t, rec_terms, rstate, rsigma, reg, light):
+def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, axes, lay, tools, gear,
+         qpos, qvel, ctrl, qfrc, site_xpos, xpos, nqpos, nqvel, nbias, nsite_xpos, nxpos, code,
+         par, state, ref, fext, noise, has_noise, quant, fk, delay, in_flight, lim, max_error,
+         max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
+         light):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B, _, n = lay.shape
     m = axes.shape[0]
@@ -102,7 +107,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
     Y, X = np.zeros((m + 1, nv_n)), np.zeros((m + 1, nv_n))
     V, MV = np.zeros(nv_n), np.zeros(nv_n)
     Jt, J, Jd = np.zeros((B, m, n)), np.zeros((m, n)), np.zeros((B, m, n))
-    Jn = np.zeros((B, m, n))
+    Jn, xn = np.zeros((B, m, n)), np.zeros((B, m))
     qm, qdm = np.zeros((B, n)), np.zeros((B, n))
     xm, xdm, err = np.zeros((B, m)), np.zeros((B, m)), np.zeros(B)
     MinvJT, Minv_h, h, Mv = np.zeros((n, m)), np.zeros(n), np.zeros(n), np.zeros(n)
@@ -149,6 +154,12 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                 xdm[b] += w[m:2 * m]
                 q += w[2 * m:2 * m + n]
                 qd += w[2 * m + n:2 * m + 2 * n]
+            if quant[b, 0] > 0.0:  # encoder steps, after the noise
+                for j in range(n):
+                    q[j] = np.rint(q[j] / quant[b, 0]) * quant[b, 0]
+            if quant[b, 1] > 0.0:
+                for a in range(m):
+                    xm[b, a] = np.rint(xm[b, a] / quant[b, 1]) * quant[b, 1]
             for j in range(n):
                 nqpos[lay[b, NQ, j]], nqvel[lay[b, NV, j]] = q[j], qd[j]
         mjc.mj_kinematics(mn, dn)  # 2. the nominal model at the measured states
@@ -162,6 +173,8 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
             if status[b] != RUNNING:
                 continue
             pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
+            for a in range(m):
+                xn[b, a] = pt[axes[a]]
             _jac(mn, dn, jn, pt, tools[b, 3])
             mjc.mj_jacDot(mn, dn, jdn.ctypes.data, 0, pt.ctypes.data, tools[b, 3])
             LK.posture_vector(par[b], qm[b], qdm[b], Mv)
@@ -191,6 +204,9 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                     reg[b, 1] = k
                 reg[b, 0] += 1
             r = ref[b, k]
+            if fk[b]:  # feedback nominal_fk: the controller's own kinematics, never the truth
+                xm[b] = xn[b]
+                TK.mv(Jn[b], qdm[b], xdm[b])
             LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b], r, J, Mx,
                         Hx, NT, Mv, h, F, tau, s, terms, null, lv, psi, rate)
             raw_max, finite = 0.0, True
@@ -198,6 +214,10 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
                 raw_max = max(raw_max, abs(tau[j]))
                 finite = finite and math.isfinite(tau[j])
                 tau[j] = min(max(tau[j], -lim[b, j]), lim[b, j]) if tau[j] == tau[j] else tau[j]
+            if delay[b] > 0:  # apply the command of step k - d, keep this one for k + d
+                slot = k % delay[b]
+                for j in range(n):
+                    tau[j], in_flight[b, slot, j] = in_flight[b, slot, j], tau[j]
             TK.tmatvec(Jt[b], fext[b, k], te)
             if full:
                 rsigma[b, k] = sigma
@@ -237,6 +257,8 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, site_kind, axes, lay, tools, ge
             mjc.mj_Euler(ma, da)
         else:
             mjc.mj_implicit(ma, da)
+        for _ in range(substeps - 1):
+            mjc.mj_step(ma, da)
     return k1
 
 
@@ -268,6 +290,13 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
     fext = _stack([mb.F_ext for mb in members], (n, m))
     noise = _stack([mb.noise for mb in members], (n, 2 * m + 2 * nj))
     has_noise = np.array([mb.noise is not None for mb in members])
+    substeps = members[0].substeps
+    if any(mb.substeps != substeps for mb in members):
+        raise ValueError("run_arm_members: the members of a batch take one substeps")
+    quant = np.array([mb.quantization for mb in members], dtype=float).reshape(B, 2)
+    fk = np.array([mb.nominal_fk for mb in members])
+    delay = np.array([mb.control_delay for mb in members], dtype=np.int64)
+    in_flight = np.zeros((B, max(1, int(delay.max())), nj))
     lim = np.array([np.full(nj, np.inf) if mb.torque_limit is None else mb.torque_limit
                     for mb in members], dtype=float)
     max_error = np.array([mb.max_error for mb in members], dtype=float)
@@ -297,10 +326,11 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
             k = _run(mt._address, dt_._address, mn._address, dn._address, k, max(stop, k + 1),
-                     n, integ, ch.tool_kind == "site", np.array(ch.axes, dtype=np.int64),
-                     models.layout, models.tools, models.gear, dt_.qpos, dt_.qvel, dt_.ctrl,
-                     dt_.qfrc_applied, dt_.site_xpos, dt_.xpos, dn.qpos, dn.qvel, dn.qfrc_bias,
-                     dn.site_xpos, dn.xpos, code, par, state, ref, fext, noise, has_noise, lim,
+                     n, integ, substeps, ch.tool_kind == "site",
+                     np.array(ch.axes, dtype=np.int64), models.layout, models.tools,
+                     models.gear, dt_.qpos, dt_.qvel, dt_.ctrl, dt_.qfrc_applied, dt_.site_xpos,
+                     dt_.xpos, dn.qpos, dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos, code, par,
+                     state, ref, fext, noise, has_noise, quant, fk, delay, in_flight, lim,
                      max_error, max_torque, status, kept, value, full, rec_j, rec_t, rec_terms,
                      rstate, rsigma, reg, light)
             if progress is not None:
@@ -312,7 +342,9 @@ def run_arm_members(models: MemberModels, members: Sequence[ArmMember], *, dt: f
         res = _result(b, mb, t, dt, n, k, nj, m, status, kept, value, full, rec_j, rec_t,
                       rec_terms, rstate, rsigma, reg, light, ref[b], fext[b], logs[b],
                       state[b, :nst[b]], {**(info or {}), "arm": models.name,
-                                          "joints": ch.joints, "task_axes": ch.axes})
+                                          "joints": ch.joints, "task_axes": ch.axes,
+                                          "substeps": substeps, "feedback":
+                                          "nominal_fk" if mb.nominal_fk else "sensor"})
         out.append(res)
     if interrupted and not any(r.status == "interrupted" for r in out):
         for r in out:  # Ctrl-C after the last member finished: the caller must still learn it
