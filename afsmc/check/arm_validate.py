@@ -179,7 +179,10 @@ def _replay(r, models: _Models, held, every: int) -> list[Check]:
         return [Check.not_applicable(n, "dynamic", ARM_TOLERANCES[n], why, d)
                 for n, d in names.items()]
     dt = float(r.info.get("control_dt", r.dt))
-    integrator = int(models.of(held[0])[0].opt.integrator)
+    model0 = models.of(held[0])[0]
+    integrator = int(model0.opt.integrator)
+    h = float(model0.opt.timestep)  # the physics step: dt / substeps
+    substeps = max(1, round(dt / h))
     if integrator not in (int(mujoco.mjtIntegrator.mjINT_EULER),
                           int(mujoco.mjtIntegrator.mjINT_RK4)):
         why = "the model's integrator is implicit: the replay steps Euler and RK4"
@@ -195,15 +198,19 @@ def _replay(r, models: _Models, held, every: int) -> list[Check]:
             def accel(q, v, u, pm=pm, pd=pd):
                 return pin.aba(pm, pd, q, v, u - pm.damping * v)
 
-            q, qd = rk4_step(accel, r.q[k], r.qd[k], u, dt)
+            q, qd = r.q[k], r.qd[k]
+            for _ in range(substeps):
+                q, qd = rk4_step(accel, q, qd, u, h)
         else:  # MuJoCo's semi-implicit Euler, damping implicit: (M + h D) a = u - D v - b
-            q0, v0 = r.q[k], r.qd[k]
+            q, qd = r.q[k], r.qd[k]
             nv = pm.nv
-            M = np.reshape(pin.crba(pm, pd, q0), (nv, nv))
-            M = np.triu(M) + np.triu(M, 1).T + dt * np.diag(pm.damping)
-            a = np.linalg.solve(M, u - pm.damping * v0 - pin.rnea(pm, pd, q0, v0, np.zeros(nv)))
-            qd = v0 + dt * a
-            q = q0 + dt * qd
+            for _ in range(substeps):
+                M = np.reshape(pin.crba(pm, pd, q), (nv, nv))
+                M = np.triu(M) + np.triu(M, 1).T + h * np.diag(pm.damping)
+                a = np.linalg.solve(M, u - pm.damping * qd
+                                    - pin.rnea(pm, pd, q, qd, np.zeros(nv)))
+                qd = qd + h * a
+                q = q + h * qd
         res_q[k] = np.abs(q - r.q[k + 1]).max()
         res_qd[k] = np.abs(qd - r.qd[k + 1]).max()
     return [_check("replay_q", "dynamic", res_q, names["replay_q"]),
