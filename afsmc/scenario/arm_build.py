@@ -150,7 +150,8 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     ch = plant.chain
     effects = _effects(scn, ch.n)
     if effects is not None:
-        plant = MjcfPlant(source, timestep=scn.dt / substeps, payload=payload0, effects=effects)
+        plant.add_effects(effects)
+        ch = plant.chain
     if abs(plant.timestep - scn.dt / substeps) > 1e-15:
         raise UserError(f"dt: {scn.dt:g} s is not the model's time step")
     est = scn.nominal

@@ -146,14 +146,21 @@ class MjcfPlant:
     tool, its tool point measured as J_true qd; n joints, m task axes."""
 
     def __init__(self, source: ArmSource, *, timestep: float,
-                 payload: Payload3 | None = None, effects: PlantEffects | None = None) -> None:
+                 payload: Payload3 | None = None) -> None:
         self.source = source
         self.payload = payload
         self.spec = estimate.arm_spec(source, payload=payload, timestep=timestep)
+        self._compile()
+
+    def add_effects(self, effects: PlantEffects) -> None:
+        """Add joint damping, friction loss and armature (one value per driven joint, in the
+        chain's order) to what the file declares, and compile again."""
+        estimate.add_joint_effects(self.spec, self.chain.joints, effects)
+        self._compile()
+
+    def _compile(self) -> None:
+        source = self.source
         try:
-            if effects is not None:  # one value per driven joint (the chain's order)
-                joints = chain.Chain.of(self.spec.compile(), source.tool, source.joints).joints
-                estimate.add_joint_effects(self.spec, joints, effects)
             self.model = self.spec.compile()
         except ValueError as exc:
             raise chain.ArmError(f"{source.mjcf}: MuJoCo cannot compile it: "
