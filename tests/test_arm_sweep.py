@@ -53,17 +53,17 @@ def test_the_shipped_arm_sweep_samples_the_pumas_model_and_a_paper_sweep_keeps_i
 
 def test_a_sweep_steps_an_arms_samples_as_one_batch_with_the_rows_each_gives_alone(
         tmp_path, monkeypatch):
-    from afsmc.sim import arm_compiled
+    from afsmc.sim import batch
     from afsmc.sweep.execute import run_sample, run_samples
 
     sizes: list[int] = []
-    real = arm_compiled.simulate_arm_batch
+    real = batch.simulate_batch
 
     def counted(runs, **kwargs):
         sizes.append(len(runs))
         return real(runs, **kwargs)
 
-    monkeypatch.setattr(arm_compiled, "simulate_arm_batch", counted)
+    monkeypatch.setattr(batch, "simulate_batch", counted)
 
     sweep = tmp_path / "three.yaml"
     sweep.write_text(yaml.safe_dump({

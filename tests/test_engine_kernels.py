@@ -136,6 +136,13 @@ RUNS = {
     "torque_limit_substeps": ("paper/step3_3_shahnazi.yaml",
                               {"plant.torque_limit": [60.0, 30.0], "plant.substeps": 2}),
     "leaves_the_path": ("paper/step2_fsmc.yaml", {"max_error": 0.0284}),
+    # effects the compiled engine once ran on the arms from an MJCF only
+    "delay_quantization": ("paper/step3_2_afsmc80.yaml", {
+        "plant.control_delay": 2, "noise.quantization.joint_position": 1e-4,
+        "noise.quantization.tip_position": 1e-5}),
+    "joint_effects": ("paper/step1_smc.yaml", {
+        "plant.joint_damping": [0.5, 0.2], "plant.armature": [0.01, 0.02],
+        "plant.substeps": 4}),
 }
 
 

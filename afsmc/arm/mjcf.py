@@ -230,20 +230,41 @@ def apply_payload(
     data: mujoco.MjData,
     true_params: ArmParams,
     payload: Payload | None,
+    *,
+    prefix: str = "",
 ) -> None:
     """Grasp (``payload``) or release (``None``) in place, keeping the state in ``data``.
 
     Moves the tool site and the payload body to the contact point, sets the payload mass,
     then recomputes MuJoCo's derived constants (``mj_setConst``) and the forward pass.
+    ``prefix``: the names' prefix of one arm among several in the model (a batch).
     """
-    ids = ModelIds.of(model)
+    site, body = model.site(prefix + "tool").id, model.body(prefix + "payload").id
     tool = np.array(_tool_point(true_params, payload))
     mass = payload.mass if payload is not None else 0.0
-    model.site_pos[ids.tool_site] = tool
-    model.body_pos[ids.payload] = tool
-    model.body_mass[ids.payload] = mass
-    model.body_inertia[ids.payload] = POINT_INERTIA if mass > 0 else 0.0
+    model.site_pos[site] = tool
+    model.body_pos[body] = tool
+    model.body_mass[body] = mass
+    model.body_inertia[body] = POINT_INERTIA if mass > 0 else 0.0
     qpos, qvel = data.qpos.copy(), data.qvel.copy()
     mujoco.mj_setConst(model, data)
     data.qpos[:], data.qvel[:] = qpos, qvel
     mujoco.mj_forward(model, data)
+
+
+#: what only a picture needs (light, base and link capsules, elbow and tip sites, joint
+#: sensors): none of it has mass or enters the dynamics
+VISUAL_ONLY = {"geom": ("base", "link1_geom", "link2_geom"), "site": ("elbow", "tip"),
+               "sensor": ("q1_pos", "q2_pos", "q1_vel", "q2_vel")}
+
+
+def dynamics_only(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    """A copy of the two-link arm's spec without what only a picture needs (``VISUAL_ONLY``),
+    for a batch of many arms in one model."""
+    spec = spec.copy()
+    for light in list(spec.lights):
+        spec.delete(light)
+    for kind, names in VISUAL_ONLY.items():
+        for name in names:
+            spec.delete(getattr(spec, kind)(name))
+    return spec

@@ -91,10 +91,13 @@ class TwoLinkNominal:
 class NominalArm:
     """MuJoCo on the controller's (nominal) model of an arm."""
 
-    def __init__(self, model: mujoco.MjModel, chain: Chain, *, rcond: float = 1e-2) -> None:
+    def __init__(self, model: mujoco.MjModel, chain: Chain, *, rcond: float = 1e-2,
+                 spec: mujoco.MjSpec | None = None) -> None:
+        """``spec``: the MJCF the model was compiled from (a batch attaches copies of it)."""
         if not 0 < rcond < 1:
             raise ValueError("regularisation.rcond: must be in (0, 1)")
         self.model = model
+        self.spec = spec
         self.chain = chain
         self.data = mujoco.MjData(model)
         self.rcond = float(rcond)

@@ -62,15 +62,12 @@ def bare_arm_step_us(arm: str, steps: int) -> float:
 
 
 def _loop_us(scn) -> float:
-    from afsmc.scenario.arm_build import arm_preflight
-    from afsmc.sim.arm_compiled import simulate_arm_compiled
+    from afsmc.scenario.arm_build import arm_run_of
+    from afsmc.sim.simulate import simulate
 
-    s = arm_preflight(scn)
+    _, run = arm_run_of(scn)
     t0 = time.perf_counter()
-    r = simulate_arm_compiled(plant=s.plant, law=s.law, nominal=s.nominal,
-                              trajectory=s.trajectory, duration=scn.duration, dt=scn.dt,
-                              q0=s.q0, qd0=s.qd0, F_ext=s.F_ext, events=s.events,
-                              torque_limit=s.torque_limit, max_error=scn.max_error)
+    r = simulate(**run, engine="compiled")
     if r.status != "ok":
         raise RuntimeError(f"{scn.name}: {r.message}")
     return (time.perf_counter() - t0) / (r.steps - 1) * 1e6
@@ -78,13 +75,13 @@ def _loop_us(scn) -> float:
 
 def _batch_us(arm: str, duration: float, size: int) -> float:
     from afsmc.scenario.arm_build import arm_run_of
-    from afsmc.sim.arm_compiled import simulate_arm_batch
+    from afsmc.sim.batch import simulate_batch
 
     rng = np.random.default_rng(0)
     runs = [arm_run_of(_scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2))))[1]
             for _ in range(size)]
     t0 = time.perf_counter()
-    results = simulate_arm_batch(runs, full=False)
+    results = simulate_batch(runs, full=False)
     seconds = time.perf_counter() - t0
     if any(r.status != "ok" for r in results):
         raise RuntimeError(f"{arm}: a batch member failed")

@@ -23,18 +23,13 @@ from afsmc.arm.task_model import NominalArm
 from afsmc.control.base import TaskSpaceController
 from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import ArmScenario, arm_law_of
-from afsmc.sim.arm_compiled import (
-    ArmRun,
-    arm_engine_support,
-    simulate_arm_batch,
-    simulate_arm_compiled,
-)
+from afsmc.sim.batch import simulate_batch
 from afsmc.sim.disturbances import Constant, Disturbance, Sine, Step, WhiteNoise, total_disturbance
-from afsmc.sim.loop import python_loop
 from afsmc.sim.outcome import PayloadEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.plant import MjcfPlant
 from afsmc.sim.result import RunResult
+from afsmc.sim.simulate import simulate
 from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
 __all__ = ["ARM_ENGINES", "ArmSetup", "arm_preflight", "arm_run_of", "build_arm", "run_arm",
@@ -58,7 +53,6 @@ class ArmSetup:
     torque_limit: np.ndarray | None
     info: dict[str, Any] = field(default_factory=dict)
     sensor_noise: tuple[np.ndarray, ...] | None = None
-    nominal_spec: Any = None  # the MjSpec of the nominal model (a batch attaches copies)
     substeps: int = 1
     control_delay: int = 0
     quantization: tuple[float, float] = (0.0, 0.0)
@@ -167,7 +161,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     nominal_model = nominal_spec.copy().compile()
     try:
         nominal = NominalArm(nominal_model, Chain.of(nominal_model, source.tool, source.joints),
-                             rcond=scn.controller.regularisation.rcond)
+                             rcond=scn.controller.regularisation.rcond, spec=nominal_spec)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
     q0 = np.zeros(ch.n) if scn.initial.q is None else np.asarray(scn.initial.q, dtype=float)
@@ -207,7 +201,7 @@ def build_arm(scn: ArmScenario) -> ArmSetup:
     return ArmSetup(plant, law, nominal, trajectory, q0, qd0, F_ext,
                     events, None if limit is None else np.broadcast_to(
                         np.asarray(limit, dtype=float), (ch.n,)).copy(), info,
-                    _noise(scn, n, ch.m, ch.n, rng), nominal_spec, substeps,
+                    _noise(scn, n, ch.m, ch.n, rng), substeps,
                     scn.plant.control_delay, (q.joint_position, q.tip_position),
                     scn.controller.feedback)
 
@@ -251,62 +245,39 @@ def arm_preflight(scn: ArmScenario) -> ArmSetup:
 
 def run_arm(scn: ArmScenario, *, progress=None, engine: str = "auto") -> RunResult:
     """Check, build and simulate an arm scenario. ``engine``: "auto" (the compiled engine
-    where ``arm_engine_support`` allows, else the readable loop), "compiled" or "readable";
-    the choice is ``result.info["arm_engine"]``, and the reason for the readable loop
+    where ``engine_support`` allows, else the readable loop), "compiled" or "readable"; the
+    choice is ``result.info["arm_engine"]``, and the reason for the readable loop
     ``info["engine_reason"]``."""
     if engine not in ARM_ENGINES:
         raise ValueError(f"engine must be one of {ARM_ENGINES}")
     s = arm_preflight(scn)
-    reason = None if engine == "readable" else arm_engine_support(law=s.law,
-                                                                  model=s.plant.model)
-    if engine == "compiled" and reason is not None:
-        raise UserError(f"engine compiled: {reason}")
-    if engine == "readable" or reason is not None:
-        result = readable_run(s, scn, progress=progress)
-        result.info["engine_reason"] = reason or "asked for"
-    else:
-        result = simulate_arm_compiled(
-            plant=s.plant, law=s.law, nominal=s.nominal, trajectory=s.trajectory,
-            duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
-            events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-            name=scn.name, sensor_noise=s.sensor_noise, progress=progress, **s.effects())
+    try:
+        result = simulate(**arm_run_of(scn, s)[1], progress=progress, engine=engine)
+    except ValueError as exc:
+        if str(exc).startswith("engine compiled:"):
+            raise UserError(str(exc)) from None
+        raise
     result.info.update(s.info)
-    return result
-
-
-def readable_run(s: ArmSetup, scn: ArmScenario, *, progress=None) -> RunResult:
-    """An arm scenario's built setup on the readable loop (``afsmc.sim.loop.python_loop``),
-    the torque limited by the scenario and by the file's motors."""
-    plant, ch = s.plant, s.plant.chain
-    limit = plant.ctrl_limit if s.torque_limit is None else np.minimum(s.torque_limit,
-                                                                       plant.ctrl_limit)
-    result = python_loop(plant=plant, controller=s.law, trajectory=s.trajectory,
-                         duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, T_dX=-s.F_ext,
-                         sensor_noise=s.sensor_noise, torque_limit=limit, events=s.events,
-                         max_error=scn.max_error, name=scn.name, progress=progress,
-                         **s.effects())
-    result.info.update(engine="arm", arm_engine="readable", arm=plant.source.name,
-                       joints=ch.joints, task_axes=ch.axes)
     return result
 
 
 def run_arm_batch(scns: list[ArmScenario], *, full: bool = True, progress=None
                   ) -> list[RunResult]:
     """Check and build each arm scenario and run them as one batch on the compiled engine
-    (``simulate_arm_batch``: one arm, time step and length; ``ValueError`` otherwise)."""
+    (``simulate_batch``: one arm, time step and length; ``ValueError`` otherwise)."""
     built = [arm_run_of(scn) for scn in scns]
-    results = simulate_arm_batch([run for _, run in built], full=full, progress=progress)
+    results = simulate_batch([run for _, run in built], full=full, progress=progress)
     for (s, _), res in zip(built, results, strict=True):
         res.info.update(s.info)
     return results
 
 
-def arm_run_of(scn: ArmScenario) -> tuple[ArmSetup, ArmRun]:
-    """The checked setup of an arm scenario and its run as one member of a batch
-    (``afsmc.sim.arm_compiled.ArmRun``; ``arm_batch_key`` says which runs can share one)."""
-    s = arm_preflight(scn)
-    return s, ArmRun(plant=s.plant, nominal=s.nominal, true_spec=s.plant.spec,
-                     nominal_spec=s.nominal_spec, law=s.law, trajectory=s.trajectory,
-                     duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, F_ext=s.F_ext,
-                     events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
-                     name=scn.name, sensor_noise=s.sensor_noise, **s.effects())
+def arm_run_of(scn: ArmScenario, setup: ArmSetup | None = None
+               ) -> tuple[ArmSetup, dict[str, Any]]:
+    """The checked setup of an arm scenario and its run: the arguments of
+    ``afsmc.sim.simulate.simulate`` (``batch_key`` says which runs can share a batch)."""
+    s = arm_preflight(scn) if setup is None else setup
+    return s, dict(plant=s.plant, controller=s.law, trajectory=s.trajectory,
+                   duration=scn.duration, dt=scn.dt, q0=s.q0, qd0=s.qd0, T_dX=-s.F_ext,
+                   events=s.events, torque_limit=s.torque_limit, max_error=scn.max_error,
+                   name=scn.name, sensor_noise=s.sensor_noise, **s.effects())

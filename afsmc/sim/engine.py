@@ -1,21 +1,32 @@
-"""The compiled closed loop: B arms in one MuJoCo model, stepped together from one numba loop.
+"""The compiled closed loop of every arm: B members stepped together from one numba loop.
 
-``run_members`` runs the same control loop as ``simulate.simulate`` (read its docstring for the
-order of a step) for B members at once, B = 1 for a single run. Per control step k:
+``run_members`` runs the loop of ``afsmc.sim.loop.python_loop`` (read its docstring for the
+order of a step) for B members: the true arms are B copies in one MuJoCo model (B = 1: the
+plant's own model, ``afsmc.sim.members``). The law's task-space model comes from one of two
+sources, as the readable law's ``nominal`` does: MuJoCo on B copies of the nominal MJCF in
+another model (each member its own mis-estimation), or the paper arm's closed forms (11)-(12)
+(``afsmc.arm.two_link_kernels``). Per control step k:
 
-1. ``mj_step1`` (all members): the position and velocity stages and the tip sensors at state
-   k, exactly what the readable loop's ``mj_forward`` after the previous step computed;
-2. for each running member: observe (plus sensor noise, or the nominal kinematics), the law's
-   kernel (``afsmc.control.kernels``), limits, tau_ext = J_true^T F_ext with J_true from
-   MuJoCo's ``cdof`` (``mj_jac``'s own arithmetic, O(1) per member), the checks, and ctrl /
-   qfrc_applied;
-3. ``mj_forwardSkip(VEL)`` + ``mj_checkAcc`` + ``mj_RungeKutta(4)`` (all members): the rest of
-   ``mj_step``, cut where the controller needs the state, so one forward pass per step.
+1. ``mj_step1`` on the true model: positions, velocities, the tool point, its sensors and
+   J_true (``mj_jac``) of every member; the measurement (tool sensors where the arm has them,
+   else the tool point and J_true qd; plus the seeded noise, then the quantization);
+2. for a MuJoCo nominal model, of ``mj_fwdPosition`` and ``mj_fwdVelocity`` only the stages
+   that form M, its factor, the Jacobians and the bias (``mj_kinematics``, ``mj_comPos``,
+   ``mj_makeM``, ``mj_factorM``, ``mj_comVel``, ``mj_rne``: the same numbers, bit for bit, at
+   two thirds of the cost), then per member J_hat, dJ_hat/dt (``mj_jac``, ``mj_jacDot``); one
+   ``mj_solveM`` gives M^-1 J^T and M^-1 h of every member at once (M is block diagonal over
+   the members), one ``mj_mulM`` the posture term's M v;
+3. per member: the task-space model (``task_kernels.task_space``, or the closed forms with
+   their singularity check), the law's kernel (``afsmc.control.kernels``), the torque limits
+   and the control delay, tau_ext = J_true^T F_ext, the checks, ctrl and qfrc_applied;
+4. ``mj_forwardSkip(VEL)`` + ``mj_checkAcc`` + the model's integrator on the true model: the
+   rest of ``mj_step``, so one forward pass of the plant per step, as the readable loop has.
 
-A member that fails stops alone: its status, step and value are kept, its ctrl, qfrc_applied
-and qvel are set to 0 (a free double pendulum stays finite), and nothing it computed reaches
-MuJoCo, so the others go on as if it were not there. The loop runs in chunks of steps; between
-chunks Python applies payload events, reports progress and sees Ctrl-C.
+On the paper's arm q, qd, tau equal the readable loop's bit for bit (tests/
+test_engine_kernels.py); on a MuJoCo nominal model to rounding of the controller's arithmetic
+(``kernels`` says why). A member that fails stops alone: its ctrl, qfrc_applied and qvel are
+set to 0 and nothing it computed reaches MuJoCo. Between chunks of steps Python applies the
+payload events, reports progress and sees Ctrl-C.
 """
 
 from __future__ import annotations
@@ -29,308 +40,362 @@ import mujoco
 import numba as nb
 import numpy as np
 
+from afsmc.arm import task_kernels as TK
 from afsmc.arm import two_link_kernels as TL
-from afsmc.arm.numpy_math import fma
-from afsmc.arm.params import Payload
-from afsmc.control import kernels as K
+from afsmc.arm.numpy_math import tmv
+from afsmc.control import kernels as LK
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
-from afsmc.sim.outcome import (
-    CHUNK,
-    LATE_INTERRUPT,
-    PayloadEvent,
-    assemble_result,
-    due,
-    event_record,
-    member_outcome,
-)
-from afsmc.sim.result import SERIES, RunResult
+from afsmc.sim.events import EVENT_TIME_TOLERANCE
+from afsmc.sim.members import MemberModels, stack_unique
+from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, PayloadEvent, due, event_record, member_result
+from afsmc.sim.result import EventRecord, RunResult
 
-__all__ = ["CHUNK", "Member", "run_members"]
+__all__ = ["CHUNK", "INTEGRATORS", "Member", "run_members"]
 
 RUNNING, OK = -1, 0
 FAILURES = ("", "non-finite state", "singular", "non-finite torque", "unbounded torque",
             "tracking error")
-# layout columns: per-member indices into the model
-QPOS, DOF, ACT, SITE, ROOT, POS, VEL = range(7)
-# the full record, per step: q, qd, x, xd, s, F, tau, tau_ext (2 each)
-REC = ("q", "qd", "x", "xd", "s", "F", "tau", "tau_ext")
+_I = mujoco.mjtIntegrator
+#: integrator -> how step 4 integrates (the branch of mj_step for it)
+INTEGRATORS = {int(_I.mjINT_EULER): 0, int(_I.mjINT_RK4): 1, int(_I.mjINT_IMPLICIT): 2,
+               int(_I.mjINT_IMPLICITFAST): 2}
+# layout columns per member (B, 5, n): qpos, dof, actuator of the true model; qpos, dof of the
+# nominal model. tools (B, 4): true tool id, its body, nominal tool id, its body
+QP, DV, AC, NQ, NV = range(5)
 
 
 @dataclass
 class Member:
-    """One run of a batch, as plain values (the arguments of ``simulate.simulate``)."""
+    """One run of a batch, as plain values (the arguments of the readable loop)."""
 
-    controller: TaskSpaceController
-    x_ref: np.ndarray  # (N, 6): x_des, xd_des, xdd_des
-    F_ext: np.ndarray  # (N, 2)
-    noise: np.ndarray | None  # (N, 8): [x, xd, q, qd] noise, or None
+    law: TaskSpaceController
+    x_ref: np.ndarray  # (N, 3m): x_des, xd_des, xdd_des
+    F_ext: np.ndarray  # (N, m)
+    noise: np.ndarray | None  # (N, 2m + 2n): x, xd, q, qd noise, or None
     q0: np.ndarray
     qd0: np.ndarray
-    torque_limit: np.ndarray | None
-    feedback: str
+    torque_limit: np.ndarray | None  # (n,), the motors' ctrlrange included
     events: tuple[PayloadEvent, ...]
     max_error: float
     max_torque: float
     name: str
+    substeps: int = 1  # physics steps per control period (the model's step is dt / substeps)
+    control_delay: int = 0  # whole control periods between computing a torque and applying it
+    quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
+    nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
 
 
 @nb.njit(cache=True)
-def _run(ma, da, k0, k1, n, substeps, qpos, qvel, ctrl, qfrc, sens, cdof, subtree_com,
-         site_xpos, lay, arr_i, code, npar, par, state, nst, ref, fext, noise, lim, max_error,
-         max_torque, status, kept, value, full, rec, terms, rstate, light):
+def _jac(ma, da, jacp, point, body):
+    mjc.mj_jac(ma, da, jacp.ctypes.data, 0, point.ctypes.data, body)
+
+
+@nb.njit(cache=True)
+def _closed_form(npar, q, qd, fk, x, xd, J, Mx, Hx):
+    """The paper arm's task-space model (11)-(12) into J, Mx, Hx (and, with ``fk``, the
+    nominal tool point into x, xd); returns det J when the pose is singular, else nan."""
+    if fk:
+        x[0], x[1], xd[0], xd[1] = TL.nominal_tip(npar, q[0], q[1], qd[0], qd[1])
+    det, J[0, 0], J[0, 1], J[1, 0], J[1, 1], Mx[0, 0], Mx[0, 1], Mx[1, 1], Hx[0], Hx[1] = \
+        TL.task_space_model(npar, q[0], q[1], qd[0], qd[1])
+    Mx[1, 0] = Mx[0, 1]
+    if not abs(det) > npar[TL.SINGULAR] * math.hypot(J[0, 0], J[1, 0]) * \
+            math.hypot(J[0, 1], J[1, 1]):
+        return det
+    return np.nan
+
+
+@nb.njit(cache=True)
+def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, axes, lay, tools,
+         sensors, gear, qpos, qvel, ctrl, qfrc, sens, site_xpos, xpos, nqpos, nqvel, nbias,
+         nsite_xpos, nxpos, npar, code, par, state, ref, fext, noise, arr_i, quant, fk, delay,
+         in_flight, lim, max_error, max_torque, status, kept, value, full, rec_j, rec_t,
+         rec_terms, rstate, rsigma, reg, light):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
-    B = code.shape[0]
-    e, row = np.zeros(2), np.zeros(16)  # row: where a metrics-only run's record goes
-    term = np.zeros((3, 2))
-    # the law kernel's arguments and scratch (n = m = 2: no null space)
-    q, qd, x, xd = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
-    J, Mx, Hx, none = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.zeros((2, 2))
-    F, tau, s, null, Mv, h = (np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2),
-                              np.zeros(2), np.zeros(2))
-    lv, psi = np.zeros((6, 2)), np.zeros((2, K.MAX_RULES))
-    rate = np.zeros(max(K.MAX_RULES, state.shape[1]))
+    B, _, n = lay.shape
+    m = axes.shape[0]
+    nv_t, nv_n = qvel.shape[0], nqvel.shape[0]
+    jt, jn, jdn = np.zeros((3, nv_t)), np.zeros((3, nv_n)), np.zeros((3, nv_n))
+    pt = np.zeros(3)
+    Y, X = np.zeros((m + 1, nv_n)), np.zeros((m + 1, nv_n))
+    V, MV = np.zeros(nv_n), np.zeros(nv_n)
+    Jt, J, Jd = np.zeros((B, m, n)), np.zeros((m, n)), np.zeros((B, m, n))
+    Jn, xn = np.zeros((B, m, n)), np.zeros((B, m))
+    qm, qdm = np.zeros((B, n)), np.zeros((B, n))
+    xm, xdm, err = np.zeros((B, m)), np.zeros((B, m)), np.zeros(B)
+    MinvJT, Minv_h, h, Mv = np.zeros((n, m)), np.zeros(n), np.zeros(n), np.zeros(n)
+    Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
+    F, tau, s, null = np.zeros(m), np.zeros(n), np.zeros(m), np.zeros(n)
+    terms, te = np.zeros((3, m)), np.zeros(n)
+    ws, lv = np.zeros((7, m, m)), np.zeros((6, m))  # the kernels' scratch
+    psi = np.zeros((m, max(1, int(par[:, 6].max()))))
+    rate = np.zeros(max(LK.MAX_RULES, state.shape[1]))
     for k in range(k0, k1):
         mjc.mj_step1(ma, da)
-        running = False
-        for b in range(B):
+        for b in range(B):  # 1. the measurement
             if status[b] != RUNNING:
                 continue
-            p0, v0, a0 = lay[b, QPOS], lay[b, DOF], lay[b, ACT]
-            q1, q2, qd1, qd2 = qpos[p0], qpos[p0 + 1], qvel[v0], qvel[v0 + 1]
-            fail = 0
-            if not np.isfinite(q1 + q2 + qd1 + qd2):
-                fail = 1
+            q, qd = qm[b], qdm[b]
+            finite = True
+            for j in range(n):
+                q[j], qd[j] = qpos[lay[b, QP, j]], qvel[lay[b, DV, j]]
+                finite = finite and math.isfinite(q[j]) and math.isfinite(qd[j])
+            if not finite:
+                status[b], kept[b] = 1, k
+                continue
+            pt[:] = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
+            _jac(ma, da, jt, pt, tools[b, 1])
+            for a in range(m):
+                for j in range(n):
+                    Jt[b, a, j] = jt[axes[a], lay[b, DV, j]]
+            if sensors[b, 0] >= 0:  # the arm's tool sensors
+                for a in range(m):
+                    xm[b, a] = sens[sensors[b, 0] + axes[a]]
+                    xdm[b, a] = sens[sensors[b, 1] + axes[a]]
             else:
-                pa, va = lay[b, POS], lay[b, VEL]
-                x1, x2, xd1, xd2 = sens[pa], sens[pa + 2], sens[va], sens[va + 2]
-                r = ref[arr_i[b, 0], k]
-                ex, ey = x1 - r[0], x2 - r[1]
-                rw = rec[b, k] if full else row
+                for a in range(m):
+                    xm[b, a] = pt[axes[a]]
+                TK.mv(Jt[b], qd, xdm[b])
+            r = ref[arr_i[b, 0], k]
+            if full:
+                rec_j[b, k, 0:n], rec_j[b, k, n:2 * n] = q, qd
+                rec_t[b, k, 0:m], rec_t[b, k, m:2 * m] = xm[b], xdm[b]
+                rstate[b, k] = state[b]
+            else:
+                light[k, b, 0:m] = xm[b]
+            if m == 2:
+                err[b] = math.hypot(xm[b, 0] - r[0], xm[b, 1] - r[1])
+            else:
+                e2 = 0.0
+                for a in range(m):
+                    e2 += (xm[b, a] - r[a]) ** 2
+                err[b] = math.sqrt(e2)
+            if arr_i[b, 2] >= 0:
+                w = noise[arr_i[b, 2], k]
+                xm[b] += w[0:m]
+                xdm[b] += w[m:2 * m]
+                q += w[2 * m:2 * m + n]
+                qd += w[2 * m + n:2 * m + 2 * n]
+            if quant[b, 0] > 0.0:  # encoder steps, after the noise
+                for j in range(n):
+                    q[j] = np.rint(q[j] / quant[b, 0]) * quant[b, 0]
+            if quant[b, 1] > 0.0:
+                for a in range(m):
+                    xm[b, a] = np.rint(xm[b, a] / quant[b, 1]) * quant[b, 1]
+            if not closed:
+                for j in range(n):
+                    nqpos[lay[b, NQ, j]], nqvel[lay[b, NV, j]] = q[j], qd[j]
+        if not closed:  # 2. the nominal model at the measured states
+            mjc.mj_kinematics(mn, dn)
+            mjc.mj_comPos(mn, dn)
+            mjc.mj_makeM(mn, dn)
+            mjc.mj_factorM(mn, dn)
+            mjc.mj_comVel(mn, dn)
+            mjc.mj_rne(mn, dn, 0, nbias.ctypes.data)
+            Y[:, :], V[:] = 0.0, 0.0
+            for b in range(B):
+                if status[b] != RUNNING:
+                    continue
+                pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
+                for a in range(m):
+                    xn[b, a] = pt[axes[a]]
+                _jac(mn, dn, jn, pt, tools[b, 3])
+                mjc.mj_jacDot(mn, dn, jdn.ctypes.data, 0, pt.ctypes.data, tools[b, 3])
+                LK.posture_vector(par[b], qm[b], qdm[b], Mv)
+                for j in range(n):
+                    dj = lay[b, NV, j]
+                    for a in range(m):
+                        Jn[b, a, j], Jd[b, a, j] = jn[axes[a], dj], jdn[axes[a], dj]
+                        Y[a, dj] = jn[axes[a], dj]
+                    Y[m, dj] = nbias[dj]
+                    V[dj] = Mv[j]
+            mjc.mj_solveM(mn, dn, X.ctypes.data, Y.ctypes.data, m + 1)
+            mjc.mj_mulM(mn, dn, MV.ctypes.data, V.ctypes.data)
+        running = False
+        for b in range(B):  # 3. the task-space model, the law, the checks
+            if status[b] != RUNNING:
+                continue
+            if closed:
+                det = _closed_form(npar[b], qm[b], qdm[b], fk[b], xm[b], xdm[b], J, Mx, Hx)
+                if det == det:
+                    status[b], kept[b], value[b] = 2, k, det
+                    continue
+            else:
+                for j in range(n):
+                    dj = lay[b, NV, j]
+                    Minv_h[j], h[j], Mv[j] = X[m, dj], nbias[dj], MV[dj]
+                    for a in range(m):
+                        MinvJT[j, a] = X[a, dj]
+                J[:, :] = Jn[b]
+                regularised, sigma = TK.task_space(J, Jd[b], MinvJT, Minv_h, qdm[b],
+                                                   par[b, 5], Mx, Hx, Jbar, NT, ws)
                 if full:
-                    rw[0], rw[1], rw[2], rw[3] = q1, q2, qd1, qd2
-                    rw[4], rw[5], rw[6], rw[7] = x1, x2, xd1, xd2
-                    for i in range(nst[b]):
-                        rstate[b, k, i] = state[b, i]
-                else:
-                    light[k, b, 0], light[k, b, 1] = x1, x2
-                if arr_i[b, 2] >= 0:
-                    w = noise[arr_i[b, 2], k]
-                    x1, x2, xd1, xd2 = x1 + w[0], x2 + w[1], xd1 + w[2], xd2 + w[3]
-                    q1, q2, qd1, qd2 = q1 + w[4], q2 + w[5], qd1 + w[6], qd2 + w[7]
-                if arr_i[b, 3] == 1:
-                    x1, x2, xd1, xd2 = TL.nominal_tip(npar[b], q1, q2, qd1, qd2)
-                det, J[0, 0], J[0, 1], J[1, 0], J[1, 1], Mx[0, 0], Mx[0, 1], Mx[1, 1], \
-                    Hx[0], Hx[1] = TL.task_space_model(npar[b], q1, q2, qd1, qd2)
-                if not abs(det) > npar[b, TL.SINGULAR] * math.hypot(J[0, 0], J[1, 0]) * \
-                        math.hypot(J[0, 1], J[1, 1]):
-                    fail = 2
-                    value[b] = det
-                else:
-                    Mx[1, 0] = Mx[0, 1]
-                    q[0], q[1], qd[0], qd[1] = q1, q2, qd1, qd2
-                    x[0], x[1], xd[0], xd[1] = x1, x2, xd1, xd2
-                    K.law_step(code[b], par[b], state[b], q, qd, x, xd, r, J, Mx, Hx, none, Mv,
-                               h, F, tau, s, term, null, lv, psi, rate)
-                    t1, t2 = tau[0], tau[1]
-                    if t1 < -lim[b, 0]:
-                        t1 = -lim[b, 0]
-                    elif t1 > lim[b, 0]:
-                        t1 = lim[b, 0]
-                    if t2 < -lim[b, 1]:
-                        t2 = -lim[b, 1]
-                    elif t2 > lim[b, 1]:
-                        t2 = lim[b, 1]
-                    # J_true of the tool site from cdof, as mj_jacSite computes it
-                    site, root = lay[b, SITE], lay[b, ROOT]
-                    o0 = site_xpos[site, 0] - subtree_com[root, 0]
-                    o1 = site_xpos[site, 1] - subtree_com[root, 1]
-                    o2 = site_xpos[site, 2] - subtree_com[root, 2]
-                    f = fext[arr_i[b, 1], k]
-                    for j in range(2):
-                        cd = cdof[v0 + j]
-                        jx = cd[3] + (cd[1] * o2 - cd[2] * o1)
-                        jz = cd[5] + (cd[0] * o1 - cd[1] * o0)
-                        e[j] = fma(jz, f[1], jx * f[0])  # jacp[XZ].T @ F_ext
-                    if full:
-                        rw[8], rw[9], rw[10], rw[11] = s[0], s[1], F[0], F[1]
-                        rw[12], rw[13], rw[14], rw[15] = t1, t2, e[0], e[1]
-                        for i in range(3):
-                            terms[b, k, i, 0], terms[b, k, i, 1] = term[i, 0], term[i, 1]
-                    else:
-                        light[k, b, 2], light[k, b, 3] = t1, t2
-                    tau_max = max(abs(tau[0]), abs(tau[1]))
-                    if not np.isfinite(tau[0] + tau[1] + F[0] + F[1]):
-                        fail = 3
-                    elif tau_max > max_torque[b]:
-                        fail = 4
-                        value[b] = tau_max
-                    elif math.hypot(ex, ey) > max_error[b]:
-                        fail = 5
-                        value[b] = math.hypot(ex, ey)
-                    elif k == n - 1:
-                        status[b], kept[b] = OK, n
-                    else:
-                        ctrl[a0], ctrl[a0 + 1] = t1, t2
-                        qfrc[v0], qfrc[v0 + 1] = e[0], e[1]
-                        running = True
+                    rsigma[b, k] = sigma
+                if regularised:
+                    if reg[b, 0] == 0:
+                        reg[b, 1] = k
+                    reg[b, 0] += 1
+                if fk[b]:  # feedback nominal_fk: the law's own kinematics, never the truth
+                    xm[b] = xn[b]
+                    TK.mv(Jn[b], qdm[b], xdm[b])
+            LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b],
+                        ref[arr_i[b, 0], k], J, Mx, Hx, NT, Mv, h, F, tau, s, terms, null, lv,
+                        psi, rate)
+            raw_max, finite = 0.0, True
+            for a in range(m):
+                finite = finite and math.isfinite(F[a])
+            for j in range(n):
+                raw_max = max(raw_max, abs(tau[j]))
+                finite = finite and math.isfinite(tau[j])
+                tau[j] = min(max(tau[j], -lim[b, j]), lim[b, j]) if tau[j] == tau[j] else tau[j]
+            if delay[b] > 0:  # apply the command of step k - d, keep this one for k + d
+                slot = k % delay[b]
+                for j in range(n):
+                    tau[j], in_flight[b, slot, j] = in_flight[b, slot, j], tau[j]
+            tmv(Jt[b], fext[arr_i[b, 1], k], te)
+            if full:
+                rec_t[b, k, 2 * m:3 * m], rec_t[b, k, 3 * m:4 * m] = s, F
+                rec_j[b, k, 2 * n:3 * n], rec_j[b, k, 3 * n:4 * n] = tau, te
+                rec_j[b, k, 4 * n:5 * n] = null
+                rec_terms[b, k] = terms
+            else:
+                light[k, b, m:m + n] = tau
+            fail = 0
+            if not finite:
+                fail = 3
+            elif raw_max > max_torque[b]:
+                fail, value[b] = 4, raw_max
+            elif err[b] > max_error[b]:
+                fail, value[b] = 5, err[b]
+            elif k == n_steps - 1:
+                status[b], kept[b] = OK, n_steps
+            else:
+                for j in range(n):
+                    ctrl[lay[b, AC, j]] = tau[j] / gear[b, j]
+                    qfrc[lay[b, DV, j]] = te[j]
+                running = True
             if fail:
                 status[b], kept[b] = fail, k
-                ctrl[a0], ctrl[a0 + 1] = 0.0, 0.0
-                qfrc[v0], qfrc[v0 + 1] = 0.0, 0.0
-                qvel[v0], qvel[v0 + 1] = 0.0, 0.0
+        for b in range(B):
+            if status[b] > 0:  # failed: nothing it computed reaches MuJoCo
+                for j in range(n):
+                    ctrl[lay[b, AC, j]], qfrc[lay[b, DV, j]], qvel[lay[b, DV, j]] = 0.0, 0.0, 0.0
         if not running:
             return k + 1
-        mjc.mj_forwardSkip(ma, da, mjc.MJSTAGE_VEL, 0)
+        mjc.mj_forwardSkip(ma, da, mjc.MJSTAGE_VEL, 0)  # 4. the rest of mj_step
         mjc.mj_checkAcc(ma, da)
-        mjc.mj_RungeKutta(ma, da, 4)
+        if integ == 1:
+            mjc.mj_RungeKutta(ma, da, 4)
+        elif integ == 0:
+            mjc.mj_Euler(ma, da)
+        else:
+            mjc.mj_implicit(ma, da)
         for _ in range(substeps - 1):
             mjc.mj_step(ma, da)
     return k1
 
 
-def _unique(arrays: list[np.ndarray | None], shape: tuple[int, ...]):
-    """Stack the distinct arrays once: (stack, index per member, -1 for None)."""
-    seen: dict[bytes, int] = {}
-    stack: list[np.ndarray] = []
-    index: list[int] = []
-    for a in arrays:
-        if a is None:
-            index.append(-1)
-            continue
-        a = np.ascontiguousarray(a, dtype=float)
-        key = a.tobytes()
-        if key not in seen:
-            seen[key] = len(stack)
-            stack.append(a)
-        index.append(seen[key])
-    return (np.stack(stack) if stack else np.zeros((1, *shape))), index
-
-
-def run_members(model: mujoco.MjModel, data: mujoco.MjData, layout: np.ndarray,
-                members: Sequence[Member], *, dt: float, n: int, substeps: int = 1,
-                full: bool = True, set_payload: Callable[[int, Payload | None], None],
-                commit_payloads: Callable[[], None] = lambda: None,
-                progress: Callable[[int, int], None] | None = None,
+def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n: int,
+                full: bool = True, progress: Callable[[int, int], None] | None = None,
                 info: dict[str, object] | None = None) -> list[RunResult]:
-    """Run every member for n control steps; returns one RunResult per member.
-
-    layout (B, 7) int: per member qpos and dof address, first actuator, tool site, its root
-    body, tip_pos and tip_vel sensor addresses. ``set_payload(b, payload)`` edits member b's
-    body in the model; ``commit_payloads()`` then recomputes the model's constants (called once
-    per step with events). ``full``: record every series, term and state (a RunResult as the
-    readable loop gives); otherwise only x and tau (series x, x_des, e, tau: for metrics).
-    """
-    B = len(members)
+    """Run every member for n control steps on ``models``; one RunResult per member, as the
+    readable loop gives it (``full=False``: only x and tau are recorded, for metrics: series
+    x, x_des, e, tau)."""
+    B, ch = len(members), models.chain
+    nj, m = ch.n, ch.m
     t = np.arange(n) * dt
-    for m in members:
-        m.controller.reset()
-    packs = [K.pack(m.controller) for m in members]
-    npar = np.zeros((B, TL.SIZE))
-    nominals: list[Any] = [m.controller.nominal for m in members]  # TwoLinkNominal each
-    for b, nominal in enumerate(nominals):
-        TL.pack(npar[b], nominal.params, nominal.payload)
+    packs = []
+    for mb in members:
+        mb.law.reset()
+        packs.append(LK.pack(mb.law))
     code = np.array([p[0] for p in packs], dtype=np.int64)
     par = np.zeros((B, max(len(p[1]) for p in packs)))
-    nst = np.array([len(p[2]) for p in packs], dtype=np.int64)
-    state = np.zeros((B, max(1, int(nst.max()))))
+    nst = [len(p[2]) for p in packs]
+    state = np.zeros((B, max(1, max(nst))))
     for b, (_, pb, sb) in enumerate(packs):
         par[b, :len(pb)], state[b, :len(sb)] = pb, sb
-    ref, ri = _unique([m.x_ref for m in members], (n, 6))
-    fext, fi = _unique([m.F_ext for m in members], (n, 2))
-    noise, ni = _unique([m.noise for m in members], (n, 8))
-    fb = [1 if m.feedback == "nominal_fk" else 0 for m in members]
-    arr_i = np.array(list(zip(ri, fi, ni, fb, strict=True)), dtype=np.int64)
-    lim = np.array([np.full(2, np.inf) if m.torque_limit is None else m.torque_limit
-                    for m in members], dtype=float)
-    max_error = np.array([m.max_error for m in members], dtype=float)
-    max_torque = np.array([m.max_torque for m in members], dtype=float)
+    closed = models.closed_form
+    nominals: list[Any] = [mb.law.nominal for mb in members]
+    npar = np.zeros((B, TL.SIZE))
+    if closed:  # the paper arm's nominal parameters (TwoLinkNominal)
+        for b, nominal in enumerate(nominals):
+            TL.pack(npar[b], nominal.params, nominal.payload)
+    ref, ri = stack_unique([mb.x_ref for mb in members], (n, 3 * m))
+    fext, fi = stack_unique([mb.F_ext for mb in members], (n, m))
+    noise, ni = stack_unique([mb.noise for mb in members], (n, 2 * m + 2 * nj))
+    arr_i = np.array(list(zip(ri, fi, ni, strict=True)), dtype=np.int64)
+    substeps = members[0].substeps
+    if any(mb.substeps != substeps for mb in members):
+        raise ValueError("run_members: the members of a batch take one substeps")
+    quant = np.array([mb.quantization for mb in members], dtype=float).reshape(B, 2)
+    fk = np.array([mb.nominal_fk for mb in members])
+    delay = np.array([mb.control_delay for mb in members], dtype=np.int64)
+    in_flight = np.zeros((B, max(1, int(delay.max())), nj))
+    lim = np.array([np.full(nj, np.inf) if mb.torque_limit is None else mb.torque_limit
+                    for mb in members], dtype=float)
+    max_error = np.array([mb.max_error for mb in members], dtype=float)
+    max_torque = np.array([mb.max_torque for mb in members], dtype=float)
     status = np.full(B, RUNNING, dtype=np.int64)
-    kept = np.zeros(B, dtype=np.int64)
-    value = np.zeros(B)
-    S = state.shape[1]
-    rec = np.zeros((B, n if full else 0, 16))
-    terms = np.zeros((B, n if full else 0, 3, 2))
-    rstate = np.zeros((B, n if full else 0, S))
-    light = np.zeros((0 if full else n, B, 4))  # time-major: one step's writes together
-    logs: list[list] = [[] for _ in range(B)]
-    pending = [sorted(m.events, key=lambda ev: ev.t) for m in members]
-    lay = np.ascontiguousarray(layout, dtype=np.int64)
-
-    mujoco.mj_resetData(model, data)
-    for b, m in enumerate(members):
-        p0, v0 = lay[b, QPOS], lay[b, DOF]
-        data.qpos[p0:p0 + 2], data.qvel[v0:v0 + 2] = m.q0, m.qd0
-    mujoco.mj_forward(model, data)
-    d = data
+    kept, value = np.zeros(B, dtype=np.int64), np.zeros(B)
+    N = n if full else 0
+    rec_j, rec_t = np.zeros((B, N, 5 * nj)), np.zeros((B, N, 4 * m))
+    rec_terms, rstate = np.zeros((B, N, 3, m)), np.zeros((B, N, state.shape[1]))
+    rsigma = np.full((B, N), np.nan)
+    reg = np.zeros((B, 2), dtype=np.int64)
+    light = np.zeros((0 if full else n, B, m + nj))  # time-major: one step's writes together
+    logs: list[list[EventRecord]] = [[] for _ in range(B)]
+    pending = [sorted(mb.events, key=lambda ev: ev.t) for mb in members]
+    models.reset([(mb.q0, mb.qd0) for mb in members])
+    mt, dtr, mn, dn = models.true_model, models.true_data, models.nominal_model, models.nominal_data
+    integ = INTEGRATORS[int(mt.opt.integrator)]
+    axes = np.array(ch.axes, dtype=np.int64)
     k, interrupted = 0, False
     try:
         while k < n and (status == RUNNING).any():
-            applied = False
             for b in range(B):
                 while pending[b] and due(pending[b][0], t[k]) and status[b] == RUNNING:
                     ev = pending[b].pop(0)
-                    payload: Any = ev.payload  # the two-link arm's Payload
-                    set_payload(b, payload)
-                    if ev.update_nominal:
-                        TL.pack(npar[b], nominals[b].params, payload)
+                    models.set_payload(b, ev.payload, nominal=ev.update_nominal)
+                    if closed and ev.update_nominal:
+                        TL.pack(npar[b], nominals[b].params, ev.payload)
                     logs[b].append(event_record(ev, t[k], k))
-                    applied = True
-            if applied:
-                commit_payloads()
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
-            stop = max(stop, k + 1)
-            k = _run(model._address, d._address, k, stop, n, substeps, d.qpos, d.qvel, d.ctrl,
-                     d.qfrc_applied, d.sensordata, d.cdof, d.subtree_com, d.site_xpos, lay,
-                     arr_i, code, npar, par, state, nst, ref, fext, noise, lim, max_error,
-                     max_torque, status, kept, value, full, rec, terms, rstate, light)
+            k = _run(mt._address, dtr._address, mn._address, dn._address, k, max(stop, k + 1),
+                     n, integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
+                     models.tools, models.sensors, models.gear, dtr.qpos, dtr.qvel, dtr.ctrl,
+                     dtr.qfrc_applied, dtr.sensordata, dtr.site_xpos, dtr.xpos, dn.qpos,
+                     dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos, npar, code, par, state, ref,
+                     fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error,
+                     max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate,
+                     rsigma, reg, light)
             if progress is not None:
                 progress(min(k, n), n)
     except KeyboardInterrupt:
         interrupted = True
-    results = [_result(b, members[b], packs[b], t, dt, n, k, interrupted, status, kept, value,
-                       full, rec, terms, rstate, light, ref[ri[b]], fext[fi[b]], logs[b],
-                       state[b, :nst[b]], dict(info or {})) for b in range(B)]
-    if interrupted and not any(r.status == "interrupted" for r in results):
+    out = []
+    for b, mb in enumerate(members):
+        res = member_result(
+            b, mb, t=t, dt=dt, k=k, code=int(status[b]), kept=int(kept[b]),
+            value=float(value[b]), failures=FAILURES, regularised=(int(reg[b, 0]),
+                                                                   int(reg[b, 1])),
+            rec_j=rec_j[b] if full else None, rec_t=rec_t[b] if full else None,
+            rec_terms=rec_terms[b] if full else None, rstate=rstate[b] if full else None,
+            sigma=rsigma[b] if full else None, light=None if full else light[:, b],
+            ref=ref[ri[b]], fext=fext[fi[b]], log=logs[b], final_state=state[b, :nst[b]],
+            info={**(info or {}), "substeps": substeps,
+                  "feedback": "nominal_fk" if mb.nominal_fk else "sensor"})
+        out.append(res)
+    if interrupted and not any(r.status == "interrupted" for r in out):
         # the Ctrl-C landed after the last member had finished (Python raises it only once
         # the compiled chunk returns): every run is complete, but the caller must still learn
         # of it, or a sweep would go on as if nothing had been pressed
-        for r in results:
+        for r in out:
             r.info[LATE_INTERRUPT] = True
-    return results
-
+    return out
 
 
 def _step_of(t_ev: float, t: np.ndarray) -> int:
-    """The first control step at which an event at t_ev is due."""
-    return int(np.searchsorted(t + 1e-12, t_ev, side="left"))
-
-
-def _result(b, m: Member, pack, t, dt, n, k, interrupted, status, kept, value, full, rec,
-            terms, rstate, light, ref, fext, log, final_state, info) -> RunResult:
-    c = m.controller
-    st, keep, message = member_outcome(int(status[b]), t=t, k=k, kept=int(kept[b]),
-                                       value=float(value[b]), failures=FAILURES,
-                                       max_torque=m.max_torque, max_error=m.max_error)
-    if full:
-        series = {key: np.zeros((n, 2)) for key in SERIES}
-        for i, key in enumerate(REC):
-            series[key][:] = rec[b, :, 2 * i:2 * i + 2]
-        term_rows = {key: np.ascontiguousarray(terms[b, :, i]) for i, key in
-                     enumerate(c.term_names)}
-        st_rows = np.ascontiguousarray(rstate[b, :, :len(pack[2])])
-    else:  # only what the metrics read
-        series = {"x": light[:, b, 0:2].copy(), "tau": light[:, b, 2:4].copy(),
-                  "x_des": np.zeros((n, 2)), "e": np.zeros((n, 2))}
-        term_rows, st_rows = {}, np.zeros((n, len(pack[2])))
-    series["x_des"][:] = ref[:, 0:2]
-    if "xd_des" in series:
-        series["xd_des"][:], series["F_ext"][:] = ref[:, 2:4], fext
-    c.state = final_state.copy()  # where the readable loop leaves the controller
-    info = {**info, "engine": "compiled"}
-    if not full:
-        info["record"] = "metrics"
-    return assemble_result(name=m.name, controller=c.name, dt=dt, t=t, series=series,
-                           terms=term_rows, state=st_rows, state_labels=c.state_labels,
-                           status=st, message=message, events=log, kept=keep, info=info)
+    """The first control step at which an event at t_ev is due (``outcome.due``)."""
+    return int(np.searchsorted(t + EVENT_TIME_TOLERANCE, t_ev, side="left"))

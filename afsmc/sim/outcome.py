@@ -4,6 +4,7 @@ payload events and their records, the failure messages, and the RunResult they a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -15,7 +16,7 @@ from afsmc.sim.result import EventRecord, RunResult
 #: ``result.info`` key: a Ctrl-C arrived after the run had finished (a compiled chunk returns
 #: before Python raises it; see ``afsmc.sim.engine.run_members``)
 LATE_INTERRUPT = "interrupted_after_finish"
-#: control steps per compiled call of either engine (Ctrl-C, progress and events between)
+#: control steps per call of the compiled engine (Ctrl-C, progress and events between)
 CHUNK = 4096
 
 __all__ = [
@@ -27,6 +28,7 @@ __all__ = [
     "event_record",
     "failure_message",
     "member_outcome",
+    "member_result",
 ]
 
 
@@ -118,3 +120,52 @@ def assemble_result(*, name: str, controller: str, dt: float, t: np.ndarray,
                        terms=terms, state=state, state_labels=state_labels, status=status,
                        message=message, events=events, info=info)
     return result if kept == n else result.truncated(kept)
+
+
+def member_result(b: int, mb: Any, *, t: np.ndarray, dt: float, k: int, code: int, kept: int,
+                  value: float, failures: tuple[str, ...], regularised: tuple[int, int],
+                  rec_j, rec_t, rec_terms, rstate, sigma, light, ref: np.ndarray,
+                  fext: np.ndarray, log: list[EventRecord], final_state: np.ndarray,
+                  info: dict[str, object]) -> RunResult:
+    """The RunResult of member ``b`` (a ``engine.Member``) of a compiled run, as the readable
+    loop gives it: from its full record (``rec_j`` (N, 5n): q, qd, tau, tau_ext, null;
+    ``rec_t`` (N, 4m): x, xd, s, F; ``rec_terms``, ``rstate``, ``sigma``) or, for a
+    metrics-only run, from ``light`` (N, m + n): x and tau. ``regularised``: (steps where
+    M_x was regularised, the first of them)."""
+    law, n = mb.law, len(t)
+    st, keep, message = member_outcome(code, t=t, k=k, kept=kept, value=value,
+                                       failures=failures, max_torque=mb.max_torque,
+                                       max_error=mb.max_error)
+    m = ref.shape[1] // 3
+    if regularised[0]:
+        k0 = regularised[1]
+        log.append(EventRecord(float(t[k0]), k0, "warning", "M_x regularised: J M^-1 J^T has "
+                               f"a singular value below {law.rcond:g} x its largest (near a "
+                               "singular pose)", "warning"))
+        log.sort(key=lambda ev: ev.step)
+    if rec_j is not None:
+        nj = rec_j.shape[1] // 5
+        J, T = rec_j, rec_t
+        series = {"q": J[:, 0:nj], "qd": J[:, nj:2 * nj], "tau": J[:, 2 * nj:3 * nj],
+                  "tau_ext": J[:, 3 * nj:4 * nj], "x": T[:, 0:m], "xd": T[:, m:2 * m],
+                  "s": T[:, 2 * m:3 * m], "F": T[:, 3 * m:4 * m],
+                  "xd_des": ref[:, m:2 * m].copy(), "F_ext": fext.copy()}
+        series = {key: np.ascontiguousarray(v) for key, v in series.items()}
+        terms = {key: np.ascontiguousarray(rec_terms[:, i]) for i, key in
+                 enumerate(law.term_names)}
+        if nj > m:
+            terms["nullspace"] = np.ascontiguousarray(J[:, 4 * nj:5 * nj])
+        st_rows = np.ascontiguousarray(rstate[:, :len(final_state)])
+        sig = sigma[:max(keep, 1)]
+        if np.isfinite(sig).any():  # a model that measures its conditioning (readable loop)
+            info.update(regularised_steps=regularised[0], sigma_min=float(np.nanmin(sig)))
+    else:
+        series = {"x": light[:, 0:m].copy(), "tau": light[:, m:].copy()}
+        terms, st_rows = {}, np.zeros((n, len(final_state)))
+        info["record"] = "metrics"
+    series["x_des"], series["e"] = ref[:, 0:m].copy(), np.zeros((n, m))
+    law.state = final_state.copy()  # where the readable loop leaves the law
+    info = {**info, "engine": "compiled"}
+    return assemble_result(name=mb.name, controller=law.name, dt=dt, t=t, series=series,
+                           terms=terms, state=st_rows, state_labels=law.state_labels,
+                           status=st, message=message, events=log, kept=keep, info=info)

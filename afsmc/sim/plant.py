@@ -24,7 +24,7 @@ import numpy as np
 from afsmc.arm import chain, estimate
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
-from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec, exact_xml
+from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec, dynamics_only, exact_xml
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 if TYPE_CHECKING:
@@ -64,8 +64,12 @@ class MujocoPlant:
     """The arm in MuJoCo, compiled from the MJCF file for ``true_params`` (and a payload).
 
     ``model_xml`` is the model as compiled, for the log. The payload body is always present
-    (mass 0 when empty) so a grasp mid-run edits the compiled model in place.
+    (mass 0 when empty) so a grasp mid-run edits the compiled model in place. Its tool point
+    is measured by the tip sensors (``tip_sensors``: MuJoCo's framepos and framelinvel).
     """
+
+    name = family = "two_link_elbow"
+    tip_sensors = ("tip_pos", "tip_vel")
 
     def __init__(
         self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
@@ -92,6 +96,8 @@ class MujocoPlant:
             self._model = self.spec.compile()
             self.data = mujoco.MjData(self._model)
             self.ids = ModelIds.of(self._model)
+            self.chain = chain.Chain.of(self._model, "tool", ("q1", "q2"))
+            self.ctrl_limit = np.full(2, np.inf)  # the motors have no ctrlrange
             self._jacp = np.zeros((3, self._model.nv))
             p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
             self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic
@@ -106,7 +112,8 @@ class MujocoPlant:
         return exact_xml(self.spec)
 
     def __getattr__(self, name: str):
-        if name in ("data", "ids", "_jacp", "_pos", "_vel"):  # compiled with the model
+        if name in ("data", "ids", "chain", "ctrl_limit", "_jacp", "_pos", "_vel"):
+            # compiled with the model
             _ = self.model
             return self.__dict__[name]
         raise AttributeError(name)
@@ -137,17 +144,34 @@ class MujocoPlant:
         mujoco.mj_forward(self.model, d)  # sensors at the new state
 
     def set_payload(self, payload: Payload | None) -> None:
-        apply_payload(self.model, self.data, self.true_params, payload)
+        self.place_payload(self.model, self.data, payload)
         self.payload = payload
+
+    def place_payload(self, model: mujoco.MjModel, data: mujoco.MjData,
+                      payload: Payload | None, prefix: str = "") -> None:
+        """The grasp (or release) edited into ``model``: this plant's own or a batch's, where
+        this arm's names carry ``prefix``."""
+        apply_payload(model, data, self.true_params, payload, prefix=prefix)
+
+    def batch_spec(self) -> mujoco.MjSpec:
+        """This arm (true parameters, initial payload) as one member of a batch model."""
+        return dynamics_only(self.spec)
+
+    def run_info(self, engine: str) -> dict[str, object]:
+        """What a run's ``info`` says of this plant (the run's annotations name the arm)."""
+        return {}
 
 
 class MjcfPlant:
     """Any arm in MuJoCo: ``source``'s MJCF (a shipped arm or a file) with ``payload`` at the
     tool, its tool point measured as J_true qd; n joints, m task axes."""
 
+    tip_sensors = None
+
     def __init__(self, source: ArmSource, *, timestep: float,
                  payload: Payload3 | None = None) -> None:
         self.source = source
+        self.name, self.family = source.name, str(source.mjcf)
         self.payload = payload
         self.spec = estimate.arm_spec(source, payload=payload, timestep=timestep)
         self._compile()
@@ -204,8 +228,24 @@ class MjcfPlant:
         mujoco.mj_forward(self.model, d)  # positions and Jacobians at the new state
 
     def set_payload(self, payload: Payload3 | None) -> None:
-        estimate.place_payload(self.model, self.data, self.chain.tool, payload)
+        self.place_payload(self.model, self.data, payload)
         self.payload = payload
+
+    def place_payload(self, model: mujoco.MjModel, data: mujoco.MjData,
+                      payload: Payload3 | None, prefix: str = "") -> None:
+        """The grasp (or release) edited into ``model``: this plant's own or a batch's, where
+        this arm's names carry ``prefix``."""
+        estimate.place_payload(model, data, self.chain.tool, payload, prefix=prefix)
+
+    def batch_spec(self) -> mujoco.MjSpec:
+        """This arm (its payload held from t = 0) as one member of a batch model."""
+        return self.spec
+
+    def run_info(self, engine: str) -> dict[str, object]:
+        """What a run's ``info`` says of this plant: the arm, its joints and task axes."""
+        ch = self.chain
+        return {"engine": "arm", "arm_engine": engine, "arm": self.name, "joints": ch.joints,
+                "task_axes": ch.axes}
 
 
 class AnalyticPlant:
@@ -257,6 +297,9 @@ class AnalyticPlant:
 
     def set_payload(self, payload: Payload | None) -> None:
         self.payload = payload
+
+    def run_info(self, engine: str) -> dict[str, object]:
+        return {}
 
 
 def rk4_step(accel, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float):

@@ -1,6 +1,7 @@
-"""Running the paper arm's closed loop: ``simulate`` picks the loop that runs it.
+"""Running an arm's closed loop: ``simulate`` picks the loop that runs it.
 
-``simulate`` takes plain values (a plant, a controller, a trajectory, arrays), never a scenario.
+``simulate`` takes plain values (a plant, a controller, a trajectory, arrays), never a scenario:
+the paper's two-link arm or any arm from an MJCF, each with its law's nominal model.
 Two loops run one specification (``afsmc.sim.loop``'s docstring gives the order of a step).
 ``python_loop`` is the reference, readable beside the paper, and runs anything. The compiled
 engine (``afsmc.sim.engine``) runs the same steps as numba code calling MuJoCo's C API, with
@@ -12,19 +13,23 @@ whenever the run allows (``engine_support`` says why not otherwise) and records 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import mujoco
 import numpy as np
 
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.loop import FEEDBACK_MODES, python_loop
 from afsmc.sim.outcome import PayloadEvent
-from afsmc.sim.plant import MujocoPlant, Plant
+from afsmc.sim.plant import MjcfPlant, MujocoPlant, Plant
 from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Trajectory
 
-__all__ = ["ENGINES", "FEEDBACK_MODES", "PayloadEvent", "engine_support", "python_loop",
-           "simulate"]
+if TYPE_CHECKING:
+    from afsmc.sim.engine import Member
+
+__all__ = ["ENGINES", "FEEDBACK_MODES", "PayloadEvent", "engine_support", "member",
+           "python_loop", "simulate", "torque_limit_of"]
 
 ENGINES = ("auto", "compiled", "readable")
 #: the readable loop's former name, still accepted
@@ -32,26 +37,28 @@ ENGINE_ALIASES = {"python": "readable"}
 
 
 def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: int = 1,
-                   control_delay: int = 0, quantization: tuple[float, float] = (0.0, 0.0),
                    **_ignored) -> str | None:
     """Why the compiled engine cannot run this (None: it can). Every argument of ``simulate``
     that the compiled loop does not implement must be refused here."""
+    from afsmc.arm.task_model import NominalArm, TwoLinkNominal
     from afsmc.control import kernels
+    from afsmc.sim.engine import INTEGRATORS
 
-    if not isinstance(plant, MujocoPlant):
+    if not isinstance(plant, MujocoPlant | MjcfPlant):
         return f"plant {type(plant).__name__}: the compiled engine steps MuJoCo only"
-    from afsmc.arm.task_model import TwoLinkNominal
-
     if not kernels.supports(controller):
-        return f"law {type(controller).__module__}.{type(controller).__name__} has no kernel"
-    if not isinstance(controller.nominal, TwoLinkNominal):
-        return "the law's nominal model is not the two-link arm's closed forms"
+        return (f"law {type(controller).__module__}.{type(controller).__name__}: no compiled "
+                "kernel (a law of one's own, or a built-in one with a method replaced)")
+    nominal = controller.nominal
+    if not (isinstance(nominal, NominalArm) or (isinstance(nominal, TwoLinkNominal)
+            and plant.chain.n == plant.chain.m == 2)):
+        return ("the law's nominal model is neither MuJoCo's model of the arm nor the "
+                "two-link arm's closed forms")
+    if int(plant.model.opt.integrator) not in INTEGRATORS:
+        name = mujoco.mjtIntegrator(plant.model.opt.integrator).name
+        return f"integrator {name}: not compiled"
     if substeps < 1:
         return "substeps < 1"
-    if control_delay:
-        return "plant.control_delay: the compiled engine applies each torque at once"
-    if any(quantization):
-        return "noise.quantization: the compiled engine does not quantize the measurement"
     return None
 
 
@@ -106,38 +113,62 @@ def simulate(
     if engine == "compiled" and reason is not None:
         raise ValueError(f"engine compiled: {reason}")
     if engine == "readable" or reason is not None:
-        result = python_loop(**args)
+        result = python_loop(**{**args, "torque_limit": torque_limit_of(plant, torque_limit)})
         result.info["engine"] = "readable"
         result.info["engine_reason"] = reason or "asked for"
-        return result
-    del args["control_delay"], args["quantization"]  # engine_support refused them unless 0
-    return _compiled(**args)
+    else:
+        result = _compiled(**args)
+    run_info = getattr(plant, "run_info", None)  # what the plant says of itself, if anything
+    if run_info is not None:
+        result.info.update(run_info(result.info["engine"]))
+    return result
 
 
-def _compiled(*, plant, controller, trajectory, duration, dt, q0, qd0, T_dX, sensor_noise,
-              substeps, torque_limit, feedback, events, max_error, max_torque, name,
-              progress) -> RunResult:
-    """One run on the compiled engine: a batch of one member on the plant's own model."""
-    from afsmc.sim import engine
+def torque_limit_of(plant: Plant, torque_limit: np.ndarray | None) -> np.ndarray | None:
+    """|tau| <= this (N m, (n,)): the run's limit and the motors' own (gear x ctrlrange, where
+    the model limits ctrl); None where neither limits."""
+    own = getattr(plant, "ctrl_limit", None)
+    lim = own if torque_limit is None else (np.asarray(torque_limit, dtype=float) if own is None
+                                            else np.minimum(torque_limit, own))
+    return None if lim is None or np.all(np.isinf(lim)) else np.asarray(lim, dtype=float)
+
+
+def member(*, controller: TaskSpaceController, trajectory: Trajectory, duration: float,
+           dt: float, q0, qd0, T_dX=None, sensor_noise=None, substeps: int = 1,
+           torque_limit=None, feedback: str = "sensor", events=(), max_error: float = 0.5,
+           max_torque: float = 1e5, control_delay: int = 0,
+           quantization: tuple[float, float] = (0.0, 0.0), name: str = "run", plant: Plant,
+           **_ignored) -> Member:
+    """``simulate``'s arguments as one member of the compiled engine."""
+    from afsmc.sim.engine import Member
 
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
-    member = engine.Member(
-        controller=controller, x_ref=np.concatenate(trajectory.sample(t), axis=1),
-        F_ext=-(np.zeros((n, 2)) if T_dX is None else np.asarray(T_dX, dtype=float)),
-        noise=None if sensor_noise is None else np.asarray(sensor_noise).reshape(n, 8),
-        q0=np.asarray(q0, dtype=float), qd0=np.asarray(qd0, dtype=float),
-        torque_limit=None if torque_limit is None else np.asarray(torque_limit, dtype=float),
-        feedback=feedback, events=tuple(events), max_error=max_error, max_torque=max_torque,
-        name=name)
-    m, ids = plant.model, plant.ids
-    layout = np.array([[m.jnt_qposadr[m.joint("q1").id], m.jnt_dofadr[m.joint("q1").id],
-                        ids.act_tau1, ids.tool_site, m.body_rootid[m.site_bodyid[ids.tool_site]],
-                        ids.tip_pos_adr, ids.tip_vel_adr]])
-    (result,) = engine.run_members(
-        m, plant.data, layout, [member], dt=dt, n=n, substeps=substeps,
-        set_payload=lambda _b, payload: plant.set_payload(payload), progress=progress,
-        info={"substeps": substeps, "feedback": feedback})
+    noise = None
+    if sensor_noise is not None:  # (x, xd, q, qd) per step, side by side
+        noise = np.concatenate([np.asarray(w, dtype=float) for w in (
+            np.asarray(sensor_noise).transpose(1, 0, 2) if isinstance(sensor_noise, np.ndarray)
+            else sensor_noise)], axis=1)
+    return Member(
+        law=controller, x_ref=np.concatenate(trajectory.sample(t), axis=1),
+        F_ext=-(np.zeros((n, controller.m)) if T_dX is None else np.asarray(T_dX, dtype=float)),
+        noise=noise, q0=np.asarray(q0, dtype=float), qd0=np.asarray(qd0, dtype=float),
+        torque_limit=torque_limit_of(plant, torque_limit), events=tuple(events),
+        max_error=max_error, max_torque=max_torque, name=name, substeps=int(substeps),
+        control_delay=int(control_delay),
+        quantization=(float(quantization[0]), float(quantization[1])),
+        nominal_fk=feedback == "nominal_fk")
+
+
+def _compiled(*, plant, controller, progress, **args) -> RunResult:
+    """One run on the compiled engine: a batch of one member on the plant's own model."""
+    from afsmc.sim.engine import run_members
+    from afsmc.sim.members import MemberModels
+
+    one = member(plant=plant, controller=controller, **args)
+    n = round(args["duration"] / args["dt"]) + 1
+    (result,) = run_members(MemberModels.single(plant, controller.nominal), [one],
+                            dt=args["dt"], n=n, progress=progress)
     if progress is not None:
         progress(n, n)
     return result

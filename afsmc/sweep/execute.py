@@ -122,12 +122,12 @@ def _arm_row(sample: Sample, logged) -> dict[str, Any]:
 
 def _run_arm_group(group: list[tuple[Sample, Any, Any]], rows: dict[int, dict[str, Any]],
                    log_dir: str | None) -> None:
-    """Runs of one arm that share a batch (``arm_batch_key``), stepped together."""
+    """Runs of one arm that share a batch (``batch_key``), stepped together."""
     from afsmc.log.logged_run import log_result
-    from afsmc.sim.arm_compiled import simulate_arm_batch
+    from afsmc.sim.batch import simulate_batch
 
     t0 = time.perf_counter()
-    results = simulate_arm_batch([run for _, _, (_, run) in group], full=log_dir is not None)
+    results = simulate_batch([run for _, _, (_, run) in group], full=log_dir is not None)
     if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
         raise KeyboardInterrupt
     for (sample, scn, (setup, _)), result in zip(group, results, strict=True):
@@ -171,7 +171,6 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
-    from afsmc.sim.arm_compiled import arm_batch_key
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
 
     rows: dict[int, dict[str, Any]] = {}
@@ -184,7 +183,7 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
                                      imports=True)
             if isinstance(scn, ArmScenario):  # an arm from an MJCF: batched where it can be
                 built = arm_run_of(scn)
-                arm_key = arm_batch_key(built[1])
+                arm_key = batch_key(built[1])
                 if arm_key is not None:
                     arm_groups.setdefault(arm_key, []).append((sample, scn, built))
                     continue
