@@ -3,6 +3,7 @@ readable loop, a batch member against the same run alone, and the validator's re
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -207,3 +208,35 @@ def test_validate_reruns_a_compiled_log_exactly(tmp_path):
     checks = {c.name: c for c in report.checks}
     assert report.ok
     assert checks["trajectory_q"].value == 0.0 and checks["trajectory_tau"].value == 0.0
+
+
+def test_the_engines_chain_jacobians_equal_mujocos_bit_for_bit_in_a_batch_model():
+    """J and dJ/dt on a member's own dofs (O(n), not mj_jac's O(nv)) are mj_jac's and
+    mj_jacDot's numbers, for every member of a batch of arms side by side."""
+    from afsmc.arm.chain import arm_source
+    from afsmc.sim.chain_jacobian import point_jacobian, point_jacobian_dot
+    from afsmc.sim.members import MemberModels
+    from afsmc.sim.plant import MjcfPlant
+
+    plants = [MjcfPlant(arm_source("puma560"), timestep=0.001) for _ in range(3)]
+    models = MemberModels.batch(plants, [None] * 3)
+    m, d = models.true_model, models.true_data
+    rng = np.random.default_rng(7)
+    axes = np.array(models.chain.axes, dtype=np.int64)
+    for _ in range(5):
+        d.qpos[:], d.qvel[:] = rng.uniform(-2, 2, m.nq), rng.uniform(-3, 3, m.nv)
+        mujoco.mj_forward(m, d)
+        for b in range(3):
+            dofs, (tool, body) = models.layout[b, 1], models.tools[b, :2]
+            point = d.site_xpos[tool] if models.chain.tool_kind == "site" else d.xpos[tool]
+            jacp, jdot = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+            mujoco.mj_jac(m, d, jacp, None, point, body)
+            mujoco.mj_jacDot(m, d, jdot, None, point, body)
+            J, Jd = np.zeros((len(axes), len(dofs))), np.zeros((len(axes), len(dofs)))
+            point_jacobian(d.cdof, d.subtree_com, models.roots[b, 0], point.copy(), dofs, axes, J)
+            point_jacobian_dot(d.cdof, d.cdof_dot, d.cvel, d.subtree_com, models.roots[b, 0],
+                               body, point.copy(), dofs, axes, Jd)
+            assert np.array_equal(J, jacp[np.ix_(axes, dofs)])
+            assert np.array_equal(Jd, jdot[np.ix_(axes, dofs)])
+            others = np.setdiff1d(np.arange(m.nv), dofs)
+            assert not jacp[:, others].any()  # the member's point moves with its own dofs only

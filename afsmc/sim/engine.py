@@ -7,13 +7,14 @@ sources, as the readable law's ``nominal`` does: MuJoCo on B copies of the nomin
 another model (each member its own mis-estimation), or the paper arm's closed forms (11)-(12)
 (``afsmc.arm.two_link_kernels``). Per control step k:
 
-1. ``mj_step1`` on the true model: positions, velocities, the tool point, its sensors and
-   J_true (``mj_jac``) of every member; the measurement (tool sensors where the arm has them,
-   else the tool point and J_true qd; plus the seeded noise, then the quantization);
+1. ``mj_step1`` on the true model: positions, velocities, the tool point, its sensors; per
+   member J_true (``chain_jacobian``: ``mj_jac``'s numbers on the member's own dofs) and the
+   measurement (tool sensors where the arm has them, else the tool point and J_true qd; plus
+   the seeded noise, then the quantization);
 2. for a MuJoCo nominal model, of ``mj_fwdPosition`` and ``mj_fwdVelocity`` only the stages
    that form M, its factor, the Jacobians and the bias (``mj_kinematics``, ``mj_comPos``,
    ``mj_makeM``, ``mj_factorM``, ``mj_comVel``, ``mj_rne``: the same numbers, bit for bit, at
-   two thirds of the cost), then per member J_hat, dJ_hat/dt (``mj_jac``, ``mj_jacDot``); one
+   two thirds of the cost), then per member J_hat, dJ_hat/dt (``chain_jacobian``); one
    ``mj_solveM`` gives M^-1 J^T and M^-1 h of every member at once (M is block diagonal over
    the members), one ``mj_mulM`` the posture term's M v;
 3. per member: the task-space model (``task_kernels.task_space``, or the closed forms with
@@ -46,6 +47,7 @@ from afsmc.arm.numpy_math import tmv
 from afsmc.control import kernels as LK
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
+from afsmc.sim.chain_jacobian import point_jacobian, point_jacobian_dot
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
 from afsmc.sim.members import MemberModels, stack_unique
 from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, PayloadEvent, due, event_record, member_result
@@ -87,11 +89,6 @@ class Member:
 
 
 @nb.njit(cache=True)
-def _jac(ma, da, jacp, point, body):
-    mjc.mj_jac(ma, da, jacp.ctypes.data, 0, point.ctypes.data, body)
-
-
-@nb.njit(cache=True)
 def _closed_form(npar, q, qd, fk, x, xd, J, Mx, Hx):
     """The paper arm's task-space model (11)-(12) into J, Mx, Hx (and, with ``fk``, the
     nominal tool point into x, xd); returns det J when the pose is singular, else nan."""
@@ -108,15 +105,15 @@ def _closed_form(npar, q, qd, fk, x, xd, J, Mx, Hx):
 
 @nb.njit(cache=True)
 def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, axes, lay, tools,
-         sensors, gear, qpos, qvel, ctrl, qfrc, sens, site_xpos, xpos, nqpos, nqvel, nbias,
-         nsite_xpos, nxpos, npar, code, par, state, ref, fext, noise, arr_i, quant, fk, delay,
-         in_flight, lim, max_error, max_torque, status, kept, value, full, rec_j, rec_t,
-         rec_terms, rstate, rsigma, reg, light):
+         roots, sensors, gear, qpos, qvel, ctrl, qfrc, sens, site_xpos, xpos, cdof, subtree_com,
+         nqpos, nqvel, nbias, nsite_xpos, nxpos, ncdof, ncdof_dot, ncvel, nsubtree_com, npar, code,
+         par, state, ref, fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error,
+         max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
+         light):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B, _, n = lay.shape
     m = axes.shape[0]
-    nv_t, nv_n = qvel.shape[0], nqvel.shape[0]
-    jt, jn, jdn = np.zeros((3, nv_t)), np.zeros((3, nv_n)), np.zeros((3, nv_n))
+    nv_n = nqvel.shape[0]
     pt = np.zeros(3)
     Y, X = np.zeros((m + 1, nv_n)), np.zeros((m + 1, nv_n))
     V, MV = np.zeros(nv_n), np.zeros(nv_n)
@@ -145,10 +142,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 status[b], kept[b] = 1, k
                 continue
             pt[:] = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
-            _jac(ma, da, jt, pt, tools[b, 1])
-            for a in range(m):
-                for j in range(n):
-                    Jt[b, a, j] = jt[axes[a], lay[b, DV, j]]
+            point_jacobian(cdof, subtree_com, roots[b, 0], pt, lay[b, DV], axes, Jt[b])
             if sensors[b, 0] >= 0:  # the arm's tool sensors
                 for a in range(m):
                     xm[b, a] = sens[sensors[b, 0] + axes[a]]
@@ -200,14 +194,14 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
                 for a in range(m):
                     xn[b, a] = pt[axes[a]]
-                _jac(mn, dn, jn, pt, tools[b, 3])
-                mjc.mj_jacDot(mn, dn, jdn.ctypes.data, 0, pt.ctypes.data, tools[b, 3])
+                point_jacobian(ncdof, nsubtree_com, roots[b, 1], pt, lay[b, NV], axes, Jn[b])
+                point_jacobian_dot(ncdof, ncdof_dot, ncvel, nsubtree_com, roots[b, 1],
+                                   tools[b, 3], pt, lay[b, NV], axes, Jd[b])
                 LK.posture_vector(par[b], qm[b], qdm[b], Mv)
                 for j in range(n):
                     dj = lay[b, NV, j]
                     for a in range(m):
-                        Jn[b, a, j], Jd[b, a, j] = jn[axes[a], dj], jdn[axes[a], dj]
-                        Y[a, dj] = jn[axes[a], dj]
+                        Y[a, dj] = Jn[b, a, j]
                     Y[m, dj] = nbias[dj]
                     V[dj] = Mv[j]
             mjc.mj_solveM(mn, dn, X.ctypes.data, Y.ctypes.data, m + 1)
@@ -362,14 +356,15 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                     logs[b].append(event_record(ev, t[k], k))
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
-            k = _run(mt._address, dtr._address, mn._address, dn._address, k, max(stop, k + 1),
-                     n, integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
-                     models.tools, models.sensors, models.gear, dtr.qpos, dtr.qvel, dtr.ctrl,
-                     dtr.qfrc_applied, dtr.sensordata, dtr.site_xpos, dtr.xpos, dn.qpos,
-                     dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos, npar, code, par, state, ref,
-                     fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error,
-                     max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate,
-                     rsigma, reg, light)
+            k = _run(mt._address, dtr._address, mn._address, dn._address, k, max(stop, k + 1), n,
+                     integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
+                     models.tools, models.roots, models.sensors, models.gear, dtr.qpos, dtr.qvel,
+                     dtr.ctrl, dtr.qfrc_applied, dtr.sensordata, dtr.site_xpos, dtr.xpos, dtr.cdof,
+                     dtr.subtree_com, dn.qpos, dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos,
+                     dn.cdof, dn.cdof_dot, dn.cvel, dn.subtree_com, npar, code, par, state, ref,
+                     fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error, max_torque,
+                     status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
+                     light)
             if progress is not None:
                 progress(min(k, n), n)
     except KeyboardInterrupt:

@@ -63,7 +63,8 @@ def _sensor(model: mujoco.MjModel, name: str) -> int:
 class MemberModels:
     """The true (and nominal) models and data of B members, and where each member lives in
     them: ``layout`` (B, 5, n): true qpos, dof, actuator; nominal qpos, dof per joint;
-    ``tools`` (B, 4): true tool id and body, nominal tool id and body; ``gear`` (B, n);
+    ``tools`` (B, 4): true tool id and body, nominal tool id and body; ``roots`` (B, 2):
+    their root bodies; ``gear`` (B, n);
     ``sensors`` (B, 2): the addresses of the tool's position and velocity sensors in
     ``sensordata`` (-1: the tool point is measured as J_true qd)."""
 
@@ -104,6 +105,9 @@ class MemberModels:
                            [_sensor(true_model, p + s) for s in tip_sensors])
         self.layout = np.array(lay, dtype=np.int64)
         self.tools = np.array(tools, dtype=np.int64)
+        #: (B, 2): the root body of each member's tool body, true and nominal (subtree_com)
+        self.roots = np.array([[true_model.body_rootid[tb], nominal_model.body_rootid[nb_]]
+                               for _, tb, _, nb_ in tools], dtype=np.int64)
         self.sensors = np.array(sensors, dtype=np.int64)
         self.gear = np.tile(np.asarray(chain.gear, dtype=float), (len(prefixes), 1))
 
