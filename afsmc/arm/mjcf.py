@@ -9,6 +9,9 @@ spec builder does, so both paths give the same plant.
 
 from __future__ import annotations
 
+import copy
+import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -22,6 +25,7 @@ __all__ = [
     "MODEL_FILE",
     "ModelIds",
     "apply_payload",
+    "batch_model",
     "build_model",
     "build_spec",
     "exact_xml",
@@ -252,19 +256,52 @@ def apply_payload(
     mujoco.mj_forward(model, data)
 
 
+
 #: what only a picture needs (light, base and link capsules, elbow and tip sites, joint
 #: sensors): none of it has mass or enters the dynamics
 VISUAL_ONLY = {"geom": ("base", "link1_geom", "link2_geom"), "site": ("elbow", "tip"),
                "sensor": ("q1_pos", "q2_pos", "q1_vel", "q2_vel")}
 
 
-def dynamics_only(spec: mujoco.MjSpec) -> mujoco.MjSpec:
-    """A copy of the two-link arm's spec without what only a picture needs (``VISUAL_ONLY``),
-    for a batch of many arms in one model."""
-    spec = spec.copy()
-    for light in list(spec.lights):
-        spec.delete(light)
+def batch_model(arms: Sequence[tuple[ArmParams, Payload | None]], timestep: float
+                ) -> mujoco.MjModel:
+    """B of these arms side by side in one model (names prefixed ``m<b>_``), without what only
+    a picture needs (``VISUAL_ONLY``), each with its own true parameters and payload.
+
+    The B-member model is compiled once per (B, time step, gravity) from one template arm and
+    cached; each member's own numbers are then written into its bodies and sites (exactly the
+    fields ``build_spec`` sets from the parameters and the payload, read from a single-arm
+    model so built). The caller derives the rest with ``mj_setConst``, as the compiler does."""
+    model = copy.copy(_template(len(arms), float(timestep), float(arms[0][0].g)))
+    for b, (arm, payload) in enumerate(arms):
+        alone = build_spec(arm, payload=payload, timestep=timestep).compile()
+        ids = ModelIds.of(alone)
+        for name, src in (("link1", ids.link1), ("link2", ids.link2), ("payload", ids.payload)):
+            dst = model.body(f"m{b}_{name}").id
+            model.body_pos[dst] = alone.body_pos[src]
+            model.body_mass[dst] = alone.body_mass[src]
+            model.body_ipos[dst] = alone.body_ipos[src]
+            model.body_inertia[dst] = alone.body_inertia[src]
+        model.site_pos[model.site(f"m{b}_tool").id] = alone.site_pos[ids.tool_site]
+    return model
+
+
+@functools.lru_cache(maxsize=4)
+def _template(B: int, timestep: float, g: float) -> mujoco.MjModel:
+    from afsmc.arm.params import TABLE1_TRUE
+
+    first = build_spec(TABLE1_TRUE.replace(g=g), timestep=timestep)
+    parent = mujoco.MjSpec()
+    parent.option.timestep = first.option.timestep
+    parent.option.integrator = first.option.integrator
+    parent.option.gravity = first.option.gravity
+    parent.option.disableflags = first.option.disableflags
+    parent.compiler.degree = first.compiler.degree
+    for light in list(first.lights):
+        first.delete(light)
     for kind, names in VISUAL_ONLY.items():
         for name in names:
-            spec.delete(getattr(spec, kind)(name))
-    return spec
+            first.delete(getattr(first, kind)(name))
+    for i in range(B):
+        parent.attach(first.copy(), prefix=f"m{i}_", frame=parent.worldbody.add_frame())
+    return parent.compile()

@@ -23,22 +23,16 @@ __all__ = ["BatchReset", "batch_key", "simulate_batch"]
 
 def batch_key(run: Mapping[str, Any]) -> tuple | None:
     """Runs with the same key can share a batch; None: this run goes alone."""
-    from afsmc.sim.members import batchable
-
     if engine_support(**run) is not None:
         return None
     plant, nominal = run["plant"], run["controller"].nominal
-    model = plant.model
-    if batchable(model) is not None:
+    if plant.batchable() is not None:
         return None
     has_nominal = hasattr(nominal, "model")
     if has_nominal and getattr(nominal, "spec", None) is None:
         return None  # a MuJoCo nominal model with no spec to copy
-    ch = plant.chain
-    return (plant.family, ch.tool, ch.joints, round(run["duration"] / run["dt"]) + 1,
-            float(run["dt"]), int(run.get("substeps", 1)), tuple(model.opt.gravity),
-            float(model.opt.timestep), int(model.opt.integrator), int(model.nbody),
-            int(nominal.model.nbody) if has_nominal else 0)
+    return (plant.batch_signature(), round(run["duration"] / run["dt"]) + 1, float(run["dt"]),
+            int(run.get("substeps", 1)), int(nominal.model.nbody) if has_nominal else 0)
 
 
 def simulate_batch(runs: Sequence[Mapping[str, Any]], *, full: bool = True,

@@ -141,7 +141,8 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
             if not finite:
                 status[b], kept[b] = 1, k
                 continue
-            pt[:] = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
+            tp = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
+            pt[0], pt[1], pt[2] = tp[0], tp[1], tp[2]
             point_jacobian(cdof, subtree_com, roots[b, 0], pt, lay[b, DV], axes, Jt[b])
             if sensors[b, 0] >= 0:  # the arm's tool sensors
                 for a in range(m):
@@ -153,11 +154,15 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 TK.mv(Jt[b], qd, xdm[b])
             r = ref[arr_i[b, 0], k]
             if full:
-                rec_j[b, k, 0:n], rec_j[b, k, n:2 * n] = q, qd
-                rec_t[b, k, 0:m], rec_t[b, k, m:2 * m] = xm[b], xdm[b]
-                rstate[b, k] = state[b]
+                for j in range(n):
+                    rec_j[b, k, j], rec_j[b, k, n + j] = q[j], qd[j]
+                for a in range(m):
+                    rec_t[b, k, a], rec_t[b, k, m + a] = xm[b, a], xdm[b, a]
+                for i in range(state.shape[1]):
+                    rstate[b, k, i] = state[b, i]
             else:
-                light[k, b, 0:m] = xm[b]
+                for a in range(m):
+                    light[k, b, a] = xm[b, a]
             if m == 2:
                 err[b] = math.hypot(xm[b, 0] - r[0], xm[b, 1] - r[1])
             else:
@@ -167,10 +172,12 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 err[b] = math.sqrt(e2)
             if arr_i[b, 2] >= 0:
                 w = noise[arr_i[b, 2], k]
-                xm[b] += w[0:m]
-                xdm[b] += w[m:2 * m]
-                q += w[2 * m:2 * m + n]
-                qd += w[2 * m + n:2 * m + 2 * n]
+                for a in range(m):
+                    xm[b, a] += w[a]
+                    xdm[b, a] += w[m + a]
+                for j in range(n):
+                    q[j] += w[2 * m + j]
+                    qd[j] += w[2 * m + n + j]
             if quant[b, 0] > 0.0:  # encoder steps, after the noise
                 for j in range(n):
                     q[j] = np.rint(q[j] / quant[b, 0]) * quant[b, 0]
@@ -249,12 +256,16 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                     tau[j], in_flight[b, slot, j] = in_flight[b, slot, j], tau[j]
             tmv(Jt[b], fext[arr_i[b, 1], k], te)
             if full:
-                rec_t[b, k, 2 * m:3 * m], rec_t[b, k, 3 * m:4 * m] = s, F
-                rec_j[b, k, 2 * n:3 * n], rec_j[b, k, 3 * n:4 * n] = tau, te
-                rec_j[b, k, 4 * n:5 * n] = null
-                rec_terms[b, k] = terms
+                for a in range(m):
+                    rec_t[b, k, 2 * m + a], rec_t[b, k, 3 * m + a] = s[a], F[a]
+                    for i in range(3):
+                        rec_terms[b, k, i, a] = terms[i, a]
+                for j in range(n):
+                    rec_j[b, k, 2 * n + j], rec_j[b, k, 3 * n + j] = tau[j], te[j]
+                    rec_j[b, k, 4 * n + j] = null[j]
             else:
-                light[k, b, m:m + n] = tau
+                for j in range(n):
+                    light[k, b, m + j] = tau[j]
             fail = 0
             if not finite:
                 fail = 3

@@ -3,7 +3,7 @@ MuJoCo's nominal model, their nominal arms.
 
 ``MemberModels.single(plant, nominal)`` is one run on the plant's own model (and the law's own
 nominal model): what the readable loop steps. ``MemberModels.batch(plants, nominals)`` attaches
-B copies of the arm (``plant.batch_spec()``: each member's own payload and true parameters)
+B copies of the arm (``plant.side_by_side``: each member's own payload and true parameters)
 side by side into one true model, and B copies of the nominal MJCF into one nominal model
 (each member its own mis-estimation): each member keeps its bodies, joints and motors under
 the prefix ``m<b>_``, and MuJoCo integrates every tree on its own, so a member's numbers are
@@ -26,7 +26,7 @@ import numpy as np
 
 from afsmc.arm.chain import Chain
 
-__all__ = ["MemberModels", "batchable", "stack_unique"]
+__all__ = ["MemberModels", "batchable", "side_by_side", "stack_unique"]
 
 _NO_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 _NOMINAL_OFF = _NO_CONTACT | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
@@ -123,14 +123,14 @@ class MemberModels:
 
     @classmethod
     def batch(cls, plants: Sequence[Any], nominals: Sequence[Any]) -> MemberModels:
-        """B members: ``plants[b].batch_spec()`` (the arm with member b's payload) side by
-        side in one model, ``nominals[b].spec`` (its law's nominal MJCF, where it has one)
-        in another. The plants are of one arm (one chain of names)."""
+        """B members: the plants' arms (each its true parameters and payload) side by
+        side in one model (``plant.side_by_side``), ``nominals[b].spec`` (its law's nominal
+        MJCF, where it has one) in another. The plants are of one arm (one chain of names)."""
         p0 = plants[0]
-        true_model = _side_by_side([p.batch_spec() for p in plants])
+        true_model = type(p0).side_by_side(plants)
         nominal_model = None
         if getattr(nominals[0], "spec", None) is not None:
-            nominal_model = _side_by_side([nm.spec for nm in nominals])
+            nominal_model = side_by_side([nm.spec for nm in nominals])
         one = p0.model
         actuators = [mujoco.mj_id2name(one, mujoco.mjtObj.mjOBJ_ACTUATOR, int(a))
                      for a in p0.chain.actuator]
@@ -158,7 +158,7 @@ class MemberModels:
             self.place(self.nominal_model, self.nominal_data, payload, p)
 
 
-def _side_by_side(specs: Sequence[mujoco.MjSpec]) -> mujoco.MjModel:
+def side_by_side(specs: Sequence[mujoco.MjSpec]) -> mujoco.MjModel:
     first = specs[0]
     parent = mujoco.MjSpec()
     parent.option.timestep = first.option.timestep

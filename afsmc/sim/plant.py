@@ -16,6 +16,7 @@ the analytic model; ``afsmc bench`` times a bare ``mj_step`` on a plant's model.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import mujoco
@@ -24,7 +25,7 @@ import numpy as np
 from afsmc.arm import chain, estimate
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
-from afsmc.arm.mjcf import ModelIds, apply_payload, build_spec, dynamics_only, exact_xml
+from afsmc.arm.mjcf import ModelIds, apply_payload, batch_model, build_spec, exact_xml
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 if TYPE_CHECKING:
@@ -70,6 +71,7 @@ class MujocoPlant:
 
     name = family = "two_link_elbow"
     tip_sensors = ("tip_pos", "tip_vel")
+    ctrl_limit = None  # its motors have no ctrlrange
 
     def __init__(
         self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
@@ -97,7 +99,6 @@ class MujocoPlant:
             self.data = mujoco.MjData(self._model)
             self.ids = ModelIds.of(self._model)
             self.chain = chain.Chain.of(self._model, "tool", ("q1", "q2"))
-            self.ctrl_limit = np.full(2, np.inf)  # the motors have no ctrlrange
             self._jacp = np.zeros((3, self._model.nv))
             p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
             self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic
@@ -112,7 +113,7 @@ class MujocoPlant:
         return exact_xml(self.spec)
 
     def __getattr__(self, name: str):
-        if name in ("data", "ids", "chain", "ctrl_limit", "_jacp", "_pos", "_vel"):
+        if name in ("data", "ids", "chain", "_jacp", "_pos", "_vel"):
             # compiled with the model
             _ = self.model
             return self.__dict__[name]
@@ -153,9 +154,29 @@ class MujocoPlant:
         this arm's names carry ``prefix``."""
         apply_payload(model, data, self.true_params, payload, prefix=prefix)
 
-    def batch_spec(self) -> mujoco.MjSpec:
-        """This arm (true parameters, initial payload) as one member of a batch model."""
-        return dynamics_only(self.spec)
+    # what the compiled engine asks before it compiles anything
+    dims = (2, 2)  # joints n, task axes m
+
+    @property
+    def integrator(self) -> int:
+        return int(self.spec.option.integrator)
+
+    def batchable(self) -> str | None:
+        """Why this run cannot share a batch model (None: it can)."""
+        if self.effects is not None and self.effects != PlantEffects():
+            return "plant effects: each run's model is its own (a batch writes masses only)"
+        return None
+
+    def batch_signature(self) -> tuple:
+        """Runs whose plants share this can be members of one batch model."""
+        return (self.name, float(self.true_params.g), self.timestep)
+
+    @staticmethod
+    def side_by_side(plants: Sequence[MujocoPlant]) -> mujoco.MjModel:
+        """The plants' arms in one model (``mjcf.batch_model``), its constants derived."""
+        model = batch_model([(p.true_params, p.payload) for p in plants], plants[0].timestep)
+        mujoco.mj_setConst(model, mujoco.MjData(model))
+        return model
 
     def run_info(self, engine: str) -> dict[str, object]:
         """What a run's ``info`` says of this plant (the run's annotations name the arm)."""
@@ -237,9 +258,32 @@ class MjcfPlant:
         this arm's names carry ``prefix``."""
         estimate.place_payload(model, data, self.chain.tool, payload, prefix=prefix)
 
-    def batch_spec(self) -> mujoco.MjSpec:
-        """This arm (its payload held from t = 0) as one member of a batch model."""
-        return self.spec
+    @property
+    def dims(self) -> tuple[int, int]:
+        return self.chain.n, self.chain.m
+
+    @property
+    def integrator(self) -> int:
+        return int(self.model.opt.integrator)
+
+    def batchable(self) -> str | None:
+        """Why this run cannot share a batch model (None: it can)."""
+        from afsmc.sim.members import batchable
+
+        return batchable(self.model)
+
+    def batch_signature(self) -> tuple:
+        """Runs whose plants share this can be members of one batch model."""
+        m, ch = self.model, self.chain
+        return (self.family, ch.tool, ch.joints, tuple(m.opt.gravity), float(m.opt.timestep),
+                int(m.opt.integrator), int(m.nbody))
+
+    @staticmethod
+    def side_by_side(plants: Sequence[MjcfPlant]) -> mujoco.MjModel:
+        """The plants' arms (each its payload held from t = 0) in one model."""
+        from afsmc.sim.members import side_by_side
+
+        return side_by_side([p.spec for p in plants])
 
     def run_info(self, engine: str) -> dict[str, object]:
         """What a run's ``info`` says of this plant: the arm, its joints and task axes."""

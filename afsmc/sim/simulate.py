@@ -51,12 +51,11 @@ def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: i
                 "kernel (a law of one's own, or a built-in one with a method replaced)")
     nominal = controller.nominal
     if not (isinstance(nominal, NominalArm) or (isinstance(nominal, TwoLinkNominal)
-            and plant.chain.n == plant.chain.m == 2)):
+            and plant.dims == (2, 2))):
         return ("the law's nominal model is neither MuJoCo's model of the arm nor the "
                 "two-link arm's closed forms")
-    if int(plant.model.opt.integrator) not in INTEGRATORS:
-        name = mujoco.mjtIntegrator(plant.model.opt.integrator).name
-        return f"integrator {name}: not compiled"
+    if plant.integrator not in INTEGRATORS:
+        return f"integrator {mujoco.mjtIntegrator(plant.integrator).name}: not compiled"
     if substeps < 1:
         return "substeps < 1"
     return None
