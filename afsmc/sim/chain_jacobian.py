@@ -4,7 +4,8 @@ engine: ``mj_jac`` and ``mj_jacDot``'s arithmetic, column by column.
 ``mj_jac`` and ``mj_jacDot`` fill a 3 x nv matrix: in a batch of B arms in one model that is
 O(B) work per member and O(B^2) per step, most of it clearing columns of the other members.
 These kernels compute only the member's n columns, each exactly as MuJoCo does (hinge and slide
-dofs, the only ones a ``Chain`` has; every one of them on the tool body's ancestor chain):
+dofs, the only ones a ``Chain`` has; every one of them on the tool body's ancestor chain).
+They are inlined into the engine's loop (a call with array arguments costs reference counts):
 
     offset = point - subtree_com[root]
     J[:, i]  = cdof_lin[i] + cdof_rot[i] x offset                                (mj_jac)
@@ -31,32 +32,33 @@ def _cross(a0, a1, a2, b0, b1, b2, r):
     return a0 * b1 - a1 * b0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
     """J (m, n) = rows ``axes`` of the point's Jacobian on ``dofs`` (n,)."""
     o0 = point[0] - subtree_com[root, 0]
     o1 = point[1] - subtree_com[root, 1]
     o2 = point[2] - subtree_com[root, 2]
     for j in range(dofs.shape[0]):
-        cd = cdof[dofs[j]]
+        i = dofs[j]  # (scalar reads: an array view per dof costs more than the arithmetic)
         for a in range(axes.shape[0]):
             r = axes[a]
-            J[a, j] = cd[3 + r] + _cross(cd[0], cd[1], cd[2], o0, o1, o2, r)
+            J[a, j] = cdof[i, 3 + r] + _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], o0, o1, o2, r)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def point_jacobian_dot(cdof, cdof_dot, cvel, subtree_com, root, body, point, dofs, axes, Jd):
     """Jd (m, n) = rows ``axes`` of the time derivative of the point's Jacobian on ``dofs``."""
     o0 = point[0] - subtree_com[root, 0]
     o1 = point[1] - subtree_com[root, 1]
     o2 = point[2] - subtree_com[root, 2]
-    v = cvel[body]
-    p0 = v[3] - _cross(o0, o1, o2, v[0], v[1], v[2], 0)
-    p1 = v[4] - _cross(o0, o1, o2, v[0], v[1], v[2], 1)
-    p2 = v[5] - _cross(o0, o1, o2, v[0], v[1], v[2], 2)
+    w0, w1, w2 = cvel[body, 0], cvel[body, 1], cvel[body, 2]
+    p0 = cvel[body, 3] - _cross(o0, o1, o2, w0, w1, w2, 0)
+    p1 = cvel[body, 4] - _cross(o0, o1, o2, w0, w1, w2, 1)
+    p2 = cvel[body, 5] - _cross(o0, o1, o2, w0, w1, w2, 2)
     for j in range(dofs.shape[0]):
-        cd, cdd = cdof[dofs[j]], cdof_dot[dofs[j]]
+        i = dofs[j]
         for a in range(axes.shape[0]):
             r = axes[a]
-            Jd[a, j] = (cdd[3 + r] + _cross(cdd[0], cdd[1], cdd[2], o0, o1, o2, r)) + \
-                _cross(cd[0], cd[1], cd[2], p0, p1, p2, r)
+            Jd[a, j] = (cdof_dot[i, 3 + r] + _cross(cdof_dot[i, 0], cdof_dot[i, 1],
+                                                    cdof_dot[i, 2], o0, o1, o2, r)) + \
+                _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], p0, p1, p2, r)

@@ -88,7 +88,7 @@ class Member:
     nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _closed_form(npar, q, qd, fk, x, xd, J, Mx, Hx):
     """The paper arm's task-space model (11)-(12) into J, Mx, Hx (and, with ``fk``, the
     nominal tool point into x, xd); returns det J when the pose is singular, else nan."""
@@ -124,6 +124,9 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
     MinvJT, Minv_h, h, Mv = np.zeros((n, m)), np.zeros(n), np.zeros(n), np.zeros(n)
     Mx, Hx, Jbar, NT = np.zeros((m, m)), np.zeros(m), np.zeros((n, m)), np.zeros((n, n))
     F, tau, s, null = np.zeros(m), np.zeros(n), np.zeros(m), np.zeros(n)
+    # member b's measurement and reference, copied for the law (no array views in the loop)
+    qb, qdb, xb, xdb, rb = np.zeros(n), np.zeros(n), np.zeros(m), np.zeros(m), np.zeros(3 * m)
+    dofs, Jb, fb = np.zeros(n, dtype=np.int64), np.zeros((m, n)), np.zeros(m)
     terms, te = np.zeros((3, m)), np.zeros(n)
     ws, lv = np.zeros((7, m, m)), np.zeros((6, m))  # the kernels' scratch
     psi = np.zeros((m, max(1, int(par[:, 6].max()))))
@@ -133,17 +136,21 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
         for b in range(B):  # 1. the measurement
             if status[b] != RUNNING:
                 continue
-            q, qd = qm[b], qdm[b]
             finite = True
             for j in range(n):
-                q[j], qd[j] = qpos[lay[b, QP, j]], qvel[lay[b, DV, j]]
-                finite = finite and math.isfinite(q[j]) and math.isfinite(qd[j])
+                qm[b, j], qdm[b, j] = qpos[lay[b, QP, j]], qvel[lay[b, DV, j]]
+                finite = finite and math.isfinite(qm[b, j]) and math.isfinite(qdm[b, j])
             if not finite:
                 status[b], kept[b] = 1, k
                 continue
-            tp = site_xpos[tools[b, 0]] if site_kind else xpos[tools[b, 0]]
-            pt[0], pt[1], pt[2] = tp[0], tp[1], tp[2]
-            point_jacobian(cdof, subtree_com, roots[b, 0], pt, lay[b, DV], axes, Jt[b])
+            for i in range(3):
+                pt[i] = site_xpos[tools[b, 0], i] if site_kind else xpos[tools[b, 0], i]
+            for j in range(n):
+                dofs[j] = lay[b, DV, j]
+            point_jacobian(cdof, subtree_com, roots[b, 0], pt, dofs, axes, Jb)
+            for a in range(m):
+                for j in range(n):
+                    Jt[b, a, j] = Jb[a, j]
             if sensors[b, 0] >= 0:  # the arm's tool sensors
                 for a in range(m):
                     xm[b, a] = sens[sensors[b, 0] + axes[a]]
@@ -151,11 +158,15 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
             else:
                 for a in range(m):
                     xm[b, a] = pt[axes[a]]
-                TK.mv(Jt[b], qd, xdm[b])
-            r = ref[arr_i[b, 0], k]
+                for a in range(m):
+                    v = 0.0
+                    for j in range(n):
+                        v += Jb[a, j] * qdm[b, j]
+                    xdm[b, a] = v
+            ri = arr_i[b, 0]
             if full:
                 for j in range(n):
-                    rec_j[b, k, j], rec_j[b, k, n + j] = q[j], qd[j]
+                    rec_j[b, k, j], rec_j[b, k, n + j] = qm[b, j], qdm[b, j]
                 for a in range(m):
                     rec_t[b, k, a], rec_t[b, k, m + a] = xm[b, a], xdm[b, a]
                 for i in range(state.shape[1]):
@@ -164,29 +175,29 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 for a in range(m):
                     light[k, b, a] = xm[b, a]
             if m == 2:
-                err[b] = math.hypot(xm[b, 0] - r[0], xm[b, 1] - r[1])
+                err[b] = math.hypot(xm[b, 0] - ref[ri, k, 0], xm[b, 1] - ref[ri, k, 1])
             else:
                 e2 = 0.0
                 for a in range(m):
-                    e2 += (xm[b, a] - r[a]) ** 2
+                    e2 += (xm[b, a] - ref[ri, k, a]) ** 2
                 err[b] = math.sqrt(e2)
-            if arr_i[b, 2] >= 0:
-                w = noise[arr_i[b, 2], k]
+            wi = arr_i[b, 2]
+            if wi >= 0:
                 for a in range(m):
-                    xm[b, a] += w[a]
-                    xdm[b, a] += w[m + a]
+                    xm[b, a] += noise[wi, k, a]
+                    xdm[b, a] += noise[wi, k, m + a]
                 for j in range(n):
-                    q[j] += w[2 * m + j]
-                    qd[j] += w[2 * m + n + j]
+                    qm[b, j] += noise[wi, k, 2 * m + j]
+                    qdm[b, j] += noise[wi, k, 2 * m + n + j]
             if quant[b, 0] > 0.0:  # encoder steps, after the noise
                 for j in range(n):
-                    q[j] = np.rint(q[j] / quant[b, 0]) * quant[b, 0]
+                    qm[b, j] = np.rint(qm[b, j] / quant[b, 0]) * quant[b, 0]
             if quant[b, 1] > 0.0:
                 for a in range(m):
                     xm[b, a] = np.rint(xm[b, a] / quant[b, 1]) * quant[b, 1]
             if not closed:
                 for j in range(n):
-                    nqpos[lay[b, NQ, j]], nqvel[lay[b, NV, j]] = q[j], qd[j]
+                    nqpos[lay[b, NQ, j]], nqvel[lay[b, NV, j]] = qm[b, j], qdm[b, j]
         if not closed:  # 2. the nominal model at the measured states
             mjc.mj_kinematics(mn, dn)
             mjc.mj_comPos(mn, dn)
@@ -217,8 +228,14 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
         for b in range(B):  # 3. the task-space model, the law, the checks
             if status[b] != RUNNING:
                 continue
+            for j in range(n):
+                qb[j], qdb[j] = qm[b, j], qdm[b, j]
+            for a in range(m):
+                xb[a], xdb[a] = xm[b, a], xdm[b, a]
+            for i in range(3 * m):
+                rb[i] = ref[arr_i[b, 0], k, i]
             if closed:
-                det = _closed_form(npar[b], qm[b], qdm[b], fk[b], xm[b], xdm[b], J, Mx, Hx)
+                det = _closed_form(npar[b], qb, qdb, fk[b], xb, xdb, J, Mx, Hx)
                 if det == det:
                     status[b], kept[b], value[b] = 2, k, det
                     continue
@@ -238,11 +255,11 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                         reg[b, 1] = k
                     reg[b, 0] += 1
                 if fk[b]:  # feedback nominal_fk: the law's own kinematics, never the truth
-                    xm[b] = xn[b]
-                    TK.mv(Jn[b], qdm[b], xdm[b])
-            LK.law_step(code[b], par[b], state[b], qm[b], qdm[b], xm[b], xdm[b],
-                        ref[arr_i[b, 0], k], J, Mx, Hx, NT, Mv, h, F, tau, s, terms, null, lv,
-                        psi, rate)
+                    for a in range(m):
+                        xb[a] = xn[b, a]
+                    TK.mv(J, qdb, xdb)
+            LK.law_step(code[b], par[b], state[b], qb, qdb, xb, xdb, rb, J, Mx, Hx, NT, Mv, h,
+                        F, tau, s, terms, null, lv, psi, rate)
             raw_max, finite = 0.0, True
             for a in range(m):
                 finite = finite and math.isfinite(F[a])
@@ -254,7 +271,11 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 slot = k % delay[b]
                 for j in range(n):
                     tau[j], in_flight[b, slot, j] = in_flight[b, slot, j], tau[j]
-            tmv(Jt[b], fext[arr_i[b, 1], k], te)
+            for a in range(m):
+                fb[a] = fext[arr_i[b, 1], k, a]
+                for j in range(n):
+                    Jb[a, j] = Jt[b, a, j]
+            tmv(Jb, fb, te)
             if full:
                 for a in range(m):
                     rec_t[b, k, 2 * m + a], rec_t[b, k, 3 * m + a] = s[a], F[a]
