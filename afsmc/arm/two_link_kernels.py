@@ -13,12 +13,13 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from afsmc.arm.kinematics import SINGULAR_SIN_Q2, measured_point
 from afsmc.arm.numpy_math import fma
 from afsmc.arm.params import ArmParams, Payload
 
-__all__ = ["SIZE", "nominal_tip", "pack", "task_space_model"]
+__all__ = ["SIZE", "nominal_tip", "pack", "task_space_into", "task_space_model"]
 
 SIZE = 13
 SINGULAR = 12
@@ -95,3 +96,19 @@ def nominal_tip(par, q1, q2, qd1, qd2):
     v1, v2 = mv2(-L1 * math.sin(q1) - r * st, -r * st, L1 * math.cos(q1) + r * ct, r * ct,
                  qd1, qd2)
     return x1, x2, v1, v2
+
+
+@nb.njit(cache=True, inline="always")
+def task_space_into(npar, q, qd, fk, x, xd, J, Mx, Hx):
+    """``task_space_model`` into the arrays J, Mx, Hx (2, 2), (2, 2), (2,) (and, with ``fk``,
+    ``nominal_tip`` into x, xd), for the compiled engine; returns det J when the pose is
+    singular (the readable model raises SingularConfiguration there), else nan."""
+    if fk:
+        x[0], x[1], xd[0], xd[1] = nominal_tip(npar, q[0], q[1], qd[0], qd[1])
+    det, J[0, 0], J[0, 1], J[1, 0], J[1, 1], Mx[0, 0], Mx[0, 1], Mx[1, 1], Hx[0], Hx[1] = \
+        task_space_model(npar, q[0], q[1], qd[0], qd[1])
+    Mx[1, 0] = Mx[0, 1]
+    if not abs(det) > npar[SINGULAR] * math.hypot(J[0, 0], J[1, 0]) * \
+            math.hypot(J[0, 1], J[1, 1]):
+        return det
+    return np.nan

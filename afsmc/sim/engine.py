@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -45,12 +44,11 @@ from afsmc.arm import task_kernels as TK
 from afsmc.arm import two_link_kernels as TL
 from afsmc.arm.numpy_math import tmv
 from afsmc.control import kernels as LK
-from afsmc.control.base import TaskSpaceController
 from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.chain_jacobian import point_jacobian, point_jacobian_dot
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
-from afsmc.sim.members import MemberModels, stack_unique
-from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, PayloadEvent, due, event_record, member_result
+from afsmc.sim.members import Member, MemberModels, stack_unique
+from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, due, event_record, member_result
 from afsmc.sim.result import EventRecord, RunResult
 
 __all__ = ["CHUNK", "INTEGRATORS", "Member", "run_members"]
@@ -65,42 +63,6 @@ INTEGRATORS = {int(_I.mjINT_EULER): 0, int(_I.mjINT_RK4): 1, int(_I.mjINT_IMPLIC
 # layout columns per member (B, 5, n): qpos, dof, actuator of the true model; qpos, dof of the
 # nominal model. tools (B, 4): true tool id, its body, nominal tool id, its body
 QP, DV, AC, NQ, NV = range(5)
-
-
-@dataclass
-class Member:
-    """One run of a batch, as plain values (the arguments of the readable loop)."""
-
-    law: TaskSpaceController
-    x_ref: np.ndarray  # (N, 3m): x_des, xd_des, xdd_des
-    F_ext: np.ndarray  # (N, m)
-    noise: np.ndarray | None  # (N, 2m + 2n): x, xd, q, qd noise, or None
-    q0: np.ndarray
-    qd0: np.ndarray
-    torque_limit: np.ndarray | None  # (n,), the motors' ctrlrange included
-    events: tuple[PayloadEvent, ...]
-    max_error: float
-    max_torque: float
-    name: str
-    substeps: int = 1  # physics steps per control period (the model's step is dt / substeps)
-    control_delay: int = 0  # whole control periods between computing a torque and applying it
-    quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
-    nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
-
-
-@nb.njit(cache=True, inline="always")
-def _closed_form(npar, q, qd, fk, x, xd, J, Mx, Hx):
-    """The paper arm's task-space model (11)-(12) into J, Mx, Hx (and, with ``fk``, the
-    nominal tool point into x, xd); returns det J when the pose is singular, else nan."""
-    if fk:
-        x[0], x[1], xd[0], xd[1] = TL.nominal_tip(npar, q[0], q[1], qd[0], qd[1])
-    det, J[0, 0], J[0, 1], J[1, 0], J[1, 1], Mx[0, 0], Mx[0, 1], Mx[1, 1], Hx[0], Hx[1] = \
-        TL.task_space_model(npar, q[0], q[1], qd[0], qd[1])
-    Mx[1, 0] = Mx[0, 1]
-    if not abs(det) > npar[TL.SINGULAR] * math.hypot(J[0, 0], J[1, 0]) * \
-            math.hypot(J[0, 1], J[1, 1]):
-        return det
-    return np.nan
 
 
 @nb.njit(cache=True)
@@ -235,7 +197,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
             for i in range(3 * m):
                 rb[i] = ref[arr_i[b, 0], k, i]
             if closed:
-                det = _closed_form(npar[b], qb, qdb, fk[b], xb, xdb, J, Mx, Hx)
+                det = TL.task_space_into(npar[b], qb, qdb, fk[b], xb, xdb, J, Mx, Hx)
                 if det == det:
                     status[b], kept[b], value[b] = 2, k, det
                     continue

@@ -19,19 +19,43 @@ The nominal models have contacts and constraints disabled: neither enters M, the
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from afsmc.arm.chain import Chain
+from afsmc.control.base import TaskSpaceController
+from afsmc.sim.outcome import PayloadEvent
 
-__all__ = ["MemberModels", "batchable", "side_by_side", "stack_unique"]
+__all__ = ["Member", "MemberModels", "batchable", "side_by_side", "stack_unique"]
 
 _NO_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 _NOMINAL_OFF = _NO_CONTACT | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
 #: (model, data, payload, prefix): a member's grasp or release, edited in a compiled model
 PlacePayload = Callable[[mujoco.MjModel, mujoco.MjData, Any, str], None]
+
+
+@dataclass
+class Member:
+    """One run of a batch, as plain values (the arguments of the readable loop)."""
+
+    law: TaskSpaceController
+    x_ref: np.ndarray  # (N, 3m): x_des, xd_des, xdd_des
+    F_ext: np.ndarray  # (N, m)
+    noise: np.ndarray | None  # (N, 2m + 2n): x, xd, q, qd noise, or None
+    q0: np.ndarray
+    qd0: np.ndarray
+    torque_limit: np.ndarray | None  # (n,), the motors' ctrlrange included
+    events: tuple[PayloadEvent, ...]
+    max_error: float
+    max_torque: float
+    name: str
+    substeps: int = 1  # physics steps per control period (the model's step is dt / substeps)
+    control_delay: int = 0  # whole control periods between computing a torque and applying it
+    quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
+    nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
 
 
 def batchable(model: mujoco.MjModel) -> str | None:

@@ -26,7 +26,7 @@ from afsmc.sim.result import RunResult
 from afsmc.sim.trajectories import Trajectory
 
 if TYPE_CHECKING:
-    from afsmc.sim.engine import Member
+    from afsmc.sim.members import Member
 
 __all__ = ["ENGINES", "FEEDBACK_MODES", "PayloadEvent", "engine_support", "member",
            "python_loop", "simulate", "torque_limit_of"]
@@ -139,7 +139,7 @@ def member(*, controller: TaskSpaceController, trajectory: Trajectory, duration:
            quantization: tuple[float, float] = (0.0, 0.0), name: str = "run", plant: Plant,
            **_ignored) -> Member:
     """``simulate``'s arguments as one member of the compiled engine."""
-    from afsmc.sim.engine import Member
+    from afsmc.sim.members import Member
 
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
