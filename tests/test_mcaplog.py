@@ -135,7 +135,7 @@ def test_protobuf_channels_decode_through_the_descriptors_in_the_file(grasp_log)
                 assert [j.name for j in decoded.joints] == ["q1", "q2"]
     assert counts["/tf"] == counts["/scene"] == 51  # 50 Hz over [0, 1] s, both ends
     assert counts["/joint_states"] == 2001 and counts["/events"] == 3
-    assert frames == {"link1", "link2", "tip"}  # the tool point is a scene entity (test_scene)
+    assert frames == {"link1", "link2", "payload"}  # the tool point is a scene entity (test_scene)
 
 
 def test_the_attached_model_compiles_and_is_the_true_arm(grasp_log):

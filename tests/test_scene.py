@@ -37,7 +37,8 @@ def grasp_run():
                                       {"t": RELEASE, "release": True}]})
     result = run(scn)
     arm = ArmParams(L1=scn.plant.L1, L2=scn.plant.L2, m1=scn.plant.m1, m2=scn.plant.m2)
-    return result, arm, viewer_messages(result, result.steps, arm=arm, payload0=None,
+    return result, arm, viewer_messages(result, result.steps,
+                                        model_xml=str(result.info["model_xml"]),
                                         viewer_rate=50.0)
 
 
@@ -58,27 +59,29 @@ def _world_poses(msg: FrameTransforms) -> dict[str, tuple[np.ndarray, np.ndarray
     return poses
 
 
-def test_tf_is_the_arms_chain_and_composes_to_its_kinematics(grasp_run):
+def test_the_paper_arms_tf_is_its_body_chain_and_composes_to_its_kinematics(grasp_run):
+    """The paper's arm is drawn from its model as every arm is: world -> link1 -> link2 ->
+    payload, and the frames land where the closed-form kinematics put the links."""
     result, arm, messages = grasp_run
     tfs = [(ns, FrameTransforms.FromString(b)) for ns, topic, b in messages if topic == S.TF]
     assert len(tfs) == 51
     for ns, msg in tfs:
-        assert [(t.parent_frame_id, t.child_frame_id) for t in msg.transforms] == list(
-            zip(S.FRAMES[:-1], S.FRAMES[1:], strict=True))  # world -> link1 -> link2 -> tip
+        assert [(t.parent_frame_id, t.child_frame_id) for t in msg.transforms] == [
+            (S.WORLD_FRAME, "link1"), ("link1", "link2"), ("link2", "payload")]
         k = int(np.argmin(np.abs(result.t - ns * 1e-9)))
         elbow, tip = link_points(result.q[k], arm)
         poses = _world_poses(msg)
         x_z = [0, 2]
         np.testing.assert_allclose(poses["link1"][0], 0.0, atol=1e-15)
         np.testing.assert_allclose(poses["link2"][0][x_z], elbow[0], atol=1e-12)
-        np.testing.assert_allclose(poses["tip"][0][x_z], tip[0], atol=1e-12)
+        p, r = poses["link2"]
+        np.testing.assert_allclose((p + r @ [arm.L2, 0.0, 0.0])[x_z], tip[0], atol=1e-12)
         a12 = result.q[k].sum()  # link 2's x axis points along the absolute angle q1 + q2
-        np.testing.assert_allclose(poses["tip"][1][:, 0], [np.cos(a12), 0, np.sin(a12)],
-                                   atol=1e-12)
+        np.testing.assert_allclose(r[:, 0], [np.cos(a12), 0, np.sin(a12)], atol=1e-12)
 
 
 def test_the_payload_and_the_tool_point_show_only_while_held(grasp_run):
-    _, _, messages = grasp_run
+    _, arm, messages = grasp_run
     tool_at = None
     for ns, topic, data in messages:
         if topic == S.TF:
@@ -93,12 +96,15 @@ def test_the_payload_and_the_tool_point_show_only_while_held(grasp_run):
         if GRASP <= t < RELEASE:
             assert len(payload) == 1 and deleted == []
             entity = payload[0]
-            assert entity.frame_id == S.TIP_FRAME and entity.frame_locked
+            assert entity.frame_id == "link2" and entity.frame_locked  # the grasp's body
             assert [x.text for x in entity.texts] == [S.TOOL_LABEL]
             tool_at = [(s.pose.position.x, s.pose.position.z) for s in entity.spheres]
         else:
             assert payload == [] and deleted == [S.PAYLOAD_ENTITY], t
-    assert tool_at == [(0.1, 0.05), (0.1, 0.05)]  # payload and tool point at the offset
+    # the payload and the tool point at the offset from the link-2 tip (the paper's arm
+    # measures the contact point)
+    assert tool_at is not None
+    np.testing.assert_allclose(tool_at, [(arm.L2 + 0.1, 0.05)] * 2, atol=1e-12)
 
 
 def test_the_tool_point_drawn_is_the_measured_point(grasp_run):
@@ -108,7 +114,7 @@ def test_the_tool_point_drawn_is_the_measured_point(grasp_run):
               if t == ns and topic == S.TF)
     scene = next(SceneUpdate.FromString(b) for t, topic, b in messages
                  if t == ns and topic == S.SCENE)
-    p, r = _world_poses(tf)[S.TIP_FRAME]
+    p, r = _world_poses(tf)["link2"]
     point = next(e for e in scene.entities if e.id == S.PAYLOAD_ENTITY).spheres[1].pose.position
     drawn = p + r @ np.array([point.x, point.y, point.z])
     k = int(np.searchsorted(result.t, 0.5))
@@ -118,13 +124,11 @@ def test_the_tool_point_drawn_is_the_measured_point(grasp_run):
 
 @pytest.fixture(scope="module", params=["arms/three_link_circle.yaml", "arms/puma_circle.yaml"])
 def arm_run(request):
-    from afsmc.log.arm_scene import arm_viewer_messages
     from afsmc.scenario.arm_build import run_arm
 
     result = run_arm(shipped(request.param, duration=0.1))
     xml = str(result.info["model_xml"])
-    return result, xml, arm_viewer_messages(result, result.steps, model_xml=xml,
-                                            viewer_rate=50.0)
+    return result, xml, viewer_messages(result, result.steps, model_xml=xml, viewer_rate=50.0)
 
 
 def test_an_arms_tf_is_its_body_tree_and_composes_to_mujocos_world_poses(arm_run):

@@ -36,14 +36,13 @@ __all__ = [
     "ATTACHMENT_MODEL",
     "ATTACHMENT_SCENARIO",
     "DATA_TOPICS",
-    "FRAMES",
     "JOINT_NAMES",
     "METADATA_METRICS",
     "METADATA_RUN",
     "PAYLOAD_ENTITY",
-    "TIP_FRAME",
     "TOOL_LABEL",
     "TOPICS",
+    "WORLD_FRAME",
     "Field",
     "adaptation_fields",
     "control_fields",
@@ -63,11 +62,11 @@ SCHEMA_NAMES = {
     ADAPTATION: "afsmc.Adaptation", DISTURBANCE: "afsmc.Disturbance",
     TF: "foxglove.FrameTransforms", SCENE: "foxglove.SceneUpdate", EVENTS: "foxglove.Log"}
 JOINT_NAMES = ("q1", "q2")
-#: /tf: the arm's frame chain, each frame a child of the one before (world -> link1 -> ...)
-FRAMES = ("world", "link1", "link2", "tip")
-TIP_FRAME = "tip"
+#: /tf: the arm's body tree, frame ids the body names, under ``WORLD_FRAME`` (the paper's arm:
+#: world -> link1 -> link2 -> payload)
+WORLD_FRAME = "world"
 #: /scene: the entity of the held payload and the tool point (label ``TOOL_LABEL``), locked to
-#: the tip frame, deleted at a release
+#: the frame of the body that holds the grasp, deleted at a release
 PAYLOAD_ENTITY, TOOL_LABEL = "payload", "tool"
 
 METADATA_RUN = "afsmc.run"

@@ -14,9 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
-from afsmc.log.arm_scene import arm_viewer_messages
 from afsmc.log.rows import FIXED64, LENGTH_DELIMITED, RowEncoder, tag, varint, varint_columns
 from afsmc.log.scene import viewer_messages
 from afsmc.sim.result import RunResult
@@ -141,13 +139,14 @@ def _adaptation(n: int, t: np.ndarray, state: np.ndarray, labels: tuple[str, ...
     return enc.rows()
 
 
-def encode_run(result: RunResult, *, arm: ArmParams | None, payload0: Payload | None,
-               every: int = 1, viewer_rate: float = 50.0) -> EncodedRun:
-    """Every message of ``result``'s log, encoded. ``arm`` and ``payload0`` draw the scene of
-    the paper's arm; a run of any other arm (``info["engine"] == "arm"``) is drawn from its
-    model (``afsmc.log.arm_scene``), with its own joint names and m task axes."""
-    any_arm = result.info.get("engine") == "arm"
-    names = tuple(result.info["joints"]) if any_arm else S.JOINT_NAMES  # type: ignore[arg-type]
+def encode_run(result: RunResult, *, model_xml: str | None = None, every: int = 1,
+               viewer_rate: float = 50.0) -> EncodedRun:
+    """Every message of ``result``'s log, encoded; the 3D scene is drawn from the arm's model
+    (``model_xml``, default ``info["model_xml"]``, or the MJCF an analytic run was drawn by)
+    with its joints and task axes (``afsmc.log.scene``)."""
+    info = result.info
+    names: tuple[str, ...] = tuple(info.get("joints") or S.JOINT_NAMES)  # type: ignore[arg-type]
+    xml = model_xml or info.get("model_xml") or info.get("scene_xml")
     n = finite_rows(result)
     keep = slice(0, n, max(1, every))
     t = result.t[keep]
@@ -166,13 +165,9 @@ def encode_run(result: RunResult, *, arm: ArmParams | None, payload0: Payload | 
         S.DISTURBANCE: _fields(RowEncoder(m), S.disturbance_fields(), [
             t, col["F_ext"], col["tau_ext"]]).rows(),
     }
-    if any_arm:
-        viewer = arm_viewer_messages(result, n, model_xml=str(result.info["model_xml"]),
-                                     viewer_rate=viewer_rate)
-    else:
-        assert arm is not None, "the paper arm's scene needs its parameters"
-        viewer = viewer_messages(result, n, arm=arm, payload0=payload0,
-                                 viewer_rate=viewer_rate)
+    if not xml:
+        raise ValueError("encode_run: no model to draw the scene by (model_xml)")
+    viewer = viewer_messages(result, n, model_xml=str(xml), viewer_rate=viewer_rate)
     return EncodedRun(channels(terms, labels), ns.tolist(), data, viewer, n)
 
 

@@ -27,7 +27,6 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from afsmc.arm.params import ArmParams, Payload
 from afsmc.errors import UserError
 from afsmc.log.encode import EncodedRun, LogFn
 from afsmc.log.stream_server import SETTLE_S, StreamServer
@@ -80,7 +79,6 @@ class LiveServer:
     def publish_and_write(self, path: Path | str, result: RunResult, *, scenario_yaml: str,
                           model_xml: str | None, metrics: Mapping[str, float], every: int = 1,
                           viewer_rate: float = 50.0, versions: Mapping[str, str] | None = None,
-                          arm: ArmParams | None = None, payload0: Payload | None = None,
                           speed: float = 1.0, wait_for_client: bool = False,
                           on_wait: Callable[[], None] | None = None,
                           hold: bool = False, on_hold: Callable[[], None] | None = None,
@@ -113,7 +111,7 @@ class LiveServer:
 
         written = write(path, result, scenario_yaml=scenario_yaml, model_xml=model_xml,
                         metrics=metrics, every=every, viewer_rate=viewer_rate,
-                        versions=versions, arm=arm, payload0=payload0, send=send)
+                        versions=versions, send=send)
         if not hold:
             self.server.drain(_DRAIN_S)
         else:

@@ -161,7 +161,11 @@ def _read(p: Path) -> LogData:
         status=run.get("status", ""), message=run.get("message", ""), events=events,
         info={"seed": run.get("seed"), "backend": run.get("backend"),
               "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan")),
-              "joints": tuple(joint_names), "arm_engine": run.get("arm_engine")})
+              "joints": tuple(joint_names), "arm_engine": run.get("arm_engine"),
+              **({"task_axes": tuple(orjson.loads(run["task_axes"]))} if "task_axes" in run
+                 else {}),
+              **({"grasp_frame": orjson.loads(run["grasp_frame"])} if "grasp_frame" in run
+                 else {})})
     _arm_from_scenario(result, attachments.get(S.ATTACHMENT_SCENARIO, b""))
     return LogData(result, metadata, attachments, topics, counts)
 
@@ -180,8 +184,8 @@ def _arm_from_scenario(result: RunResult, scenario_yaml: bytes) -> None:
 
     try:
         plant = (load_yaml(scenario_yaml) or {}).get("plant") or {}
-        result.info["arm"] = {k: float(plant[k]) for k in ("L1", "L2", "m1", "m2", "g")}
         result.info["payload0"] = plant.get("payload")
+        result.info["arm"] = {k: float(plant[k]) for k in ("L1", "L2", "m1", "m2", "g")}
     except (yaml.YAMLError, AttributeError, KeyError, TypeError, ValueError):
         pass
 

@@ -17,13 +17,12 @@ import orjson
 from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 
 import foxglove
-from afsmc.arm.params import ArmParams, Payload
 from afsmc.log import contract as S
 from afsmc.log.deferred import ctrl_c_deferred
 from afsmc.log.encode import ChannelSpec, EncodedRun, LogFn, encode_run
 from afsmc.sim.result import RunResult
 
-__all__ = ["LogFile", "Send", "open_channels", "scene_inputs", "write"]
+__all__ = ["LogFile", "Send", "open_channels", "write"]
 
 
 def open_channels(specs: tuple[ChannelSpec, ...],
@@ -37,16 +36,6 @@ def open_channels(specs: tuple[ChannelSpec, ...],
                                    message_encoding=spec.message_encoding, context=context)
         logs[spec.topic] = channel.base.log  # bytes straight to the Rust side
     return logs
-
-
-def scene_inputs(result: RunResult, arm: ArmParams | None,
-                 payload0: Payload | None) -> tuple[ArmParams, Payload | None]:
-    """(arm, payload0) as given, or both from ``result.info`` when ``arm`` is None."""
-    if arm is not None:
-        return arm, payload0
-    a, p = result.info["arm"], result.info.get("payload0")
-    arm = ArmParams(**{k: float(a[k]) for k in ("L1", "L2", "m1", "m2", "g")})  # type: ignore[index]
-    return arm, None if not p else Payload(float(p["mass"]), tuple(p["offset"]))  # type: ignore[index]
 
 
 class LogFile:
@@ -84,11 +73,12 @@ class LogFile:
             "term_names": orjson.dumps(list(result.terms)).decode(),
             "adaptive_parameters": str(result.info.get("adaptive_parameters", "")),
             "fuzzy_rules": str(result.info.get("fuzzy_rules", "")),
+            "joints": orjson.dumps(list(result.info.get("joints") or S.JOINT_NAMES)).decode(),  # type: ignore[call-overload]
+            **{key: orjson.dumps(result.info[key]).decode() for key in ("task_axes", "grasp_frame")
+               if key in result.info},
             **({} if result.info.get("engine") != "arm" else {  # an arm from an MJCF
                 "arm": str(result.info.get("arm_source", "")),
-                "arm_engine": str(result.info.get("arm_engine", "readable")),
-                "joints": orjson.dumps(list(result.info["joints"])).decode(),  # type: ignore[call-overload]
-                "task_axes": orjson.dumps(list(result.info["task_axes"])).decode()}),  # type: ignore[call-overload]
+                "arm_engine": str(result.info.get("arm_engine", "readable"))}),
         })
         w.write_metadata(S.METADATA_METRICS, {k: repr(float(v)) for k, v in metrics.items()})
         w.write_metadata(S.METADATA_EVENTS, {"events": orjson.dumps([
@@ -130,23 +120,18 @@ def write(
     every: int = 1,
     viewer_rate: float = 50.0,
     versions: Mapping[str, str] | None = None,
-    arm: ArmParams | None = None,
-    payload0: Payload | None = None,
     send: Send = _all_in_time_order,
 ) -> Path:
     """Write ``result`` to ``path`` (atomically). Returns the path. See ``contract`` for topics.
 
-    ``arm`` and ``payload0`` (the true arm and the payload held at t = 0) draw the 3D scene;
-    without ``arm`` both are read from ``result.info``. ``versions``: {"afsmc": ..., "mujoco": ...}.
+    The 3D scene is drawn from the arm's model (``model_xml``; ``afsmc.log.scene``).
+    ``versions``: {"afsmc": ..., "mujoco": ...}.
     ``send``: what puts the messages into the file (``--live`` also publishes them). A Ctrl-C
     while writing lets the file finish, then raises KeyboardInterrupt; any other error leaves
     no file.
     """
     with ctrl_c_deferred() as pressed:
-        if result.info.get("engine") != "arm":  # any other arm is drawn from its model
-            arm, payload0 = scene_inputs(result, arm, payload0)
-        encoded = encode_run(result, arm=arm, payload0=payload0, every=every,
-                             viewer_rate=viewer_rate)
+        encoded = encode_run(result, model_xml=model_xml, every=every, viewer_rate=viewer_rate)
         log_file = LogFile(path, encoded)
         try:
             send(encoded, log_file.logs, pressed)

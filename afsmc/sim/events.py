@@ -68,14 +68,14 @@ def payload_per_row(times: np.ndarray, payload0: Payload | None,
     return held
 
 
-def changes_from_records(records: Sequence[object]) -> list[PayloadChange]:
+def changes_from_records(records: Sequence[object], *, payload=Payload) -> list[PayloadChange]:
     """The payload changes among a run's event records (``EventRecord``: kind "grasp" with
-    data mass and offset, or "release")."""
+    data mass and offset, or "release"); ``payload(mass, offset)`` makes each grasp's."""
     out: list[PayloadChange] = []
     for ev in records:
         kind, data = getattr(ev, "kind", ""), getattr(ev, "data", {}) or {}
         if kind == "grasp":
-            out.append(_Change(float(ev.t), Payload(float(data["mass"]),  # type: ignore[attr-defined]
+            out.append(_Change(float(ev.t), payload(float(data["mass"]),  # type: ignore[attr-defined]
                                                     tuple(data["offset"]))))
         elif kind == "release":
             out.append(_Change(float(ev.t), None))  # type: ignore[attr-defined]

@@ -36,6 +36,9 @@ __all__ = ["BACKENDS", "AnalyticPlant", "MjcfPlant", "MujocoPlant", "Observation
            "make_plant"]
 
 XZ = slice(0, 3, 2)  # world x, z (of a 3-vector) are the task-space x, y
+#: what a run's ``info`` says of the two-link arm: its joints, task axes (world x, z) and the
+#: frame a payload's offset is measured in (the link-2 tip)
+TWO_LINK_INFO = {"joints": ("q1", "q2"), "task_axes": (0, 2), "grasp_frame": "tip"}
 
 
 class Observation(NamedTuple):
@@ -180,7 +183,7 @@ class MujocoPlant:
 
     def run_info(self, engine: str) -> dict[str, object]:
         """What a run's ``info`` says of this plant (the run's annotations name the arm)."""
-        return {}
+        return dict(TWO_LINK_INFO)
 
 
 class MjcfPlant:
@@ -193,7 +196,7 @@ class MjcfPlant:
                  payload: Payload3 | None = None) -> None:
         self.source = source
         self.name, self.family = source.name, str(source.mjcf)
-        self.payload = payload
+        self.payload = self.payload0 = payload
         self.spec = estimate.arm_spec(source, payload=payload, timestep=timestep)
         self._compile()
 
@@ -287,9 +290,10 @@ class MjcfPlant:
 
     def run_info(self, engine: str) -> dict[str, object]:
         """What a run's ``info`` says of this plant: the arm, its joints and task axes."""
-        ch = self.chain
+        ch, p = self.chain, self.payload0
         return {"engine": "arm", "arm_engine": engine, "arm": self.name, "joints": ch.joints,
-                "task_axes": ch.axes}
+                "task_axes": ch.axes, "grasp_frame": ch.tool,
+                "payload0": None if p is None else {"mass": p.mass, "offset": list(p.offset)}}
 
 
 class AnalyticPlant:
@@ -307,7 +311,7 @@ class AnalyticPlant:
                              "(a constraint force in MuJoCo)")
         self.true_params = true_params
         self.timestep = float(timestep)
-        self.payload = payload
+        self.payload = self.payload0 = payload
         self.effects = effects
         self.q = np.zeros(2)
         self.qd = np.zeros(2)
@@ -343,7 +347,11 @@ class AnalyticPlant:
         self.payload = payload
 
     def run_info(self, engine: str) -> dict[str, object]:
-        return {}
+        """The two-link arm's joints and axes, and its MJCF to draw the run by (no MuJoCo
+        model ran: nothing is attached to the log as the model simulated)."""
+        spec = build_spec(self.true_params, payload=self.payload0, timestep=self.timestep,
+                          effects=self.effects)
+        return {**TWO_LINK_INFO, "scene_xml": exact_xml(spec)}
 
 
 def rk4_step(accel, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float):
