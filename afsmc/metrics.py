@@ -24,7 +24,6 @@ import numpy as np
 __all__ = [
     "CHATTER_CUTOFF_HZ",
     "after",
-    "arm_summary",
     "chattering_index",
     "chattering_index_of",
     "control_effort",
@@ -92,25 +91,30 @@ def summary(
     t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float, t_transient: float | None = None,
     *, every: int = 1,
 ) -> dict[str, float]:
-    """The standard metrics row (SI units) of one run, as plain floats; ``every`` > 1 for
-    samples kept every ``every`` control steps (``dt`` is then their spacing)."""
+    """The standard metrics row (SI units) of one run of any arm (m task axes, n joints), as
+    plain floats; ``every`` > 1 for samples kept every ``every`` control steps (``dt`` is then
+    their spacing). Per task axis x, y (z): max |e| and RMS e after the transient, max |e| over
+    the run; per joint j: max |tau_j| over the run and after the transient, chattering, the
+    high-frequency power fraction and the effort (the last two of joints 1-2); ``rms_e`` and
+    ``max_e``, the RMS and the largest of the Euclidean |e| after the transient."""
     late = after(t, t_transient)
-    me, re = max_abs(e[late]), rms(e[late])
+    me, re, me_all = max_abs(e[late]), rms(e[late]), max_abs(e)
     mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
+    mt_late = max_abs(tau[late])
     hf = high_frequency_power_fraction(tau[late], dt)
     eff = control_effort(tau, dt)
-    return {
+    row: dict[str, float] = {
         "max_abs_e_x": float(me[0]),
         "max_abs_e_y": float(me[1]),
         "rms_e_x": float(re[0]),
         "rms_e_y": float(re[1]),
         "rms_e": float(np.sqrt(np.mean(np.sum(e[late] ** 2, axis=1)))) if late.any() else np.nan,
-        "max_abs_e_x_all": float(max_abs(e)[0]),
-        "max_abs_e_y_all": float(max_abs(e)[1]),
+        "max_abs_e_x_all": float(me_all[0]),
+        "max_abs_e_y_all": float(me_all[1]),
         "max_abs_tau_1": float(mt[0]),
         "max_abs_tau_2": float(mt[1]),
-        "max_abs_tau_1_late": float(max_abs(tau[late])[0]),
-        "max_abs_tau_2_late": float(max_abs(tau[late])[1]),
+        "max_abs_tau_1_late": float(mt_late[0]),
+        "max_abs_tau_2_late": float(mt_late[1]),
         "max_abs_tau": float(mt.max()),
         "chattering_1": float(ci[0]),
         "chattering_2": float(ci[1]),
@@ -120,23 +124,9 @@ def summary(
         "effort_2": float(eff[1]),
         "t_transient": float(t[late][0]) if late.any() else float("nan"),
     }
-
-
-def arm_summary(t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float,
-                t_transient: float | None = None, *, every: int = 1) -> dict[str, float]:
-    """``summary`` of a run of any arm (m task axes, n joints): its row, plus the third axis
-    (``max_abs_e_z``, ``rms_e_z``), each joint beyond the second (``max_abs_tau_j``,
-    ``max_abs_tau_j_late``, ``chattering_j``) and ``max_e``, the largest |e| (Euclidean, m)
-    after the transient."""
-    row = summary(t, e, tau, dt, t_transient, every=every)
-    late = after(t, t_transient)
-    axes = ("x", "y", "z")
-    for i in range(2, e.shape[1]):
-        row[f"max_abs_e_{axes[i]}"] = float(max_abs(e[late])[i])
-        row[f"rms_e_{axes[i]}"] = float(rms(e[late])[i])
-    mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
-    mt_late = max_abs(tau[late])
-    for j in range(2, tau.shape[1]):
+    for i in range(2, e.shape[1]):  # the third task axis
+        row["max_abs_e_z"], row["rms_e_z"] = float(me[i]), float(re[i])
+    for j in range(2, tau.shape[1]):  # every joint beyond the second
         row[f"max_abs_tau_{j + 1}"] = float(mt[j])
         row[f"max_abs_tau_{j + 1}_late"] = float(mt_late[j])
         row[f"chattering_{j + 1}"] = float(ci[j])

@@ -53,8 +53,7 @@ def log_result(scn: AnyScenario, result: RunResult, out: Path | str | None, *,
     log): what ``run_and_log`` does after the run, also for the runs of a batch."""
     import time
 
-    summary = metrics.arm_summary if isinstance(scn, ArmScenario) else metrics.summary
-    row = summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
+    row = metrics.summary(result.t, result.e, result.tau, result.dt) if result.steps else {}
     if out is None:
         return LoggedRun(result, row, None)
     t0 = time.perf_counter()

@@ -33,7 +33,7 @@ METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chatter
 def arm_metric_columns(m: int, n: int) -> tuple[str, ...]:
     """The columns a row of an arm from an MJCF (m task axes, n joints) has beside
     ``METRIC_COLUMNS``: the third axis, every joint beyond the second, and ``max_e``, the
-    largest Euclidean |e| after the transient (``afsmc.metrics.arm_summary``)."""
+    largest Euclidean |e| after the transient (``afsmc.metrics.summary``)."""
     joints = range(3, n + 1)
     return (*(("max_abs_e_z",) if m == 3 else ()), *(f"chattering_{j}" for j in joints),
             *(f"max_abs_tau_{j}_late" for j in joints), "max_e")

@@ -23,13 +23,9 @@ COLUMNS = [
 def row_of(name: str, data: LogData) -> dict[str, object]:
     r = data.result
     every = int(r.info.get("every", 1))  # type: ignore[call-overload]
-    any_arm = r.steps > 0 and (r.e.shape[1] != 2 or r.tau.shape[1] != 2)
-    summary = metrics.arm_summary if any_arm else metrics.summary
-    m = summary(r.t, r.e, r.tau, r.dt, every=every) if r.steps else {}
-    if any_arm:  # every joint's effort, the third axis and the Euclidean error
-        m["effort_total"] = float(metrics.control_effort(r.tau, r.dt).sum())
-    else:
-        m["effort_total"] = m.get("effort_1", float("nan")) + m.get("effort_2", float("nan"))
+    m = metrics.summary(r.t, r.e, r.tau, r.dt, every=every) if r.steps else {}
+    m["effort_total"] = (float(metrics.control_effort(r.tau, r.dt).sum()) if r.steps
+                         else float("nan"))  # every joint's
     return {"log": name, "controller": r.controller, "status": r.status, "every": every, **m}
 
 
