@@ -142,11 +142,11 @@ def _adaptation(n: int, t: np.ndarray, state: np.ndarray, labels: tuple[str, ...
 def encode_run(result: RunResult, *, model_xml: str | None = None, every: int = 1,
                viewer_rate: float = 50.0) -> EncodedRun:
     """Every message of ``result``'s log, encoded; the 3D scene is drawn from the arm's model
-    (``model_xml``, default ``info["model_xml"]``, or the MJCF an analytic run was drawn by)
-    with its joints and task axes (``afsmc.log.scene``)."""
+    (``model_xml``, default ``info["model_xml"]``) with its joints and task axes
+    (``afsmc.log.scene``)."""
     info = result.info
     names: tuple[str, ...] = tuple(info.get("joints") or S.JOINT_NAMES)  # type: ignore[arg-type]
-    xml = model_xml or info.get("model_xml") or info.get("scene_xml")
+    xml = model_xml or info.get("model_xml")
     n = finite_rows(result)
     keep = slice(0, n, max(1, every))
     t = result.t[keep]

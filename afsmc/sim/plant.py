@@ -300,8 +300,6 @@ class AnalyticPlant:
     """The arm as eq. (1) with the true parameters (and ``effects``: rods, armature, viscous
     damping), integrated by classical RK4 at ``timestep``. Friction loss is refused."""
 
-    model_xml: str | None = None
-
     def __init__(
         self, true_params: ArmParams, *, timestep: float, payload: Payload | None = None,
         effects: PlantEffects | None = None,
@@ -346,12 +344,16 @@ class AnalyticPlant:
     def set_payload(self, payload: Payload | None) -> None:
         self.payload = payload
 
+    @property
+    def model_xml(self) -> str:
+        """The arm this plant integrates, as the MJCF MuJoCo would simulate (the same true
+        parameters, payload at the start and effects), for the log: its scene is drawn from it
+        and ``afsmc validate`` checks it against the analytic model."""
+        return exact_xml(build_spec(self.true_params, payload=self.payload0,
+                                    timestep=self.timestep, effects=self.effects))
+
     def run_info(self, engine: str) -> dict[str, object]:
-        """The two-link arm's joints and axes, and its MJCF to draw the run by (no MuJoCo
-        model ran: nothing is attached to the log as the model simulated)."""
-        spec = build_spec(self.true_params, payload=self.payload0, timestep=self.timestep,
-                          effects=self.effects)
-        return {**TWO_LINK_INFO, "scene_xml": exact_xml(spec)}
+        return dict(TWO_LINK_INFO)
 
 
 def rk4_step(accel, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float):

@@ -18,11 +18,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from afsmc.arm.kinematics import link_points
-from afsmc.arm.params import ArmParams, Payload
+from afsmc.arm.params import Payload
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import is_arm_scenario
-from afsmc.sim.events import changes_from_records, payload_per_row
 from afsmc.sim.result import RunResult
 
 __all__ = ["Animation", "animate_log", "frame_times"]
@@ -71,19 +68,11 @@ def animate_log(log: Path | str, out: Path | str | None = None, *, fps: float = 
     raw = yaml.safe_load(data.scenario_yaml or "{}") or {}
     if result.steps < 2:
         raise UserError(f"{log}: no run to draw (fewer than 2 steps)")
-    if is_arm_scenario(raw) and data.model_xml:
-        frames = _render(result, *_any_arm(result, data.model_xml, raw), fps=fps,
-                         speed=speed, size_in=size_in, dpi=dpi)
-    elif "arm" in result.info:
-        arm = ArmParams(**{k: float(v) for k, v in result.info["arm"].items()})  # type: ignore[attr-defined]
-        p0 = result.info.get("payload0")
-        payload0 = None if not p0 else Payload(float(p0["mass"]), tuple(p0["offset"]))  # type: ignore[index]
-        events = changes_from_records(result.events)
-        frames = _render(result, _two_link(arm),
-                         lambda ts: payload_per_row(ts, payload0, events), fps=fps,
-                         speed=speed, size_in=size_in, dpi=dpi)
-    else:
-        raise UserError(f"{log}: no run to draw (no scenario attached)")
+    if not data.model_xml:
+        raise UserError(f"{log}: no model.xml attached to draw the arm by (a log written before "
+                        "every arm was drawn from its model: run the scenario again)")
+    frames = _render(result, *_any_arm(result, data.model_xml, raw), fps=fps, speed=speed,
+                     size_in=size_in, dpi=dpi)
     out.parent.mkdir(parents=True, exist_ok=True)
     if out.suffix.lower() == ".gif":
         _save_gif(frames, out, fps)
@@ -92,20 +81,11 @@ def animate_log(log: Path | str, out: Path | str | None = None, *, fps: float = 
     return Animation(out, len(frames), (frames[0].shape[1], frames[0].shape[0]))
 
 
-def _two_link(arm: ArmParams):
-    """The paper arm's links at given rows: (P = 3 points: base, elbow, tip) x 2."""
-
-    def links(q: np.ndarray) -> np.ndarray:
-        elbow, tip = link_points(q, arm)
-        return np.stack([np.zeros_like(elbow), elbow, tip], axis=1)
-
-    return links
-
-
 def _any_arm(result: RunResult, model_xml: str, raw: dict):
-    """(links, payload0) of an arm from an MJCF: the origins of the bodies from the base to the
-    tool, then the tool, from MuJoCo on the log's model, in the task plane of a planar arm and
-    in the world x-z plane (a side view) of a spatial one."""
+    """(links, held_at) of an arm: the origins of the bodies from the base to the tool, then
+    the grasp frame (the paper arm's link-2 tip, another arm's tool), from MuJoCo on the log's
+    model, in the task plane of a planar arm and in the world x-z plane (a side view) of a
+    spatial one."""
     import mujoco
 
     model = mujoco.MjModel.from_xml_string(model_xml)
@@ -115,8 +95,9 @@ def _any_arm(result: RunResult, model_xml: str, raw: dict):
     qpos = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
     bodies = sorted({int(model.jnt_bodyid[model.joint(j).id]) for j in joints})
     arm = raw.get("plant", {}).get("arm")
-    tool = arm.get("tool", "tool") if isinstance(arm, dict) else "tool"
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool)
+    tool = result.info.get("grasp_frame") or (arm.get("tool", "tool") if isinstance(arm, dict)
+                                              else "tool")
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, str(tool))
     if axes is None:  # planar: the two world axes the tool moves in
         data.qpos[qpos] = result.q[0]
         mujoco.mj_kinematics(model, data)
