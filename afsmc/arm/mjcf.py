@@ -32,6 +32,7 @@ __all__ = [
     "model_path",
     "models_dir",
     "set_spec_payload",
+    "side_by_side",
 ]
 
 MODEL_FILE = "two_link_elbow.xml"
@@ -291,17 +292,26 @@ def _template(B: int, timestep: float, g: float) -> mujoco.MjModel:
     from afsmc.arm.params import TABLE1_TRUE
 
     first = build_spec(TABLE1_TRUE.replace(g=g), timestep=timestep)
+    for kind, names in VISUAL_ONLY.items():
+        for name in names:
+            first.delete(getattr(first, kind)(name))
+    return side_by_side([first] * B)
+
+
+def side_by_side(specs: Sequence[mujoco.MjSpec]) -> mujoco.MjModel:
+    """Copies of the arms ``specs`` in one compiled model, member b's names prefixed ``m<b>_``
+    (no lights; the options of the first): they never touch where contacts are off."""
+    first = specs[0]
     parent = mujoco.MjSpec()
     parent.option.timestep = first.option.timestep
     parent.option.integrator = first.option.integrator
     parent.option.gravity = first.option.gravity
     parent.option.disableflags = first.option.disableflags
+    parent.option.enableflags = first.option.enableflags
     parent.compiler.degree = first.compiler.degree
-    for light in list(first.lights):
-        first.delete(light)
-    for kind, names in VISUAL_ONLY.items():
-        for name in names:
-            first.delete(getattr(first, kind)(name))
-    for i in range(B):
-        parent.attach(first.copy(), prefix=f"m{i}_", frame=parent.worldbody.add_frame())
+    for b, spec in enumerate(specs):
+        child = spec.copy()
+        for light in list(child.lights):
+            child.delete(light)
+        parent.attach(child, prefix=f"m{b}_", frame=parent.worldbody.add_frame())
     return parent.compile()

@@ -26,10 +26,11 @@ import mujoco
 import numpy as np
 
 from afsmc.arm.chain import Chain
+from afsmc.arm.mjcf import side_by_side
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.outcome import PayloadEvent
 
-__all__ = ["Member", "MemberModels", "batchable", "side_by_side", "stack_unique"]
+__all__ = ["Member", "MemberModels", "batchable", "stack_unique"]
 
 _NO_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 _NOMINAL_OFF = _NO_CONTACT | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
@@ -180,23 +181,6 @@ class MemberModels:
         self.place(self.true_model, self.true_data, payload, p)
         if nominal and not self.closed_form:
             self.place(self.nominal_model, self.nominal_data, payload, p)
-
-
-def side_by_side(specs: Sequence[mujoco.MjSpec]) -> mujoco.MjModel:
-    first = specs[0]
-    parent = mujoco.MjSpec()
-    parent.option.timestep = first.option.timestep
-    parent.option.integrator = first.option.integrator
-    parent.option.gravity = first.option.gravity
-    parent.option.disableflags = first.option.disableflags
-    parent.option.enableflags = first.option.enableflags
-    parent.compiler.degree = first.compiler.degree
-    for b, spec in enumerate(specs):
-        child = spec.copy()
-        for light in list(child.lights):
-            child.delete(light)
-        parent.attach(child, prefix=f"m{b}_", frame=parent.worldbody.add_frame())
-    return parent.compile()
 
 
 def stack_unique(arrays: list[np.ndarray | None], shape: tuple[int, ...]):

@@ -25,7 +25,14 @@ import numpy as np
 from afsmc.arm import chain, estimate
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
-from afsmc.arm.mjcf import ModelIds, apply_payload, batch_model, build_spec, exact_xml
+from afsmc.arm.mjcf import (
+    ModelIds,
+    apply_payload,
+    batch_model,
+    build_spec,
+    exact_xml,
+    side_by_side,
+)
 from afsmc.arm.params import ArmParams, Payload, PlantEffects
 
 if TYPE_CHECKING:
@@ -284,8 +291,6 @@ class MjcfPlant:
     @staticmethod
     def side_by_side(plants: Sequence[MjcfPlant]) -> mujoco.MjModel:
         """The plants' arms (each its payload held from t = 0) in one model."""
-        from afsmc.sim.members import side_by_side
-
         return side_by_side([p.spec for p in plants])
 
     def run_info(self, engine: str) -> dict[str, object]:
