@@ -6,11 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afsmc import __version__, log, metrics
-from afsmc.errors import UserError
-from afsmc.scenario.arm_build import run_arm
-from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
-from afsmc.scenario.build import run
+from afsmc.scenario.arm_schema import AnyScenario
 from afsmc.scenario.files import to_yaml
+from afsmc.scenario.runs import run_scenario
 from afsmc.sim.result import RunResult
 
 __all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log", "versions"]
@@ -40,11 +38,8 @@ def run_and_log(scn: AnyScenario, out: Path | str | None, *, progress=None,
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
     a failed or interrupted run, so what happened can be inspected. ``write``: what writes it
     (default ``afsmc.log.write``; ``afsmc run --live`` passes a server's publish_and_write)."""
-    if isinstance(scn, ArmScenario):
-        if backend not in (None, "mujoco"):
-            raise UserError(f"--backend {backend}: an arm from an MJCF runs on MuJoCo only")
-        return log_result(scn, run_arm(scn, progress=progress), out, write=write)
-    return log_result(scn, run(scn, progress=progress, backend=backend), out, write=write)
+    return log_result(scn, run_scenario(scn, progress=progress, backend=backend), out,
+                      write=write)
 
 
 def log_result(scn: AnyScenario, result: RunResult, out: Path | str | None, *,

@@ -11,7 +11,7 @@ from afsmc.arm import kinematics as kin
 from afsmc.arm.params import ArmParams, InvalidParameter, Payload
 from afsmc.control import TaskSpaceController
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
+from afsmc.scenario.arm_schema import AnyScenario
 from afsmc.scenario.objects import (
     make_controller,
     make_trajectory,
@@ -72,15 +72,12 @@ def load_checked(path, overrides=None) -> AnyScenario:
     arm); errors name the file and the field."""
     from pathlib import Path
 
-    from afsmc.scenario.arm_build import arm_preflight
     from afsmc.scenario.files import load_scenario
+    from afsmc.scenario.runs import check_scenario
 
     scn = load_scenario(path, overrides)
     try:
-        if isinstance(scn, ArmScenario):
-            arm_preflight(scn)
-        else:
-            preflight(scn)
+        check_scenario(scn)
     except UserError as exc:
         raise UserError(f"{Path(path).name}: {exc}") from None
     return scn

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sweep.file import Sample
 
@@ -74,83 +73,32 @@ def row_error(row: dict[str, Any]) -> float:
 
 def run_sample(sample: Sample, log_dir: str | None = None) -> dict[str, Any]:
     """Run one sample (in a worker or in-process); always returns a row, never raises."""
-    from afsmc.scenario.arm_schema import paper_arm_only
-    from afsmc.scenario.build import build
     from afsmc.scenario.files import scenario_from_dict
+    from afsmc.scenario.runs import prepare
 
     t0 = time.perf_counter()
     try:
         scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                  imports=True)  # a sample of the sweep file the user runs
-        if isinstance(scn, ArmScenario):  # an arm from an MJCF, alone (run_samples batches)
-            row = _run_arm(sample, scn, log_dir)
-            row["wall_s"] = time.perf_counter() - t0
-            return row
-        # its preflight refuses a bad path or gain (UserError)
-        setup = build(paper_arm_only(scn, "a sweep"))
+        prepared = prepare(scn)  # its preflight refuses a bad path, gain or arm (UserError)
     except UserError as exc:
         row = _error_row(sample, "invalid", str(exc))
     except Exception as exc:  # a bug in one sample must not stop the sweep
         row = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
     else:
-        row = _run_alone(sample, scn, setup, log_dir)
+        row = _run_alone(sample, scn, prepared, log_dir)
     row["wall_s"] = time.perf_counter() - t0
     return row
 
 
-def _run_arm(sample: Sample, scn: Any, log_dir: str | None) -> dict[str, Any]:
-    """The row of a sample of an arm from an MJCF run alone (``run_arm``)."""
+def _run_alone(sample: Sample, scn: Any, prepared: Any, log_dir: str | None) -> dict[str, Any]:
+    """The row of one prepared sample run on its own (what ``run_and_log`` does), never
+    raising but for a Ctrl-C."""
     from afsmc.log.logged_run import log_result
-    from afsmc.scenario.arm_build import run_arm
-
-    try:
-        return _arm_row(sample, log_result(scn, run_arm(scn), _log_path(log_dir, scn)))
-    except UserError as exc:
-        return _error_row(sample, "invalid", str(exc))
-    except Exception as exc:  # a bug in one sample must not stop the sweep
-        return _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
-
-
-def _arm_row(sample: Sample, logged) -> dict[str, Any]:
-    """The results.csv row of a finished run of an arm from an MJCF: its extra columns too."""
-    row = _row(sample, logged)
-    r = logged.result
-    for key in arm_metric_columns(r.e.shape[1], r.tau.shape[1]) if r.steps else ():
-        row[key] = float(logged.metrics.get(key, math.nan))
-    return row
-
-
-def _run_arm_group(group: list[tuple[Sample, Any, Any]], rows: dict[int, dict[str, Any]],
-                   log_dir: str | None) -> None:
-    """Runs of one arm that share a batch (``batch_key``), stepped together."""
-    from afsmc.log.logged_run import log_result
-    from afsmc.sim.batch import simulate_batch
-
-    t0 = time.perf_counter()
-    results = simulate_batch([run for _, _, (_, run) in group], full=log_dir is not None)
-    if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
-        raise KeyboardInterrupt
-    for (sample, scn, (setup, _)), result in zip(group, results, strict=True):
-        try:
-            result.info.update(setup.info)
-            rows[sample.run_id] = _arm_row(sample, log_result(scn, result,
-                                                              _log_path(log_dir, scn)))
-        except Exception as exc:
-            rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
-    share = (time.perf_counter() - t0) / len(group)
-    for sample, _, _ in group:
-        rows[sample.run_id]["wall_s"] = share
-
-
-def _run_alone(sample: Sample, scn: Any, setup: Any, log_dir: str | None) -> dict[str, Any]:
-    """The row of one built sample run on its own (what ``run_and_log`` does), never raising
-    but for a Ctrl-C."""
-    from afsmc.log.logged_run import log_result
-    from afsmc.scenario.build import annotate
     from afsmc.sim.simulate import simulate
 
     try:
-        result = annotate(simulate(**setup.simulate_kwargs()), setup)
+        result = prepared.annotate(simulate(**prepared.kwargs))
         logged = log_result(scn, result, _log_path(log_dir, scn))
         if logged.result.info.get(LATE_INTERRUPT):  # Ctrl-C as the run ended: stop the sweep
             raise KeyboardInterrupt
@@ -167,57 +115,44 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
     alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
     from afsmc.log.logged_run import log_result
-    from afsmc.scenario.arm_build import arm_run_of
-    from afsmc.scenario.arm_schema import paper_arm_only
-    from afsmc.scenario.build import annotate, build
     from afsmc.scenario.files import scenario_from_dict
+    from afsmc.scenario.runs import prepare
     from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
 
     rows: dict[int, dict[str, Any]] = {}
     groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
-    arm_groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
     for sample in samples:
         t0 = time.perf_counter()
         try:
             scn = scenario_from_dict(sample.scenario, source=f"run {sample.run_id}",
                                      imports=True)
-            if isinstance(scn, ArmScenario):  # an arm from an MJCF: batched where it can be
-                built = arm_run_of(scn)
-                arm_key = batch_key(built[1])
-                if arm_key is not None:
-                    arm_groups.setdefault(arm_key, []).append((sample, scn, built))
-                    continue
-                rows[sample.run_id] = _run_arm(sample, scn, log_dir)
-                rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
-                continue
-            setup = build(paper_arm_only(scn, "a sweep"))
-            key = batch_key(setup.simulate_kwargs())
+            prepared = prepare(scn)
+            key = batch_key(prepared.kwargs)
         except UserError as exc:
             rows[sample.run_id] = _error_row(sample, "invalid", str(exc))
         except Exception as exc:
             rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
         else:
             if key is not None:
-                groups.setdefault(key, []).append((sample, scn, setup))
+                groups.setdefault(key, []).append((sample, scn, prepared))
                 continue
             # run alone, from what was built (not validated and built a second time)
-            rows[sample.run_id] = _run_alone(sample, scn, setup, log_dir)
+            rows[sample.run_id] = _run_alone(sample, scn, prepared, log_dir)
         rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
     for group in groups.values():
         t0 = time.perf_counter()
         try:
-            results = simulate_batch([setup.simulate_kwargs() for _, _, setup in group],
-                                     full=log_dir is not None)
+            results = simulate_batch([p.kwargs for _, _, p in group], full=log_dir is not None)
         except BatchReset:  # MuJoCo reset the shared state: each run alone, as it would be
             for sample, _, _ in group:
                 rows[sample.run_id] = run_sample(sample, log_dir)
             continue
         if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
             raise KeyboardInterrupt
-        for (sample, scn, setup), result in zip(group, results, strict=True):
+        for (sample, scn, prepared), result in zip(group, results, strict=True):
             try:
                 if log_dir is not None:  # what the log records about the setup
-                    annotate(result, setup)
+                    prepared.annotate(result)
                 logged = log_result(scn, result, _log_path(log_dir, scn))
                 rows[sample.run_id] = _row(sample, logged)
             except Exception as exc:
@@ -226,8 +161,6 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         share = (time.perf_counter() - t0) / len(group)
         for sample, _, _ in group:
             rows[sample.run_id]["wall_s"] = share
-    for arm_group in arm_groups.values():
-        _run_arm_group(arm_group, rows, log_dir)
     return [rows[s.run_id] for s in samples]
 
 
@@ -241,21 +174,22 @@ def _row(sample: Sample, logged) -> dict[str, Any]:
     row["controller"] = logged.result.controller
     row["status"] = logged.result.status
     row["message"] = logged.result.message
-    for key in METRIC_COLUMNS:
+    r = logged.result
+    extra = arm_metric_columns(r.e.shape[1], r.tau.shape[1]) if r.steps else ()
+    for key in (*METRIC_COLUMNS, *extra):  # every axis and joint of the arm, max_e
         row[key] = float(logged.metrics.get(key, float("nan")))
     return row
 
 
 def _warm_engine() -> None:
     """Load the compiled engine (numba's cached machine code) in this process."""
-    from afsmc.scenario.arm_schema import paper_arm_only
-    from afsmc.scenario.build import build
     from afsmc.scenario.files import load_scenario
+    from afsmc.scenario.runs import prepare
     from afsmc.scenario.shipped import scenario_path
     from afsmc.sim.batch import simulate_batch
 
     scn = load_scenario(scenario_path("paper/step3_2_afsmc80.yaml"), [("duration", 0.002)])
-    simulate_batch([build(paper_arm_only(scn, "a sweep")).simulate_kwargs()], full=False)
+    simulate_batch([prepare(scn).kwargs], full=False)
 
 
 def default_batch(total: int, workers: int) -> int:
