@@ -9,7 +9,7 @@ import pytest
 
 from afsmc.cli import main
 from afsmc.paper.claims import CLAIMS
-from afsmc.scenario.preflight import load_checked
+from afsmc.scenario.runs import load_checked
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig
 from afsmc.study.dt import DT_COLUMNS, DtConfig

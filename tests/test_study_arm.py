@@ -11,7 +11,7 @@ import pytest
 
 from afsmc.cli import main
 from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
-from afsmc.scenario.preflight import load_checked
+from afsmc.scenario.runs import load_checked
 from afsmc.scenario.shipped import ARM_SCENARIOS, scenario_path
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig, effects_on

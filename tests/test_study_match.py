@@ -12,7 +12,7 @@ import pytest
 
 from afsmc.cli import main
 from afsmc.paper.choices import readings
-from afsmc.scenario.preflight import load_checked
+from afsmc.scenario.runs import load_checked
 from afsmc.study.match import (
     CELLS,
     FIT_CELLS,

@@ -125,7 +125,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from afsmc.log import serve_run
     from afsmc.log.logged_run import default_log_path, run_and_log
     from afsmc.scenario.files import parse_overrides
-    from afsmc.scenario.preflight import load_checked
+    from afsmc.scenario.runs import load_checked
     from afsmc.scenario.shipped import resolve
 
     overrides = parse_overrides(args.set or [])

@@ -1,5 +1,6 @@
 """The checks that need physics, made before anything runs (``preflight``), and loading a
-scenario file with them (``load_checked``): errors name the file and the field."""
+scenario file with them (``afsmc.scenario.runs.load_checked``): errors name the file and
+the field."""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ from afsmc.arm import kinematics as kin
 from afsmc.arm.params import ArmParams, InvalidParameter, Payload
 from afsmc.control import TaskSpaceController
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import AnyScenario
 from afsmc.scenario.objects import (
     make_controller,
     make_trajectory,
@@ -26,7 +26,7 @@ from afsmc.sim.trajectories import (
     check_path,
 )
 
-__all__ = ["initial_state", "load_checked", "preflight"]
+__all__ = ["initial_state", "preflight"]
 
 
 def initial_state(
@@ -65,19 +65,3 @@ def preflight(scn: Scenario) -> tuple[Trajectory, TaskSpaceController, np.ndarra
     controller = make_controller(scn)
     q0, qd0 = initial_state(scn, trajectory, arm, payload0)
     return trajectory, controller, q0, qd0
-
-
-def load_checked(path, overrides=None) -> AnyScenario:
-    """``scenario_file.load_scenario`` plus ``preflight`` (``arm_preflight`` for any other
-    arm); errors name the file and the field."""
-    from pathlib import Path
-
-    from afsmc.scenario.files import load_scenario
-    from afsmc.scenario.runs import check_scenario
-
-    scn = load_scenario(path, overrides)
-    try:
-        check_scenario(scn)
-    except UserError as exc:
-        raise UserError(f"{Path(path).name}: {exc}") from None
-    return scn

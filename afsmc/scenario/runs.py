@@ -17,7 +17,7 @@ from afsmc.errors import UserError
 from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
 from afsmc.sim.result import RunResult
 
-__all__ = ["Prepared", "check_scenario", "prepare", "run_scenario"]
+__all__ = ["Prepared", "check_scenario", "load_checked", "prepare", "run_scenario"]
 
 
 @dataclass
@@ -74,3 +74,18 @@ def run_scenario(scn: AnyScenario, *, progress=None, backend: str | None = None,
     from afsmc.scenario.build import run
 
     return run(scn, progress=progress, backend=backend)
+
+
+def load_checked(path, overrides=None) -> AnyScenario:
+    """``scenario_file.load_scenario`` plus ``preflight`` (``arm_preflight`` for any other
+    arm); errors name the file and the field."""
+    from pathlib import Path
+
+    from afsmc.scenario.files import load_scenario
+
+    scn = load_scenario(path, overrides)
+    try:
+        check_scenario(scn)
+    except UserError as exc:
+        raise UserError(f"{Path(path).name}: {exc}") from None
+    return scn
