@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from afsmc.cli import main
-from afsmc.scenario.preflight import load_checked
+from afsmc.scenario.runs import load_checked
 from afsmc.study import suite
 from afsmc.study.battery import EFFECTS, BatteryConfig
 from afsmc.study.dt import DtConfig
