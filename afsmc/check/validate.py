@@ -88,7 +88,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
     if r.steps < 2:
         raise UserError(f"{name}: the log holds fewer than two steps")
     if isinstance(scn, ArmScenario):  # any other arm: checked against Pinocchio
-        from afsmc.check.arm_validate import validate_arm_log
+        from afsmc.check.pinocchio_checks import validate_arm_log
 
         return validate_arm_log(data, scn, name=name, trajectory=trajectory)
     every = int(r.info.get("every", 1))  # type: ignore[call-overload]
@@ -160,8 +160,8 @@ def _parted(scn, r: RunResult, rerun: RunResult, every: int, failed: int, checks
 
 def _pinocchio_check(data: LogData, analytic: AnalyticModel, r: RunResult,
                      held: Sequence[Payload | None]) -> Check:
-    """The independent check of any arm, on the paper's arm too (``arm_validate``)."""
-    from afsmc.check.arm_validate import paper_arm_pinocchio
+    """The independent check of any arm, on the paper's arm too (``pinocchio_checks``)."""
+    from afsmc.check.pinocchio_checks import paper_arm_pinocchio
 
     rows = np.unique(np.linspace(0, r.steps - 1, min(r.steps, MODEL_STATES)).astype(int))
     return paper_arm_pinocchio(str(data.model_xml), analytic.params, r, held, rows)

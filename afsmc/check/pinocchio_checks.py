@@ -1,4 +1,6 @@
-"""Validate a log of any arm against Pinocchio, using nothing but the log (``afsmc validate``).
+"""A log against Pinocchio, using nothing but the log (``afsmc validate``): every check of an
+arm from an MJCF (``validate_arm_log``), and the paper arm's independent model check beside its
+closed forms (``paper_arm_pinocchio``).
 
 Pinocchio is built from the log's own ``model.xml`` (``afsmc.check.pinocchio_model``), once per
 payload the run held (the payload body edited in the attached model, as the plant did). Checks:
