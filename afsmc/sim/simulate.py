@@ -86,10 +86,12 @@ def simulate(
 ) -> RunResult:
     """Run the closed loop for ``duration`` s at control period ``dt`` s; returns a RunResult.
 
-    T_dX: task-space disturbance per control step (N), shape (N, 2), N = round(duration/dt) + 1.
-    sensor_noise: (N, 4, 2) additive noise on [x, xd, q, qd] of the measurement.
-    torque_limit: (2,) N m, |tau_i| <= limit_i. feedback: "sensor" (tip sensor) or "nominal_fk"
-    (X from the joint angles through the controller's nominal kinematics).
+    n joints, m task axes (the paper's arm: 2 and 2). T_dX: task-space disturbance per control
+    step (N), shape (N, m), N = round(duration/dt) + 1. sensor_noise: additive noise on
+    (x, xd, q, qd) of the measurement, widths (m, m, n, n) (the paper arm's (N, 4, 2) array is
+    the same four). torque_limit: (n,) N m, |tau_i| <= limit_i, with the motors' own limits.
+    feedback: "sensor" (the tool sensor) or "nominal_fk" (X from the joint angles through the
+    controller's nominal kinematics).
     control_delay: whole control periods between computing a torque and applying it (the
     recorded ``tau`` is the applied one). quantization: (joint_position rad, tip_position m)
     resolutions of the measurement, 0 = none.
