@@ -1,6 +1,6 @@
 """Many runs of one arm stepped together: B copies in one MjModel, one compiled loop.
 
-Each member is its own copy of the arm (``plant.batch_spec()``: its own true parameters and
+Each member is its own copy of the arm (``plant.side_by_side``: its own true parameters and
 payload), attached side by side in one model (``afsmc.sim.members``), so a member's numbers
 are the numbers of the same arm alone (tests/test_engine_batch.py holds q, qd, tau equal to the
 single run's, bit for bit). ``simulate_batch`` takes the arguments of ``simulate.simulate`` for
