@@ -32,7 +32,7 @@ ALL_CONTROLLER_SCENARIOS = {
 def arm_scenario(name: str, *, events: bool = True, **changes: Any):
     """A shipped arm scenario (``scenarios/arms/NAME.yaml``) with dotted keys changed;
     ``events=False`` drops its payload events."""
-    from afsmc.scenario.arm_schema import validate_any
+    from afsmc.scenario.schema import validate_scenario
 
     raw = read_yaml(scenario_path(f"arms/{name}.yaml"))
     if not events:
@@ -43,4 +43,4 @@ def arm_scenario(name: str, *, events: bool = True, **changes: Any):
         for part in path:
             target = target.setdefault(part, {})
         target[last] = value
-    return validate_any(raw)
+    return validate_scenario(raw)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import matplotlib.image as mpimg
 
 from afsmc.log.logged_run import run_and_log
-from afsmc.scenario.arm_schema import validate_any
 from afsmc.scenario.files import read_yaml
+from afsmc.scenario.schema import validate_scenario as validate_any
 from afsmc.scenario.shipped import scenario_path
 from afsmc.view import plots
 from afsmc.view.compare import compare_logs, format_comparison

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from afsmc.scenario.arm_build import build_arm, run_arm
+from afsmc.scenario.build import build as build_arm
+from afsmc.scenario.build import run as run_arm
 
 from .helpers import arm_scenario
 
@@ -23,15 +24,15 @@ def test_joint_effects_are_in_the_true_model_only_added_to_the_files_own():
     bare = build_arm(_scenario())
     s = build_arm(_scenario(**{"plant.joint_damping": [1, 2, 3, 4, 5, 6],
                                "plant.joint_friction": 0.5, "plant.armature": 0.25}))
-    true, nominal = s.plant.model, s.nominal.model
+    true, nominal = s.plant.model, s.controller.nominal.model
     dof = s.plant.chain.dof
     np.testing.assert_allclose(true.dof_damping[dof], bare.plant.model.dof_damping[dof]
                                + [1, 2, 3, 4, 5, 6])
     np.testing.assert_allclose(true.dof_frictionloss[dof], 0.5)
     np.testing.assert_allclose(true.dof_armature[dof], bare.plant.model.dof_armature[dof] + 0.25)
     # the controller's model never contains them
-    np.testing.assert_array_equal(nominal.dof_damping, bare.nominal.model.dof_damping)
-    np.testing.assert_array_equal(nominal.dof_armature, bare.nominal.model.dof_armature)
+    np.testing.assert_array_equal(nominal.dof_damping, bare.controller.nominal.model.dof_damping)
+    np.testing.assert_array_equal(nominal.dof_armature, bare.controller.nominal.model.dof_armature)
 
 
 def test_joint_damping_costs_the_law_tracking_it_does_not_model():
@@ -113,7 +114,7 @@ def test_step_and_noise_disturbances_act_at_the_tool_as_declared():
 
 
 def test_a_batch_member_with_the_loop_effects_is_bit_for_bit_the_same_run_alone():
-    from afsmc.scenario.arm_build import run_arm_batch
+    from afsmc.scenario.runs import run_batch as run_arm_batch
 
     scns = [_scenario(0.1, **{"plant.control_delay": 2, "plant.substeps": 2,
                               "noise.quantization": {"joint_position": 1e-4}}),

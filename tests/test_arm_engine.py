@@ -10,7 +10,9 @@ import pytest
 from afsmc.arm import task_kernels as TK
 from afsmc.control import kernels as LK
 from afsmc.control.registry import REGISTRY
-from afsmc.scenario.arm_build import build_arm, run_arm, run_arm_batch
+from afsmc.scenario.build import build as build_arm
+from afsmc.scenario.build import run as run_arm
+from afsmc.scenario.runs import run_batch as run_arm_batch
 
 from .helpers import arm_scenario
 
@@ -106,8 +108,8 @@ def test_each_law_kernel_step_equals_the_readable_step(arm, law_name):
     name = law_name.removesuffix("_tanh")
     scn = _scenario(arm, controller={"type": name}, duration=0.1)
     setup = build_arm(scn)
-    nominal, ch = setup.nominal, setup.plant.chain
-    law = _per_axis_law(setup.law, "tanh" if law_name.endswith("_tanh") else "sign")
+    nominal, ch = setup.controller.nominal, setup.plant.chain
+    law = _per_axis_law(setup.controller, "tanh" if law_name.endswith("_tanh") else "sign")
     rng = np.random.default_rng(len(law_name))
     for i in range(8):
         q = setup.q0 + 0.1 * rng.standard_normal(ch.n)
@@ -179,19 +181,19 @@ def test_a_failing_member_stops_alone_and_the_others_run_on():
 
 
 def test_a_law_with_a_replaced_method_runs_on_the_readable_loop(monkeypatch):
-    from afsmc.scenario import arm_build
+    from afsmc.scenario import build as build_module
 
     scn = _scenario("three_link_circle", duration=0.05)
-    real = arm_build.build_arm
+    real = build_module.build
 
     def patched(s):
         setup = real(s)
-        names = setup.law.term_names
-        setup.law.force = lambda sl, tm: (  # type: ignore[method-assign]
+        names = setup.controller.term_names
+        setup.controller.force = lambda sl, tm: (  # type: ignore[method-assign]
             sl.F_hat, {k: np.zeros_like(sl.s) for k in names})
         return setup
 
-    monkeypatch.setattr(arm_build, "build_arm", patched)
+    monkeypatch.setattr(build_module, "build", patched)
     result = run_arm(scn)
     assert result.info["arm_engine"] == "readable"
     assert "no compiled kernel" in result.info["engine_reason"]

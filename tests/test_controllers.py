@@ -10,7 +10,7 @@ from afsmc.arm import kinematics as kin
 from afsmc.arm.params import TABLE1_NOMINAL, TABLE1_TRUE
 from afsmc.control import REGISTRY
 from afsmc.control.fuzzy import smf, zmf
-from afsmc.scenario.objects import make_controller
+from afsmc.scenario.build import make_controller
 
 from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 

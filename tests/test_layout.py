@@ -156,8 +156,8 @@ def test_a_spatial_arms_3d_view_looks_at_its_workspace_and_the_paper_arms_stays_
     import numpy as np
 
     from afsmc.log import read
-    from afsmc.scenario.arm_schema import validate_any
     from afsmc.scenario.files import read_yaml
+    from afsmc.scenario.schema import validate_scenario as validate_any
     from afsmc.scenario.shipped import scenario_path
 
     raw = read_yaml(scenario_path("arms/ur5e_grasp.yaml"))

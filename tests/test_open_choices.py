@@ -12,7 +12,7 @@ import pytest
 
 from afsmc.paper.choices import CHOICES, DOC_BEGIN, DOC_END, markdown, overrides, readings
 from afsmc.scenario.files import apply_overrides, scenario_from_dict
-from afsmc.scenario.preflight import preflight
+from afsmc.scenario.runs import check_scenario as preflight
 from afsmc.study.shared import PAPER_LAWS, paper_raw
 
 DOC = Path(__file__).parents[1] / "docs" / "paper.md"

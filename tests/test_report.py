@@ -18,7 +18,8 @@ from afsmc.paper.report import render_report
 from afsmc.paper.reproduce import GROUP_RUNS, RUNS, run_scenario
 from afsmc.paper.reproduction import Reproduction
 from afsmc.paper.results import PAPER_RESULTS
-from afsmc.scenario.objects import make_trajectory, nominal_params
+from afsmc.scenario.build import make_trajectory
+from afsmc.scenario.sources import nominal_params
 
 DURATION = 0.4
 #: payload events moved inside the short runs
@@ -162,7 +163,7 @@ def test_the_model_force_recomputed_from_the_log_is_the_one_smc_used(base):
     """F = F_hat - K sgn(s) - beta s, so F_hat = F + the two logged terms."""
     scn, r = base.scenarios["step1"], base.runs["step1"].result
     rows = np.arange(0, r.steps, 37)
-    F_hat, tau_hat = model_force(r, rows, make_trajectory(scn), nominal_params(scn),
+    F_hat, tau_hat = model_force(r, rows, make_trajectory(scn.trajectory, 2), nominal_params(scn),
                                  scn.controller.lam)
     logged = r.F[rows] + r.terms["switching"][rows] + r.terms["damping"][rows]
     np.testing.assert_allclose(F_hat, logged, rtol=1e-9, atol=1e-9)

@@ -78,7 +78,7 @@ def test_a_record_holds_the_state_at_t_k_and_the_torque_held_over_the_step():
         ALL_CONTROLLER_SCENARIOS["afsmc80"], duration=0.2, **{"plant.backend": "analytic"}
     )
     result = run(scn)
-    from afsmc.scenario.objects import true_params
+    from afsmc.scenario.sources import true_params
 
     arm = true_params(scn)
 

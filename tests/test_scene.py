@@ -124,7 +124,7 @@ def test_the_tool_point_drawn_is_the_measured_point(grasp_run):
 
 @pytest.fixture(scope="module", params=["arms/three_link_circle.yaml", "arms/puma_circle.yaml"])
 def arm_run(request):
-    from afsmc.scenario.arm_build import run_arm
+    from afsmc.scenario.build import run as run_arm
 
     result = run_arm(shipped(request.param, duration=0.1))
     xml = str(result.info["model_xml"])

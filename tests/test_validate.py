@@ -14,9 +14,9 @@ from afsmc.check.tolerances import TOLERANCES
 from afsmc.check.validate import validate_data, validate_log
 from afsmc.cli import main
 from afsmc.log.logged_run import run_and_log
-from afsmc.scenario.build import run
-from afsmc.scenario.objects import payload_events, payload_of, true_params
+from afsmc.scenario.build import build, run
 from afsmc.scenario.shipped import scenarios_dir
+from afsmc.scenario.sources import payload_of, true_params
 from afsmc.sim.events import payload_per_row
 
 from .helpers import shipped
@@ -117,7 +117,7 @@ def test_tau_ext_from_the_bare_tip_jacobian_during_a_grasp_fails_the_tau_ext_che
     scn = scenario_from_dict(yaml.safe_load(fresh.scenario_yaml), source="grasp")
     doctored = copy.deepcopy(fresh)
     r = doctored.result
-    held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
+    held = payload_per_row(r.t, payload_of(scn.plant.payload), build(scn).events)
     grasped = [k for k, p in enumerate(held) if p is not None]
     assert len(grasped) > 100
     for k in grasped:

@@ -35,8 +35,8 @@ ARM_BATCH = 64
 
 
 def _scenario(arm: str, duration: float | None, **nominal: float):
-    from afsmc.scenario.arm_schema import validate_any
     from afsmc.scenario.files import read_yaml
+    from afsmc.scenario.schema import validate_scenario
     from afsmc.scenario.shipped import scenario_path
 
     raw = read_yaml(scenario_path(ARM_SCENARIO[arm]))
@@ -44,7 +44,7 @@ def _scenario(arm: str, duration: float | None, **nominal: float):
     raw["plant"]["events"] = [ev for ev in raw["plant"].get("events", [])
                               if ev["t"] < raw["duration"]]
     raw["nominal"] = {**raw.get("nominal", {}), **nominal}
-    return validate_any(raw)
+    return validate_scenario(raw)
 
 
 def bare_arm_step_us(arm: str, steps: int) -> float:
@@ -62,10 +62,10 @@ def bare_arm_step_us(arm: str, steps: int) -> float:
 
 
 def _loop_us(scn) -> float:
-    from afsmc.scenario.arm_build import arm_run_of
+    from afsmc.scenario.build import build
     from afsmc.sim.simulate import simulate
 
-    _, run = arm_run_of(scn)
+    run = build(scn).simulate_kwargs()
     t0 = time.perf_counter()
     r = simulate(**run, engine="compiled")
     if r.status != "ok":
@@ -74,11 +74,12 @@ def _loop_us(scn) -> float:
 
 
 def _batch_us(arm: str, duration: float, size: int) -> float:
-    from afsmc.scenario.arm_build import arm_run_of
+    from afsmc.scenario.build import build
     from afsmc.sim.batch import simulate_batch
 
     rng = np.random.default_rng(0)
-    runs = [arm_run_of(_scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2))))[1]
+    runs = [build(_scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2))))
+            .simulate_kwargs()
             for _ in range(size)]
     t0 = time.perf_counter()
     results = simulate_batch(runs, full=False)

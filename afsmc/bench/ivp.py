@@ -20,10 +20,10 @@ class _OverBudget(Exception):
 
 def _deterministic_disturbance(scn):
     """T_dX(t) at any t from the scenario's own disturbance terms (no noise terms)."""
-    from afsmc.scenario.objects import make_disturbances
+    from afsmc.scenario.build import make_disturbances
     from afsmc.sim.disturbances import WhiteNoise
 
-    terms = make_disturbances(scn)
+    terms = make_disturbances(scn.disturbance, 2)
     if any(isinstance(d, WhiteNoise) for d in terms):
         raise ValueError("solve_ivp_closed_loop: the disturbance must be deterministic")
     rng = np.random.default_rng(0)

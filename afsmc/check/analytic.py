@@ -68,7 +68,8 @@ class AnalyticModel:
         plant = build(scn.model_copy(update={"plant": plant_spec})).plant
         if not isinstance(plant, AnalyticPlant):  # pragma: no cover - make_plant's contract
             raise TypeError(f"the analytic backend built a {type(plant).__name__}")
-        return cls(plant, friction=tuple(scn.plant.joint_friction))
+        return cls(plant, friction=tuple(float(f) for f in np.broadcast_to(
+            np.asarray(scn.plant.joint_friction, dtype=float), (2,))))
 
     @property
     def params(self) -> ArmParams:

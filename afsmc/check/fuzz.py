@@ -140,18 +140,18 @@ def draw(rng: np.random.Generator, *, max_duration: float = 1.0) -> Case:
 
 def run_case(case: Case, folder: Path) -> Outcome:
     """Run, log, read back and validate one case, then its log with the torques x 1.01."""
-    from afsmc.scenario.arm_schema import paper_arm_only
     from afsmc.scenario.build import run
     from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict, to_yaml
     from afsmc.scenario.shipped import scenario_path
 
     try:
         raw = apply_overrides(read_yaml(scenario_path(case.base)), list(case.overrides))
-        scn = paper_arm_only(scenario_from_dict(raw, source=case.base), "the fuzz")
+        scn = scenario_from_dict(raw, source=case.base)
         result = run(scn)
     except UserError as exc:  # e.g. a path that leaves the workspace: not a run
         return Outcome(case, "refused", notes=[str(exc)])
-    out = Outcome(case, result.status, friction=any(f > 0 for f in scn.plant.joint_friction))
+    friction = bool(np.any(np.asarray(scn.plant.joint_friction) > 0))
+    out = Outcome(case, result.status, friction=friction)
     if result.status != "ok":
         return out
     path = write(folder / "fuzz.mcap", result, scenario_yaml=to_yaml(scn),

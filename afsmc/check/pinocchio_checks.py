@@ -34,7 +34,8 @@ from afsmc.check.checks import Check, ValidationReport
 from afsmc.check.pinocchio_model import PINOCCHIO_TOLERANCE, PinocchioArm
 from afsmc.errors import UserError
 from afsmc.log import LogData
-from afsmc.scenario.arm_schema import ArmScenario
+from afsmc.scenario.schema import Scenario
+from afsmc.scenario.sources import MJCF_ARM
 from afsmc.sim.events import is_due
 from afsmc.sim.plant import rk4_step
 
@@ -48,13 +49,10 @@ MODEL_STATES = 400
 
 
 def _payload(spec) -> Payload3 | None:
-    if spec is None:
-        return None
-    o = spec.offset
-    return Payload3(float(spec.mass), (float(o[0]), float(o[1]), float(o[2])))
+    return MJCF_ARM.payload(spec)
 
 
-def _held(scn: ArmScenario, t: np.ndarray) -> list[Payload3 | None]:
+def _held(scn: Scenario, t: np.ndarray) -> list[Payload3 | None]:
     """The payload held over [t_k, t_k+1] at each logged row."""
     events = sorted(scn.plant.events, key=lambda ev: ev.t)
     out, now, i = [], _payload(scn.plant.payload), 0
@@ -88,7 +86,7 @@ def _check(name: str, kind: str, res: np.ndarray, detail: str) -> Check:
                  ARM_TOLERANCES[name], detail)
 
 
-def validate_arm_log(data: LogData, scn: ArmScenario, *, name: str = "log",
+def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
                      trajectory: bool = True) -> ValidationReport:
     import pinocchio as pin
 
@@ -219,12 +217,12 @@ def _replay(r, models: _Models, held, every: int) -> list[Check]:
             _check("replay_qd", "dynamic", res_qd, names["replay_qd"])]
 
 
-def _rerun(scn: ArmScenario, r, every: int, engine: str) -> list[Check]:
+def _rerun(scn: Scenario, r, every: int, engine: str) -> list[Check]:
     """The scenario rerun on the loop that made the log (``engine``: its metadata's
     ``arm_engine``): the compiled and the readable loop agree to rounding, not to the bit."""
-    from afsmc.scenario.arm_build import run_arm
+    from afsmc.scenario.build import run
 
-    again = run_arm(scn, engine=engine)
+    again = run(scn, engine=engine)
     idx = np.arange(r.steps) * every
     if again.steps <= idx[-1]:
         return [Check("trajectory_q", "dynamic", float("inf"), None, ARM_TOLERANCES[

@@ -50,7 +50,6 @@ from afsmc.check.tolerances import TOLERANCES
 from afsmc.control.registry import Imports
 from afsmc.errors import UserError
 from afsmc.log import LogData, read
-from afsmc.scenario.arm_schema import ArmScenario
 from afsmc.sim.events import payload_per_row
 from afsmc.sim.result import RunResult
 
@@ -74,7 +73,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
     import yaml
 
     from afsmc.scenario.files import scenario_from_dict
-    from afsmc.scenario.objects import payload_events, payload_of
+    from afsmc.scenario.sources import PAPER_ARM, payload_of, source_of
     from afsmc.scenario.yaml_io import load_yaml
 
     if not data.scenario_yaml:
@@ -87,7 +86,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
     r = data.result
     if r.steps < 2:
         raise UserError(f"{name}: the log holds fewer than two steps")
-    if isinstance(scn, ArmScenario):  # any other arm: checked against Pinocchio
+    if source_of(scn) is not PAPER_ARM:  # no closed forms: checked against Pinocchio alone
         from afsmc.check.pinocchio_checks import validate_arm_log
 
         return validate_arm_log(data, scn, name=name, trajectory=trajectory)
@@ -96,7 +95,7 @@ def validate_data(data: LogData, *, name: str = "log", trajectory: bool = True,
         analytic = AnalyticModel.of_scenario(scn)
     except UserError as exc:
         raise UserError(f"{name}:scenario.yaml: {exc}") from None
-    held = payload_per_row(r.t, payload_of(scn.plant.payload), payload_events(scn))
+    held = payload_per_row(r.t, payload_of(scn.plant.payload), _events(scn))
     checks = _model_checks(data, analytic, r, held, name)
     checks.append(_pinocchio_check(data, analytic, r, held))
     checks += log_kinematics_checks(r, analytic, held)
@@ -201,3 +200,12 @@ def _model_checks(data: LogData, analytic: AnalyticModel, r: RunResult,
         Check("forward_dynamics", "model", forward, None, TOLERANCES["forward_dynamics"],
               forward_what),
     ]
+
+
+def _events(scn) -> tuple:
+    """The paper arm's payload events as the run had them."""
+    from afsmc.scenario.sources import payload_of
+    from afsmc.sim.outcome import PayloadEvent
+
+    return tuple(PayloadEvent(ev.t, payload_of(ev.grasp), ev.update_nominal)
+                 for ev in scn.plant.events)

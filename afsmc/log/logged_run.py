@@ -6,9 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afsmc import __version__, log, metrics
-from afsmc.scenario.arm_schema import AnyScenario
 from afsmc.scenario.files import to_yaml
 from afsmc.scenario.runs import run_scenario
+from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 
 __all__ = ["LoggedRun", "default_log_path", "log_result", "run_and_log", "versions"]
@@ -29,11 +29,11 @@ class LoggedRun:
     write_seconds: float = 0.0
 
 
-def default_log_path(scn: AnyScenario, root: Path | str = "logs") -> Path:
+def default_log_path(scn: Scenario, root: Path | str = "logs") -> Path:
     return Path(scn.log.path) if scn.log.path else Path(root) / f"{scn.name}.mcap"
 
 
-def run_and_log(scn: AnyScenario, out: Path | str | None, *, progress=None,
+def run_and_log(scn: Scenario, out: Path | str | None, *, progress=None,
                 backend: str | None = None, write=None) -> LoggedRun:
     """Simulate ``scn``; write its log to ``out`` (None: no log). The log is written even for
     a failed or interrupted run, so what happened can be inspected. ``write``: what writes it
@@ -42,7 +42,7 @@ def run_and_log(scn: AnyScenario, out: Path | str | None, *, progress=None,
                       write=write)
 
 
-def log_result(scn: AnyScenario, result: RunResult, out: Path | str | None, *,
+def log_result(scn: Scenario, result: RunResult, out: Path | str | None, *,
                write=None) -> LoggedRun:
     """The metrics row of a finished run of ``scn``, and its log written to ``out`` (None: no
     log): what ``run_and_log`` does after the run, also for the runs of a batch."""

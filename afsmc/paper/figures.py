@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from afsmc.paper.reproduction import Reproduction
-from afsmc.scenario.objects import make_controller
+from afsmc.scenario.build import make_controller
 from afsmc.scenario.shipped import BASELINES
 from afsmc.view import plots
 

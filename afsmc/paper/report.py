@@ -21,8 +21,9 @@ from afsmc.paper import tables
 from afsmc.paper import verdicts as say
 from afsmc.paper.results import PAPER_CLAIMS, PAPER_RESULTS, PAPER_TORQUE_CLAIMS, TABLE2
 from afsmc.paper.settings import controller_table, setup_lines
-from afsmc.scenario.objects import make_trajectory, nominal_params, payload_of
+from afsmc.scenario.build import make_trajectory
 from afsmc.scenario.shipped import PAPER_STEPS
+from afsmc.scenario.sources import nominal_params, payload_of
 
 if TYPE_CHECKING:
     from afsmc.paper.reproduction import Reproduction
@@ -194,7 +195,8 @@ def _differences(rep: Reproduction, ratio_summary: str) -> list[str]:
     fsmc = scn[FSMC]
     tau_max = paper[FSMC].tau_max
     if tau_max is not None and res[FSMC].steps:
-        share = an.robust_share(res[FSMC], make_trajectory(fsmc), nominal_params(fsmc),
+        share = an.robust_share(res[FSMC], make_trajectory(fsmc.trajectory, 2),
+                                nominal_params(fsmc),
                                 fsmc.controller.lam, payload=payload_of(fsmc.nominal.payload))
         out.append(say.fsmc_torque_paragraph(
             paper_max=tau_max,

@@ -18,9 +18,8 @@ from afsmc.paper.figures import draw_figures
 from afsmc.paper.report import write_report
 from afsmc.paper.reproduction import Reproduction
 from afsmc.paper.results import STEP_SCENARIOS
-from afsmc.scenario.arm_schema import paper_arm_only
+from afsmc.scenario.build import make_controller
 from afsmc.scenario.files import apply_overrides, read_yaml, scenario_from_dict
-from afsmc.scenario.objects import make_controller
 from afsmc.scenario.schema import Scenario
 from afsmc.scenario.shipped import BASELINES, scenario_path
 from afsmc.sim.result import RunResult
@@ -47,7 +46,7 @@ def run_scenario(relative: str, *, duration: float | None = None,
         events = raw.get("plant", {}).get("events", [])
         raw["plant"] = dict(raw.get("plant", {}),
                             events=[ev for ev in events if ev.get("t", 0) <= duration])
-    return paper_arm_only(scenario_from_dict(raw, source=relative), "the reproduction")
+    return scenario_from_dict(raw, source=relative)
 
 
 def reproduce(out: Path | str, *, duration: float | None = None, validate: bool = True,

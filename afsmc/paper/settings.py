@@ -230,7 +230,7 @@ def setup_lines(scenarios: Mapping[str, Scenario], t_transient: Mapping[str, flo
                 model_xml: Mapping[str, str | None]) -> list[str]:
     """The setup bullets: arm, nominal model, disturbance, feedback, timing, path, start, noise,
     and which runs use the paper's gains; then the metric definitions."""
-    from afsmc.scenario.objects import nominal_params, payload_of, true_params
+    from afsmc.scenario.sources import nominal_params, payload_of, true_params
 
     def each(describe) -> str:
         return _grouped({n: describe(s) for n, s in scenarios.items()})

@@ -17,6 +17,7 @@ from afsmc.paper.analysis import EventResponse, torque_band
 from afsmc.paper.results import PAPER_RESULTS
 from afsmc.paper.settings import vec
 from afsmc.scenario.schema import Scenario
+from afsmc.scenario.sources import payload_of
 from afsmc.sim.result import RunResult
 from afsmc.tables import markdown_table, sci
 
@@ -124,10 +125,12 @@ def _event_specs(scn: Scenario) -> list[EventSpec]:
     for ev in sorted(scn.plant.events, key=lambda e: e.t):
         if ev.grasp is not None:
             held = ev.grasp
-            out.append(("grasp", ev.grasp.mass, tuple(ev.grasp.offset), ev.update_nominal))
+            grasp = payload_of(ev.grasp)
+            out.append(("grasp", grasp.mass, tuple(grasp.offset), ev.update_nominal))
         else:
-            out.append(("release", None if held is None else held.mass,
-                        None if held is None else tuple(held.offset), ev.update_nominal))
+            was = payload_of(held)
+            out.append(("release", None if was is None else was.mass,
+                        None if was is None else tuple(was.offset), ev.update_nominal))
             held = None
     return out
 

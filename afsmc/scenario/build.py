@@ -1,9 +1,12 @@
-"""A scenario as a ``Setup`` of plain values for ``simulate.simulate``, and the one call that
-runs it.
+"""A scenario of any arm as a ``Setup`` of plain values for ``simulate.simulate``, checked
+before it runs, and the one call that runs it.
 
-``build`` turns a ``Scenario`` (afsmc.scenario.schema), once ``preflight`` has checked it, into a
-``Setup``: a plant, a controller, a trajectory, the disturbance and noise arrays, the payload
-events. ``run`` is ``build`` then ``simulate``.
+``build`` asks the arm's source (``afsmc.scenario.sources``) for the plant, the nominal model,
+the start and the path check, and builds what every arm shares: the path, the law, the
+disturbance and noise arrays, the payload events, the torque limits. It refuses, with one line
+naming the field, an arm the harness cannot drive, vectors of the wrong dimension, gains that
+cannot be built and a path the true arm cannot follow. ``run`` is ``build`` then ``simulate``.
+Nothing below this layer sees the scenario object.
 """
 
 from __future__ import annotations
@@ -15,32 +18,29 @@ import numpy as np
 
 from afsmc.control import TaskSpaceController
 from afsmc.errors import UserError
-from afsmc.scenario.objects import (
-    make_disturbances,
-    payload_events,
-    payload_of,
-    plant_effects,
-    true_params,
-)
-from afsmc.scenario.preflight import preflight
-from afsmc.scenario.schema import Scenario
-from afsmc.sim.disturbances import (
-    SensorNoise,
-    total_disturbance,
-)
-from afsmc.sim.plant import make_plant
+from afsmc.scenario.schema import Scenario, law_of
+from afsmc.scenario.sources import BuiltArm, source_of
+from afsmc.sim.disturbances import Constant, Disturbance, Sine, Step, WhiteNoise, total_disturbance
+from afsmc.sim.outcome import PayloadEvent
+from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.result import RunResult
-from afsmc.sim.simulate import PayloadEvent, simulate
-from afsmc.sim.trajectories import (
-    Trajectory,
-)
+from afsmc.sim.simulate import simulate
+from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
-__all__ = ["Setup", "annotate", "build", "run"]
+__all__ = ["ENGINES", "Setup", "annotate", "build", "make_controller", "make_disturbances",
+           "make_trajectory",
+           "run"]
+
+ENGINES = ("auto", "compiled", "readable")
+_SIMULATE_KEYS = ("plant", "controller", "trajectory", "duration", "dt", "q0", "qd0", "T_dX",
+                  "sensor_noise", "substeps", "torque_limit", "feedback", "events", "max_error",
+                  "name", "control_delay", "quantization")
 
 
 @dataclass
 class Setup:
-    """Everything ``simulate.simulate`` needs, as plain values."""
+    """Everything ``simulate.simulate`` needs, as plain values, and what the log records of
+    the setup (``info``)."""
 
     plant: Any
     controller: TaskSpaceController
@@ -50,7 +50,7 @@ class Setup:
     q0: np.ndarray
     qd0: np.ndarray
     T_dX: np.ndarray
-    sensor_noise: np.ndarray | None
+    sensor_noise: tuple[np.ndarray, ...] | None
     substeps: int
     torque_limit: np.ndarray | None
     feedback: str
@@ -62,84 +62,128 @@ class Setup:
     quantization: tuple[float, float] = (0.0, 0.0)
 
     def simulate_kwargs(self) -> dict[str, Any]:
-        return {
-            k: getattr(self, k)
-            for k in (
-                "plant",
-                "controller",
-                "trajectory",
-                "duration",
-                "dt",
-                "q0",
-                "qd0",
-                "T_dX",
-                "sensor_noise",
-                "substeps",
-                "torque_limit",
-                "feedback",
-                "events",
-                "max_error",
-                "name",
-                "control_delay",
-                "quantization",
-            )
-        }
+        return {k: getattr(self, k) for k in _SIMULATE_KEYS}
+
+
+def _vector(value: Any, m: int, where: str) -> tuple[float, ...]:
+    if len(value) != m:
+        raise UserError(f"{where}: give {m} numbers (the arm's task space has {m} axes)")
+    return tuple(float(v) for v in value)
+
+
+def make_trajectory(spec: Any, m: int) -> Trajectory:
+    """The path of a validated ``trajectory`` section in an m-axis task space."""
+    if spec.type == "circle":
+        c = _vector(spec.centre, m, "trajectory.centre")
+        if m == 2:
+            return Circle(c, spec.radius, spec.period, spec.phase)  # type: ignore[arg-type]
+        return Circle3(c, tuple(spec.normal), spec.radius, spec.period,  # type: ignore[arg-type]
+                       spec.phase)
+    if spec.type == "figure_eight":
+        c = _vector(spec.centre, m, "trajectory.centre")
+        amp = (float(spec.amplitude[0]), float(spec.amplitude[1]))
+        if m == 2:
+            return FigureEight(c, amp, spec.period)  # type: ignore[arg-type]
+        return FigureEight3(c, tuple(spec.normal), amp, spec.period)  # type: ignore[arg-type]
+    if spec.type == "minimum_jerk":
+        return MinimumJerk(_vector(spec.start, m, "trajectory.start"),
+                           _vector(spec.goal, m, "trajectory.goal"), spec.move_time, spec.t0)
+    return HoldPoint(_vector(spec.point, m, "trajectory.point"))
+
+
+def make_disturbances(specs: list[Any], m: int) -> list[Disturbance]:
+    """The terms of a validated ``disturbance`` list, each T_dX on m task axes (N)."""
+    out: list[Disturbance] = []
+    for i, d in enumerate(specs):
+        where = f"disturbance.{i}"
+        if d.type == "sine":
+            out.append(Sine(_vector(d.amplitude, m, f"{where}.amplitude"), d.omega, d.phase))
+        elif d.type == "step":
+            out.append(Step(_vector(d.value, m, f"{where}.value"), d.t0))
+        elif d.type == "constant":
+            out.append(Constant(_vector(d.value, m, f"{where}.value")))
+        else:
+            out.append(WhiteNoise(_vector(d.sigma, m, f"{where}.sigma")))
+    return out
+
+
+def _sensor_noise(noise: Any, n: int, arm: BuiltArm, rng: np.random.Generator
+                  ) -> tuple[np.ndarray, ...] | None:
+    """(x, xd, q, qd) measurement noise per control step, (n, m), (n, m), (n, joints) twice,
+    from one draw of the seed's generator; None when every sigma is 0."""
+    sigmas = (noise.tip_position, noise.tip_velocity, noise.joint_position,
+              noise.joint_velocity)
+    if not any(sigmas):
+        return None
+    widths = (arm.m, arm.m, arm.n, arm.n)
+    z = rng.standard_normal((n, sum(widths)))
+    cuts = np.cumsum((0, *widths))
+    return tuple(z[:, a:b] * s for a, b, s in zip(cuts[:-1], cuts[1:], sigmas, strict=True))
+
+
+def _torque_limit(limit: Any, n: int) -> np.ndarray | None:
+    if limit is None:
+        return None
+    arr = np.full(n, float(limit)) if np.ndim(limit) == 0 else np.asarray(limit, dtype=float)
+    if arr.shape != (n,):
+        raise UserError(f"plant.torque_limit: give one number or {n} (one per joint)")
+    return arr
 
 
 def build(scn: Scenario) -> Setup:
-    """Plain objects for ``simulate``; refuses an unreachable or near-singular path."""
-    trajectory, controller, q0, qd0 = preflight(scn)
-    arm = true_params(scn)
-    payload0 = payload_of(scn.plant.payload)
-    events = payload_events(scn)
-    effects = plant_effects(scn)
-    if effects is not None and effects.has_friction and scn.plant.backend == "analytic":
-        raise UserError("plant.joint_friction: the analytic backend cannot model friction loss "
-                        "(a constraint force in MuJoCo); use backend mujoco")
-    plant = make_plant(scn.plant.backend, arm, timestep=scn.dt / scn.plant.substeps,
-                       payload=payload0, effects=effects)
+    """Plain objects for ``simulate``, the scenario checked first (``UserError`` naming the
+    field: its arm, its vectors, its path, its start, its gains)."""
+    source = source_of(scn)
+    arm = source.build(scn)
+    trajectory = make_trajectory(scn.trajectory, arm.m)
+    events = tuple(PayloadEvent(ev.t, arm.payload(ev.grasp, f"plant.events.{i}.grasp"),
+                                ev.update_nominal) for i, ev in enumerate(scn.plant.events))
+    q0 = source.initial_q(scn, trajectory, arm)  # and the path checked from there
+    qd0 = np.zeros(arm.n) if scn.initial.qd is None else np.asarray(scn.initial.qd, dtype=float)
+    if qd0.shape != (arm.n,):
+        raise UserError(f"initial.qd: give {arm.n} joint velocities")
+    try:
+        controller = law_of(scn).from_spec(
+            scn.controller, nominal=arm.nominal, dt=scn.dt, nominal_payload=arm.nominal_payload,
+            posture=q0 if arm.posture_from_start else None)
+    except ValueError as exc:
+        raise UserError(f"controller.{exc}") from None
     n = round(scn.duration / scn.dt) + 1
-    ts = np.arange(n) * scn.dt
-    rng = np.random.default_rng(scn.seed)
-    T_dX = total_disturbance(make_disturbances(scn), ts, rng)
-    noise = SensorNoise(**scn.noise.model_dump(exclude={"quantization"}))
-    sensor_noise = noise.draw(n, rng) if noise.active else None
-    limit = None if scn.plant.torque_limit is None else np.asarray(scn.plant.torque_limit)
+    rng = np.random.default_rng(scn.seed)  # the disturbance's draws, then the sensor noise's
+    T_dX = total_disturbance(make_disturbances(scn.disturbance, arm.m), np.arange(n) * scn.dt,
+                             rng, arm.m)
+    q = scn.noise.quantization
     return Setup(
-        plant=plant,
-        controller=controller,
-        trajectory=trajectory,
-        duration=scn.duration,
-        dt=scn.dt,
-        q0=q0,
-        qd0=qd0,
-        T_dX=T_dX,
-        sensor_noise=sensor_noise,
-        substeps=scn.plant.substeps,
-        torque_limit=limit,
-        feedback=scn.controller.feedback,
-        events=events,
-        max_error=scn.max_error,
-        name=scn.name,
-        control_delay=scn.plant.control_delay,
-        quantization=(scn.noise.quantization.joint_position,
-                      scn.noise.quantization.tip_position),
-        info={
-            "seed": scn.seed,
-            "backend": scn.plant.backend,
-            "arm": arm.as_dict(),
-            "payload0": None if payload0 is None
-            else {"mass": payload0.mass, "offset": list(payload0.offset)},
-        },
-    )
+        plant=arm.plant, controller=controller, trajectory=trajectory,
+        duration=scn.duration, dt=scn.dt, q0=q0, qd0=qd0, T_dX=T_dX,
+        sensor_noise=_sensor_noise(scn.noise, n, arm, rng), substeps=scn.plant.substeps,
+        torque_limit=_torque_limit(scn.plant.torque_limit, arm.n),
+        feedback=scn.controller.feedback, events=events, max_error=scn.max_error,
+        name=scn.name, control_delay=scn.plant.control_delay,
+        quantization=(q.joint_position, q.tip_position), info={"seed": scn.seed, **arm.info})
 
 
-def run(scn: Scenario, *, progress=None, backend: str | None = None) -> RunResult:
-    """Build and simulate a scenario (optionally on another plant backend)."""
+def run(scn: Scenario, *, progress=None, backend: str | None = None,
+        engine: str = "auto") -> RunResult:
+    """Build and simulate a scenario (optionally on another plant ``backend`` of the paper's
+    arm). ``engine``: "auto" (the compiled engine where ``engine_support`` allows, else the
+    readable loop), "compiled" or "readable"."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}")
     if backend is not None and backend != scn.plant.backend:
         scn = scn.model_copy(update={"plant": scn.plant.model_copy(update={"backend": backend})})
+        try:
+            source_of(scn).refuse_foreign_keys(scn)
+        except ValueError as exc:
+            raise UserError(f"--backend {backend}: {exc}") from None
     setup = build(scn)
-    return annotate(simulate(**setup.simulate_kwargs(), progress=progress), setup)
+    try:
+        result = simulate(**setup.simulate_kwargs(), progress=progress, engine=engine)
+    except ValueError as exc:
+        if str(exc).startswith("engine compiled:"):
+            raise UserError(str(exc)) from None
+        raise
+    return annotate(result, setup)
 
 
 def annotate(result: RunResult, setup: Setup) -> RunResult:
@@ -150,3 +194,8 @@ def annotate(result: RunResult, setup: Setup) -> RunResult:
     if getattr(setup.plant, "model_xml", None):
         result.info["model_xml"] = setup.plant.model_xml
     return result
+
+
+def make_controller(scn: Scenario) -> TaskSpaceController:
+    """The law of a scenario as its run builds it, on its arm's nominal model."""
+    return build(scn).controller

@@ -18,8 +18,7 @@ from pydantic import ValidationError
 
 from afsmc.control.registry import REGISTRY, Imports, UnknownLaw, resolve_law
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import AnyScenario, ArmScenario, is_arm_scenario, validate_any
-from afsmc.scenario.schema import Scenario
+from afsmc.scenario.schema import Scenario, validate_scenario
 from afsmc.scenario.yaml_io import dump_yaml, load_yaml
 
 __all__ = [
@@ -104,7 +103,7 @@ def format_validation_error(exc: ValidationError) -> str:
         reason = str(ctx.get("error", err["msg"]))
     else:
         reason = err["msg"].replace("Input should be", "must be")
-    if reason.startswith(("plant.", "nominal.")):
+    if reason.startswith(("plant.", "nominal.", "trajectory.", "initial.")):
         return reason
     return f"{loc}: {reason}" if loc else reason
 
@@ -156,7 +155,7 @@ def apply_overrides(raw: dict[str, Any], overrides: list[tuple[str, Any]]) -> di
 
 
 def scenario_from_dict(raw: Any, *, source: str = "scenario",
-                       imports: Imports = False) -> AnyScenario:
+                       imports: Imports = False) -> Scenario:
     """Validate a parsed scenario; errors as ``source: field: reason``. A ``controller.type``
     import path is imported only when ``imports`` allows it (``afsmc.control.registry``): pass
     True only for the content of a file the user runs."""
@@ -164,7 +163,7 @@ def scenario_from_dict(raw: Any, *, source: str = "scenario",
         kind = "empty" if raw is None else f"a {type(raw).__name__}, not a mapping"
         raise UserError(f"{source}: the scenario is {kind}")
     try:
-        return validate_any(raw, imports=imports)
+        return validate_scenario(raw, imports=imports)
     except UnknownLaw as exc:
         raise UserError(f"{source}: {exc.field}: {exc}") from None
     except ValidationError as exc:
@@ -231,10 +230,8 @@ def _unknown_key(key: str, raw: dict[str, Any], imports: Imports) -> str:
         else:
             node = node.get(part) if isinstance(node, dict) else None
     known = set(node) if isinstance(node, dict) else set()
-    arm = is_arm_scenario(raw)
     if not parents:
-        known |= {f.alias or name for name, f in (ArmScenario if arm else Scenario)
-                  .model_fields.items()}
+        known |= {f.alias or name for name, f in Scenario.model_fields.items()}
     if parents == ["controller"] and isinstance(node, dict):
         try:
             spec = resolve_law(str(node.get("type")), imports=imports).Spec
@@ -261,7 +258,7 @@ def _blame_override(exc: ValidationError, raw: dict[str, Any],
 
 
 def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = None, *,
-                  imports: Imports = True) -> AnyScenario:
+                  imports: Imports = True) -> Scenario:
     """Read, override and validate a scenario file the user runs (running a file is choosing
     it: its ``controller.type`` import path is imported unless ``imports`` says otherwise). An
     error that an override causes names the ``--set``, one of the file names the file."""
@@ -272,7 +269,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         return scenario_from_dict(raw, source=source, imports=imports)
     data = apply_overrides(raw, overrides)
     try:
-        return validate_any(data, imports=imports)
+        return validate_scenario(data, imports=imports)
     except UnknownLaw as exc:
         flag = next((f"--set {k}={_show(v)}" for k, v in reversed(overrides)
                      if k in ("controller", "controller.type")), source)
@@ -286,7 +283,7 @@ def load_scenario(path: Path | str, overrides: list[tuple[str, Any]] | None = No
         raise UserError(f"{flags}: {format_validation_error(exc)}") from None
 
 
-def to_yaml(scenario: AnyScenario) -> str:
+def to_yaml(scenario: Scenario) -> str:
     """The resolved scenario (every default filled in) as YAML: what runs and what is logged."""
     data = scenario.model_dump(mode="json", by_alias=True)
     return dump_yaml(data, sort_keys=False, default_flow_style=None, width=100)

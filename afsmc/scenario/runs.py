@@ -1,23 +1,21 @@
-"""A scenario as a run, for every arm: ``prepare`` gives the arguments of ``simulate`` (checked
-and built) and what the run's result is annotated with; ``run_scenario`` runs it.
-
-The paper arm's scenario (``schema.Scenario``, built by ``build``) and an MJCF arm's
-(``arm_schema.ArmScenario``, built by ``arm_build``) are still two schemas; this module is the
-one place above them that tells them apart, so that a sweep, a logged run or a study asks it
-and never which kind of arm a scenario is.
+"""A scenario as a run: ``prepare`` gives the arguments of ``simulate`` (checked and built) and
+what the run's result is annotated with; ``run_scenario`` runs it; ``load_checked`` reads a
+file and checks it. A sweep, a logged run or a study goes through here, for every arm.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from afsmc.errors import UserError
-from afsmc.scenario.arm_schema import AnyScenario, ArmScenario
+from afsmc.scenario.build import annotate, build, run
+from afsmc.scenario.schema import Scenario
 from afsmc.sim.result import RunResult
 
-__all__ = ["Prepared", "check_scenario", "load_checked", "prepare", "run_scenario"]
+__all__ = ["Prepared", "check_scenario", "load_checked", "prepare", "run_batch", "run_scenario"]
 
 
 @dataclass
@@ -29,58 +27,28 @@ class Prepared:
     annotate: Callable[[RunResult], RunResult]
 
 
-def prepare(scn: AnyScenario) -> Prepared:
-    """Check and build ``scn`` (its preflight: ``UserError`` on a path, gain or arm it
-    refuses)."""
-    if isinstance(scn, ArmScenario):
-        from afsmc.scenario.arm_build import arm_run_of
-
-        setup, kwargs = arm_run_of(scn)
-
-        def annotate_arm(result: RunResult) -> RunResult:
-            result.info.update(setup.info)
-            return result
-
-        return Prepared(kwargs, annotate_arm)
-    from afsmc.scenario.build import annotate, build
-
-    built = build(scn)
-    return Prepared(built.simulate_kwargs(), lambda result: annotate(result, built))
+def prepare(scn: Scenario) -> Prepared:
+    """Check and build ``scn`` (``UserError`` on a path, gain or arm it refuses)."""
+    setup = build(scn)
+    return Prepared(setup.simulate_kwargs(), lambda result: annotate(result, setup))
 
 
-def check_scenario(scn: AnyScenario) -> None:
-    """The preflight of ``scn`` alone (``UserError`` naming the field), nothing built to run:
-    the reach, the singularity margin, the gains."""
-    if isinstance(scn, ArmScenario):
-        from afsmc.scenario.arm_build import arm_preflight
-
-        arm_preflight(scn)
-    else:
-        from afsmc.scenario.preflight import preflight
-
-        preflight(scn)
+def check_scenario(scn: Scenario) -> None:
+    """The checks of ``scn`` that need its arm (``UserError`` naming the field), nothing run:
+    the reach, the singularity margin, the start, the gains."""
+    build(scn)
 
 
-def run_scenario(scn: AnyScenario, *, progress=None, backend: str | None = None,
+def run_scenario(scn: Scenario, *, progress=None, backend: str | None = None,
                  engine: str = "auto") -> RunResult:
     """Check, build and simulate ``scn``; ``backend``: the paper arm's plant backend
     (``mujoco`` or ``analytic``; any other arm runs on MuJoCo only)."""
-    if isinstance(scn, ArmScenario):
-        from afsmc.scenario.arm_build import run_arm
-
-        if backend not in (None, "mujoco"):
-            raise UserError(f"--backend {backend}: an arm from an MJCF runs on MuJoCo only")
-        return run_arm(scn, progress=progress, engine=engine)
-    from afsmc.scenario.build import run
-
-    return run(scn, progress=progress, backend=backend)
+    return run(scn, progress=progress, backend=backend, engine=engine)
 
 
-def load_checked(path, overrides=None) -> AnyScenario:
-    """``scenario_file.load_scenario`` plus ``preflight`` (``arm_preflight`` for any other
-    arm); errors name the file and the field."""
-    from pathlib import Path
-
+def load_checked(path, overrides=None) -> Scenario:
+    """``files.load_scenario`` plus the checks that need the arm; errors name the file and the
+    field."""
     from afsmc.scenario.files import load_scenario
 
     scn = load_scenario(path, overrides)
@@ -89,3 +57,13 @@ def load_checked(path, overrides=None) -> AnyScenario:
     except UserError as exc:
         raise UserError(f"{Path(path).name}: {exc}") from None
     return scn
+
+
+def run_batch(scns: list[Scenario], *, full: bool = True, progress=None) -> list[RunResult]:
+    """Check and build each scenario and run them as one batch on the compiled engine
+    (``simulate_batch``: one arm, time step and length; ``ValueError`` otherwise)."""
+    from afsmc.sim.batch import simulate_batch
+
+    built = [prepare(scn) for scn in scns]
+    results = simulate_batch([p.kwargs for p in built], full=full, progress=progress)
+    return [p.annotate(res) for p, res in zip(built, results, strict=True)]

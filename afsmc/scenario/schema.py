@@ -1,9 +1,15 @@
-"""The scenario file schema: every key, its unit, its default, validated before anything runs.
+"""The scenario file schema, one for every arm: every key, its unit, its default, validated
+before anything runs.
 
 A scenario is YAML with the top-level keys ``name``, ``description``, ``duration``, ``dt``,
 ``plant``, ``nominal``, ``controller``, ``trajectory``, ``initial``, ``disturbance``, ``noise``,
-``seed``, ``log``. Unknown keys are errors. Defaults are the paper's values where it gives them
-(Table 1, Table 2, T_dX = 5 sin t). Reading files and ``--set`` overrides: ``scenario_file``.
+``seed``, ``log``, ``max_error``. Unknown keys are errors. ``plant.arm`` names the arm (default
+``two_link_elbow``, the paper's; a shipped arm or ``{mjcf, tool, joints}``); what differs
+between arms (its own keys, such as the paper arm's ``L1`` ... ``m2``, and its defaults: the
+paper's values for the paper's arm, Table 1, Table 2, T_dX = 5 sin t) the arm's source says
+(``afsmc.scenario.sources``). Vectors of the task space have m entries, of the joint space n:
+the numbers are checked against the arm when it is built. Reading files and ``--set``
+overrides: ``afsmc.scenario.files``.
 """
 
 from __future__ import annotations
@@ -15,38 +21,32 @@ from pydantic import BaseModel, Field, SerializeAsAny, create_model, model_valid
 
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.registry import Imports, resolve_law
-from afsmc.control.spec import (
-    Finite,
-    LawSpec,
-    NonNeg,
-    NonNegPair,
-    Pair,
-    Pos,
-    PosPair,
-    Strict,
-    paper_defaults,
-)
+from afsmc.control.spec import Finite, LawSpec, NonNeg, Pos, Strict
 
 __all__ = ["Scenario", "law_model", "law_of", "scenario_model", "validate_scenario",
            "validated_law"]
 
-# ------------------------------------------------------------------ arm and plant
-class Arm(Strict):
-    """Link lengths L1, L2 (m), point masses m1, m2 (kg), gravity g (m/s^2)."""
+Vec = Annotated[list[Finite], Field(min_length=2, max_length=3)]  # m numbers, m = 2 or 3
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+PerJoint = NonNeg | list[NonNeg]  # one number for every joint, or n
 
-    L1: Pos
-    L2: Pos
-    m1: Pos
-    m2: Pos
-    g: Pos = 9.8
+
+# ------------------------------------------------------------------ arm and plant
+class ArmFile(Strict):
+    """An MJCF file: its ``tool`` (site or body) and optionally the driven ``joints``."""
+
+    mjcf: str
+    tool: str
+    joints: list[str] | None = None
 
 
 class PayloadSpec(Strict):
-    """A grasped object: point mass ``mass`` (kg) at the contact point, ``offset`` (m) from
-    the link-2 tip in the link-2 frame [along the link, across it]."""
+    """A grasped object: a point mass ``mass`` (kg) at ``offset`` (m) from the grasp point, in
+    the grasp frame (the paper arm's link-2 tip [along the link, across it]; an MJCF arm's tool
+    frame [x, y, z]); default: at the grasp point."""
 
     mass: NonNeg
-    offset: Pair = [0.0, 0.0]
+    offset: Vec | None = None
 
 
 class Event(Strict):
@@ -65,67 +65,102 @@ class Event(Strict):
         return self
 
 
-class TwoLinkPlantSpec(Arm):
-    """The true arm (Table 1, left column) and how it is simulated."""
+class PlantSpec(Strict):
+    """The true arm and how it is simulated: ``arm``; ``payload`` held from t = 0, ``events``;
+    ``torque_limit`` (N m, one or n numbers); ``substeps`` physics steps per control period;
+    ``control_delay`` (whole control periods); the effects the controller's model never
+    contains, added to what the model declares per joint (one number or n): viscous
+    ``joint_damping`` (N m s/rad), ``joint_friction`` (N m, MuJoCo's frictionloss) and
+    ``armature`` (kg m^2, rotor inertia). The paper arm's own keys: link lengths ``L1``, ``L2``
+    (m), point masses ``m1``, ``m2`` (kg), gravity ``g`` (m/s^2), ``links`` (point, or rod:
+    mass at L/2, inertia m L^2/12 about it) and ``backend`` (mujoco, or analytic: its closed
+    forms integrated)."""
 
-    L1: Pos = 1.0
-    L2: Pos = 0.8
-    m1: Pos = 5.0
-    m2: Pos = 4.0
+    arm: str | ArmFile = "two_link_elbow"
+    L1: Pos | None = None
+    L2: Pos | None = None
+    m1: Pos | None = None
+    m2: Pos | None = None
+    g: Pos | None = None
+    links: Literal["point", "rod"] | None = None
     backend: Literal["mujoco", "analytic"] = "mujoco"
     substeps: Annotated[int, Field(ge=1, le=1000)] = 1
-    torque_limit: PosPair | None = None  # N m per joint
-    payload: PayloadSpec | None = None  # held from t = 0
+    torque_limit: Pos | list[Pos] | None = None
+    payload: PayloadSpec | None = None
     events: list[Event] = []
-    # effects beyond eq. (1) (the controllers' model never contains them)
-    joint_damping: NonNegPair = [0.0, 0.0]  # N m s/rad per joint, viscous
-    joint_friction: NonNegPair = [0.0, 0.0]  # N m per joint, MuJoCo frictionloss
-    armature: NonNegPair = [0.0, 0.0]  # kg m^2 per joint, rotor inertia
-    links: Literal["point", "rod"] = "point"  # rod: mass at L/2, inertia m L^2/12 about it
-    control_delay: Annotated[int, Field(ge=0, le=1000)] = 0  # whole control periods
+    joint_damping: PerJoint = 0.0
+    joint_friction: PerJoint = 0.0
+    armature: PerJoint = 0.0
+    control_delay: Annotated[int, Field(ge=0, le=1000)] = 0
 
 
-class Nominal(Arm):
-    """The controller's estimates (Table 1, right column; L2_hat printed "0.9 kg" is 0.9 m)."""
+class BodyEstimate(Strict):
+    """One body's estimate, on top of the global scales: its mass, its inertia, its lengths (its
+    children's positions, centre of mass, sites and geoms: the link it carries) and an offset
+    of its centre of mass (m, body frame)."""
 
-    L1: Pos = 1.1
-    L2: Pos = 0.9
-    m1: Pos = 4.5
-    m2: Pos = 3.5
-    payload: PayloadSpec | None = None  # a payload the controller believes it holds
+    mass_scale: Pos = 1.0
+    inertia_scale: Pos = 1.0
+    length_scale: Pos = 1.0
+    com_offset: Vec3 = [0.0, 0.0, 0.0]
+
+
+class NominalSpec(Strict):
+    """The controller's model: the arm's with masses, inertias and lengths scaled (globally
+    and per body in ``bodies``), centres of mass moved, and the payload it believes held. The
+    paper arm's own keys: its estimates ``L1``, ``L2``, ``m1``, ``m2``, ``g`` (Table 1, right
+    column; L2_hat printed "0.9 kg" is 0.9 m), which the scales multiply."""
+
+    L1: Pos | None = None
+    L2: Pos | None = None
+    m1: Pos | None = None
+    m2: Pos | None = None
+    g: Pos | None = None
+    mass_scale: Pos = 1.0
+    inertia_scale: Pos = 1.0
+    length_scale: Pos = 1.0
+    bodies: dict[str, BodyEstimate] = {}
+    payload: PayloadSpec | None = None
 
 
 # ------------------------------------------------------------ trajectory, initial, disturbance
 class TrajectoryBase(Strict):
-    singularity_margin: Annotated[float, Field(gt=0, lt=1)] = 0.2  # min |sin q2| on the path
+    """How close to a singular pose the path may come: the paper arm's ``singularity_margin``
+    (min |sin q2|), an MJCF arm's ``manipulability_margin`` (m, the smallest singular value of
+    J); each arm's default is its source's."""
+
+    singularity_margin: Annotated[float, Field(gt=0, lt=1)] | None = None
+    manipulability_margin: NonNeg | None = None
 
 
 class CircleSpec(TrajectoryBase):
     type: Literal["circle"]
-    centre: Pair = [1.0, 0.5]  # m
+    centre: Vec = [1.0, 0.5]  # m
     radius: Pos = 0.3  # m
     period: Pos = 6.283185307179586  # s
     phase: Finite = 0.0  # rad
+    normal: Vec3 = [0.0, 0.0, 1.0]  # of the circle's plane, when m = 3
 
 
 class FigureEightSpec(TrajectoryBase):
     type: Literal["figure_eight"]
-    centre: Pair = [1.0, 0.5]
-    amplitude: PosPair = [0.3, 0.15]
+    centre: Vec = [1.0, 0.5]
+    amplitude: Annotated[list[Pos], Field(min_length=2, max_length=2)] = [0.3, 0.15]
     period: Pos = 8.0
+    normal: Vec3 = [0.0, 0.0, 1.0]
 
 
 class MinimumJerkSpec(TrajectoryBase):
     type: Literal["minimum_jerk"]
-    start: Pair
-    goal: Pair
+    start: Vec
+    goal: Vec
     move_time: Pos  # s
     t0: NonNeg = 0.0
 
 
 class HoldSpec(TrajectoryBase):
     type: Literal["hold"]
-    point: Pair
+    point: Vec
 
 
 TrajectorySpec = Annotated[
@@ -134,36 +169,39 @@ TrajectorySpec = Annotated[
 
 
 class Initial(Strict):
-    """Initial state: joint angles ``q`` (rad), or the tip placed at X_d(0) + ``tip_offset`` (m)
-    by inverse kinematics on the true arm with sign(sin q2) = ``elbow``; velocities ``qd``."""
+    """The initial state: joint angles ``q`` (rad; default all zero), then the tool moved to
+    X_d(0) + ``tip_offset`` (m) by inverse kinematics from q; ``tip_offset`` defaults to the
+    arm source's when q is not given (the paper arm's [0.02, -0.02]; else on the path). On the
+    paper arm the inverse kinematics is its closed form with sign(sin q2) = ``elbow``, used
+    only when q is not given. Velocities ``qd`` (rad/s, default 0)."""
 
-    q: Pair | None = None
-    tip_offset: Pair = [0.02, -0.02]
-    elbow: Literal[1, -1] = 1
-    qd: Pair = [0.0, 0.0]
+    q: list[Finite] | None = None
+    tip_offset: Vec | None = None
+    elbow: Literal[1, -1] | None = None
+    qd: list[Finite] | None = None
 
 
 class SineSpec(Strict):
     type: Literal["sine"]
-    amplitude: Pair = [5.0, 5.0]  # N
+    amplitude: Vec = [5.0, 5.0]  # N
     omega: Finite = 1.0  # rad/s
     phase: Finite = 0.0
 
 
 class StepSpec(Strict):
     type: Literal["step"]
-    value: Pair
+    value: Vec
     t0: NonNeg
 
 
 class ConstantSpec(Strict):
     type: Literal["constant"]
-    value: Pair
+    value: Vec
 
 
 class NoiseDisturbanceSpec(Strict):
     type: Literal["noise"]
-    sigma: NonNegPair
+    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=3)]
 
 
 DisturbanceSpec = Annotated[
@@ -204,8 +242,8 @@ class Scenario(Strict):
     description: str = ""
     duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 10.0  # s
     dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005  # s
-    plant: TwoLinkPlantSpec = TwoLinkPlantSpec()
-    nominal: Nominal = Nominal()
+    plant: PlantSpec = PlantSpec()
+    nominal: NominalSpec = NominalSpec()
     controller: SerializeAsAny[LawSpec]  # the law's own Spec: see validate_scenario
     trajectory: TrajectorySpec = CircleSpec(type="circle")
     initial: Initial = Initial()
@@ -215,8 +253,18 @@ class Scenario(Strict):
     log: Log = Log()
     max_error: Pos = 0.5  # m: a larger tracking error ends the run as diverged
 
+    @model_validator(mode="before")
+    @classmethod
+    def _arm_defaults(cls, raw: Any) -> Any:
+        """The defaults of the arm that ``plant.arm`` names (its source's)."""
+        from afsmc.scenario.sources import source_of
+
+        return source_of(raw).with_defaults(raw) if isinstance(raw, dict) else raw
+
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
+        from afsmc.scenario.sources import source_of
+
         steps = self.duration / self.dt
         if steps > 2e7:
             raise ValueError(f"duration/dt = {steps:.3g} steps is more than 2e7")
@@ -226,6 +274,7 @@ class Scenario(Strict):
                     f"plant.events.{i}.t: {ev.t:g} s is after the end of the run "
                     f"({self.duration:g} s)"
                 )
+        source_of(self).refuse_foreign_keys(self)
         return self
 
 
@@ -248,10 +297,13 @@ def validated_law(scn: BaseModel) -> type | None:
     return _LAWS.get(type(scn))
 
 
-def scenario_model(law: type[TaskSpaceController]) -> type[Scenario]:
-    """The paper arm's scenario schema with ``controller`` validated by ``law.Spec`` with
-    its paper defaults (Table 2)."""
-    return law_model(Scenario, law, paper_defaults(law.Spec))
+def scenario_model(law: type[TaskSpaceController], arm: Any = "two_link_elbow"
+                   ) -> type[Scenario]:
+    """The scenario schema with ``controller`` validated by ``law.Spec`` with the defaults of
+    the law on ``arm`` (the paper arm's: its paper defaults, Table 2)."""
+    from afsmc.scenario.sources import source_of
+
+    return law_model(Scenario, law, source_of({"plant": {"arm": arm}}).law_spec(law))
 
 
 def law_of(scn: Scenario) -> type[TaskSpaceController]:
@@ -263,12 +315,17 @@ def law_of(scn: Scenario) -> type[TaskSpaceController]:
 
 def validate_scenario(raw: dict[str, Any], *, imports: Imports = False) -> Scenario:
     """Validate a parsed scenario: the law that ``controller.type`` names (built-in, registered
-    or ``package.module:Class``) gives the schema of the ``controller`` section. An import path
-    is imported only when ``imports`` allows it (``afsmc.control.registry``).
+    or ``package.module:Class``) gives the schema of the ``controller`` section, with its
+    defaults on the scenario's arm. An import path is imported only when ``imports`` allows it
+    (``afsmc.control.registry``).
 
     Raises pydantic's ``ValidationError``, or ``afsmc.control.registry.UnknownLaw``.
     """
     ctrl = raw.get("controller")
     if isinstance(ctrl, dict) and isinstance(ctrl.get("type"), str):
-        return scenario_model(resolve_law(ctrl["type"], imports=imports)).model_validate(raw)
+        law = resolve_law(ctrl["type"], imports=imports)
+        plant = raw.get("plant")
+        arm = plant.get("arm", "two_link_elbow") if isinstance(plant, dict) else "two_link_elbow"
+        key = arm if isinstance(arm, str) else "mjcf"  # an MJCF file: the generic defaults
+        return scenario_model(law, key).model_validate(raw)
     return Scenario.model_validate(raw)  # no law named: the schema says what is missing

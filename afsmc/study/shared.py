@@ -18,9 +18,9 @@ from typing import Any
 
 from afsmc.paper.claims import LawMetrics
 from afsmc.paper.results import PAPER_RESULTS, STEP_SCENARIOS
-from afsmc.scenario.arm_schema import is_arm_scenario
 from afsmc.scenario.files import apply_overrides, read_yaml
 from afsmc.scenario.shipped import PAPER_STEPS, scenario_path
+from afsmc.scenario.sources import PAPER_ARM, source_of
 from afsmc.sweep.execute import row_error, run_sweep
 from afsmc.sweep.file import Sample
 
@@ -79,7 +79,7 @@ def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str
     own = base.get("controller") if isinstance(base.get("controller"), dict) else None
     if scenario is not None and own is not None and _same_law(str(own.get("type")), law):
         controller = own
-    elif is_arm_scenario(base):
+    elif source_of(base) is not PAPER_ARM:  # no paper gains there
         controller = {"type": law, **{k: v for k, v in (own or {}).items()
                                       if k in _arm_shared_keys()}}
     elif law in PAPER_STEP:
@@ -87,7 +87,7 @@ def law_raw(law: str, scenario: str | None = None, **overrides: Any) -> dict[str
     else:
         controller = {"type": law}
     raw = apply_overrides(dict(base, controller=controller), list(overrides.items()))
-    return _events_within(raw) if is_arm_scenario(raw) else raw
+    return _events_within(raw)
 
 
 def _arm_shared_keys() -> set[str]:
@@ -98,7 +98,7 @@ def _arm_shared_keys() -> set[str]:
 
 
 def _events_within(raw: dict[str, Any]) -> dict[str, Any]:
-    """An arm scenario without the ``plant.events`` that come after its run ends."""
+    """A scenario without the ``plant.events`` that come after its run ends."""
     plant, end = raw.get("plant"), raw.get("duration")
     events = plant.get("events") if isinstance(plant, dict) else None
     if not isinstance(plant, dict) or not isinstance(events, list) or not isinstance(
@@ -115,7 +115,7 @@ def arm_of(scenario: str | None) -> str | None:
     if scenario is None:
         return None
     raw = read_yaml(scenario)
-    if not is_arm_scenario(raw):
+    if source_of(raw) is PAPER_ARM:
         return None
     arm = raw["plant"]["arm"]
     return arm if isinstance(arm, str) else Path(str(arm.get("mjcf", "arm"))).stem

@@ -35,7 +35,6 @@ def arm_base(arm: str) -> str:
     scenario file (or a shipped scenario's name) of an arm from an MJCF; a ``UserError`` naming
     ``--arm`` otherwise."""
     from afsmc.arm.chain import SHIPPED_ARMS
-    from afsmc.scenario.arm_schema import is_arm_scenario
     from afsmc.scenario.files import read_yaml, refuse_other_kind
     from afsmc.scenario.shipped import ARM_SCENARIOS, resolve, scenario_path
 
@@ -53,7 +52,7 @@ def arm_base(arm: str) -> str:
     except UserError as exc:
         raise UserError(f"--arm {exc}") from None
     refuse_other_kind(raw, source=f"--arm {arm}", expected="scenario")
-    if not is_arm_scenario(raw):
+    if arm_of(str(path)) is None:
         raise UserError(f"--arm {arm}: not a scenario of an arm from an MJCF (no plant.arm): "
                         "give the paper arm's scenarios as --scenario")
     return str(path)
@@ -64,12 +63,10 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None,
     """The laws as ``controller.type`` resolves them, every law's base scenario validated and
     preflighted; a ``UserError`` naming ``--laws`` or ``label`` (default ``--scenario FILE``;
     ``--arm NAME`` when ``scenario`` is its file) otherwise (nothing run). On an arm from an
-    MJCF a law must be one the arm schema takes (``arm_schema.validate_arm_scenario``)."""
+    MJCF a law runs with its Spec's defaults (no paper gains there)."""
     from afsmc.control.registry import ALIASES, UnknownLaw, resolve_law
-    from afsmc.scenario.arm_build import arm_preflight, build_arm
-    from afsmc.scenario.arm_schema import ArmScenario
+    from afsmc.scenario.build import build
     from afsmc.scenario.files import read_yaml, refuse_other_kind, scenario_from_dict
-    from afsmc.scenario.preflight import preflight
 
     if not laws:
         raise UserError("--laws: name at least one law")
@@ -84,7 +81,6 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None,
             raise UserError(f"{label}: the scenario is not a mapping")
     arm = arm_of(scenario)
     names = tuple(dict.fromkeys(ALIASES.get(law, law) for law in laws))
-    reached = False  # the path of an arm, the same for every law, checked once
     for law in names:
         try:  # on an arm from an MJCF its schema says which laws run there
             if arm is None:
@@ -93,14 +89,7 @@ def check_inputs(laws: tuple[str, ...], scenario: str | None,
             raise UserError(f"--laws {law}: {exc}") from None
         source = (label if scenario and label else "--laws") + f" ({law})"
         try:
-            scn = scenario_from_dict(law_raw(law, scenario), source=source, imports=True)
-            if not isinstance(scn, ArmScenario):
-                preflight(scn)
-            elif reached:
-                build_arm(scn)
-            else:
-                arm_preflight(scn)
-                reached = True
+            build(scenario_from_dict(law_raw(law, scenario), source=source, imports=True))
         except UserError as exc:
             raise UserError(str(exc) if str(exc).startswith(source) else f"{source}: {exc}"
                             ) from None

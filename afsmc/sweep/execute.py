@@ -45,10 +45,10 @@ def metric_columns(samples: list[Sample]) -> tuple[str, ...]:
     import json
 
     from afsmc.arm.chain import arm_source, load_arm
-    from afsmc.scenario.arm_schema import is_arm_scenario
+    from afsmc.scenario.sources import MJCF_ARM, source_of
 
     arms = {json.dumps(s.scenario["plant"]["arm"], sort_keys=True): s.scenario["plant"]["arm"]
-            for s in samples if is_arm_scenario(s.scenario)}
+            for s in samples if source_of(s.scenario) is MJCF_ARM}
     extra: dict[str, None] = {}
     for arm in arms.values():
         try:
