@@ -17,9 +17,8 @@ from afsmc import log as mcaplog
 from afsmc.arm.chain import ArmError, ArmSource, load_arm
 from afsmc.check.pinocchio_model import PinocchioArm
 from afsmc.cli import main
-from afsmc.errors import UserError
 from afsmc.scenario.shipped import scenario_path
-from afsmc.view.arm_figure import arm_figure, chain_points
+from afsmc.view.run_figure import chain_points, run_figure
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -27,7 +26,7 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def _short_log(tmp_path, relative: str, duration: float, **plant) -> Path:
     raw = yaml.safe_load(scenario_path(relative).read_text())
     raw["duration"] = duration
-    raw["plant"].update(plant)
+    raw.setdefault("plant", {}).update(plant)
     path, out = tmp_path / "arm.yaml", tmp_path / "arm.mcap"
     path.write_text(yaml.safe_dump(raw))
     assert main(["run", str(path), "--out", str(out), "--quiet"]) == 0
@@ -53,16 +52,24 @@ def test_the_figure_draws_the_arm_where_the_log_says_its_tool_was(ur5e_log):
 
 
 def test_the_figure_of_a_spatial_arm_is_a_small_png(ur5e_log, tmp_path):
-    out = arm_figure(ur5e_log, tmp_path / "arm.png")
+    out = run_figure(ur5e_log, tmp_path / "arm.png")
     with Image.open(out) as png:
         assert png.format == "PNG" and png.size[0] > png.size[1] > 300
     assert out.stat().st_size < 200_000
 
 
-def test_the_figure_refuses_a_planar_arms_log(tmp_path):
-    log = _short_log(tmp_path, "arms/three_link_circle.yaml", 0.05)
-    with pytest.raises(UserError, match="not a spatial arm"):
-        arm_figure(log, tmp_path / "arm.png")
+@pytest.mark.parametrize("scenario", ["arms/three_link_circle.yaml",
+                                      "paper/step3_2_afsmc80.yaml"])
+def test_the_figure_draws_a_planar_arm_in_its_plane(tmp_path, scenario):
+    log = _short_log(tmp_path, scenario, 0.05)
+    data = mcaplog.read(log)
+    r = data.result
+    tool = "tool"
+    points = chain_points(data.model_xml, tuple(r.info["joints"]), tool, r.q[:1])
+    axes = list(r.info["task_axes"])
+    np.testing.assert_allclose(points[0, -1, axes], r.x[0], atol=1e-12)  # the plane's axes
+    with Image.open(run_figure(log, tmp_path / "arm.png")) as png:
+        assert png.format == "PNG"
 
 
 # A Menagerie-style arm: servos from default classes (<position> with a forcerange, an affine

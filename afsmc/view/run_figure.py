@@ -1,13 +1,13 @@
-"""One figure of a spatial arm's run, from its log: what a control researcher looks at first.
+"""One figure of a run of any arm, from its log: what a control researcher looks at first.
 
-    python -m afsmc.view.arm_figure logs/puma_circle.mcap docs/arm_puma.png
+    python -m afsmc.view.run_figure logs/puma_circle.mcap docs/arm_puma.png
 
-Left, in 3-D: the arm (the origins of its driven bodies from the base to the tool, from MuJoCo
-on the log's own model.xml) at a few instants, the desired tool path and the measured one.
-Right, against time: the tracking error |e| on a log scale (the whole run: transient,
-convergence, grasps and releases), its components e_x, e_y, e_z over the metrics' window (the
-second half of the run, where ``afsmc run`` reports max |e|), and the applied joint torques.
-Grasps and releases are marked on every time axis.
+Left, in 3-D (a planar arm in its plane): the arm (the origins of its driven bodies from the
+base to the tool, from MuJoCo on the log's own model.xml) at a few instants, the desired tool
+path and the measured one. Right, against time: the tracking error |e| on a log scale (the
+whole run: transient, convergence, grasps and releases), its components over the metrics'
+window (the second half of the run, where ``afsmc run`` reports max |e|), and the applied
+joint torques. Grasps and releases are marked on every time axis.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from PIL import Image
 from afsmc.arm.chain import SHIPPED_ARMS
 from afsmc.errors import UserError
 
-__all__ = ["arm_figure", "main"]
+__all__ = ["chain_points", "main", "run_figure"]
 
 POSES = 4  # arm poses drawn, evenly over the run (t = 0, T/4, T/2, 3T/4)
 MAX_POINTS = 1500  # samples per drawn curve (the log holds every control step)
@@ -65,8 +65,8 @@ def _events(ax, events) -> None:
             ax.axvline(ev.t, color="purple" if ev.kind == "grasp" else "0.5", lw=0.8, ls=":")
 
 
-def arm_figure(log: Path | str, out: Path | str, *, dpi: int = 85) -> Path:
-    """Draw the spatial arm's log at ``log`` into the PNG ``out``."""
+def run_figure(log: Path | str, out: Path | str, *, dpi: int = 85) -> Path:
+    """Draw the log at ``log`` into the PNG ``out``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -77,12 +77,20 @@ def arm_figure(log: Path | str, out: Path | str, *, dpi: int = 85) -> Path:
 
     data = mcaplog.read(log)
     r = data.result
-    if r.x.shape[1] != 3 or not data.model_xml or "joints" not in r.info:
-        raise UserError(f"{log}: not a spatial arm's log (3 task axes and an attached model); "
-                        "a planar arm: afsmc animate")
+    if not data.model_xml or "joints" not in r.info:
+        raise UserError(f"{log}: the log has no attached model (model.xml) or no joint names")
     raw = yaml.safe_load(data.scenario_yaml or "{}") or {}
     every = max(1, r.steps // MAX_POINTS)
-    t, x, xdes, e = r.t[::every], r.x[::every], r.x_des[::every], r.e[::every]
+    axes_of_task = [int(a) for a in r.info.get("task_axes", range(r.x.shape[1]))]
+    names = ["xyz"[a] for a in axes_of_task]
+
+    def world(v: np.ndarray) -> np.ndarray:  # task-space points (k, m) in the world (k, 3)
+        out = np.zeros((len(v), 3))
+        out[:, axes_of_task] = v
+        return out
+
+    t, e = r.t[::every], r.e[::every]
+    x, xdes = world(r.x[::every]), world(r.x_des[::every])
     joints: tuple[str, ...] = tuple(r.info["joints"])  # type: ignore[arg-type]
     rows = (np.arange(POSES) * (r.steps - 1) / POSES).round().astype(int)
     poses = chain_points(data.model_xml, joints, _tool_name(raw), r.q[rows])
@@ -115,7 +123,7 @@ def arm_figure(log: Path | str, out: Path | str, *, dpi: int = 85) -> Path:
     axes[0].set_ylabel("|e| (mm)")
     axes[0].set_title(f"tracking error; shaded: the metrics' window, max |e| = "
                       f"{norm[late].max():.3g} mm", fontsize=9)
-    for j, name in enumerate("xyz"):
+    for j, name in enumerate(names):
         axes[1].plot(t[late], e[late, j] * 1e3, lw=0.9, label=f"e_{name}")
     axes[1].set_ylabel("e (mm)")
     axes[1].set_title(f"error components, t >= {half:g} s", fontsize=9)
@@ -152,10 +160,10 @@ def arm_figure(log: Path | str, out: Path | str, *, dpi: int = 85) -> Path:
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 2:
-        print("usage: python -m afsmc.view.arm_figure LOG.mcap OUT.png", file=sys.stderr)
+        print("usage: python -m afsmc.view.run_figure LOG.mcap OUT.png", file=sys.stderr)
         return 2
     try:
-        print(arm_figure(args[0], args[1]))
+        print(run_figure(args[0], args[1]))
     except UserError as exc:
         print(exc, file=sys.stderr)
         return 2
