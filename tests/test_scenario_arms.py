@@ -91,3 +91,12 @@ def test_sensor_noise_is_one_draw_of_the_seed_on_every_arm():
         assert tuple(a.shape[1] for a in noise) == widths
         assert not noise[1].any() and not noise[2].any()  # their sigma is 0
         assert abs(noise[0].std() - 1.0) < 0.5
+
+
+def test_the_report_calls_the_paper_plant_eq_1_whichever_way_a_default_is_written():
+    from afsmc.paper.settings import _plant_effects
+
+    for changes in ({}, {"plant.joint_damping": [0.0, 0.0], "plant.links": "point"}):
+        assert _plant_effects(shipped("paper/step1_smc.yaml", **changes)).startswith("none")
+    rod = shipped("paper/step1_smc.yaml", **{"plant.links": "rod"})
+    assert _plant_effects(rod) == "links = rod"

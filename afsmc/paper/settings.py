@@ -10,6 +10,8 @@ import math
 import re
 from collections.abc import Mapping
 
+import numpy as np
+
 from afsmc import metrics
 from afsmc.arm.params import ArmParams
 from afsmc.control.fuzzy import RuleBase
@@ -181,11 +183,22 @@ PLANT_EFFECTS = ("joint_damping", "joint_friction", "armature", "links", "contro
 
 def _plant_effects(scn: Scenario) -> str:
     """The plant's settings beyond eq. (1) that differ from the schema's defaults."""
+    from afsmc.scenario.sources import PAPER_ARM
+
     plant = scn.plant
-    defaults = type(plant).model_fields
+    defaults = {**{k: f.default for k, f in type(plant).model_fields.items()},
+                **PAPER_ARM.with_defaults({})["plant"]}
     changed = [f"{k} = {vec(getattr(plant, k))}" for k in PLANT_EFFECTS
-               if k in defaults and getattr(plant, k) != defaults[k].default]
+               if k in defaults and not _same(getattr(plant, k), defaults[k])]
     return "none (the plant is eq. (1))" if not changed else "; ".join(changed)
+
+
+def _same(value, default) -> bool:
+    """A setting equal to its default, one number for every joint read as that number on each."""
+    if isinstance(value, str) or isinstance(default, str) or value is None or default is None:
+        return value == default
+    a, b = np.broadcast_arrays(np.asarray(value, dtype=float), np.asarray(default, dtype=float))
+    return bool(np.array_equal(a, b))
 
 
 def _feedback(scn: Scenario) -> str:
