@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from afsmc.arm.params import TABLE1_TRUE, Payload
-from afsmc.sim.trajectories import Circle, FigureEight, Hold, MinimumJerk, PathError, check_path
+from afsmc.sim.paths import HoldPoint as Hold
+from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, PathError, check_path
 
 PATHS = [
     Circle((1.0, 0.5), 0.3, 6.0, 0.4),

@@ -20,7 +20,6 @@ from afsmc.arm.params import ArmParams, Payload
 __all__ = [
     "Circle",
     "FigureEight",
-    "Hold",
     "MinimumJerk",
     "PathError",
     "Trajectory",
@@ -103,18 +102,6 @@ class MinimumJerk(Trajectory):
         d = np.asarray(self.goal, dtype=float) - np.asarray(self.start, dtype=float)
         x = np.asarray(self.start, dtype=float) + p[:, None] * d
         return x, dp[:, None] * d, ddp[:, None] * d
-
-
-@dataclass(frozen=True)
-class Hold(Trajectory):
-    """Hold one point."""
-
-    point: tuple[float, float]
-
-    def sample(self, t):
-        n = len(np.asarray(t))
-        x = np.tile(np.asarray(self.point, dtype=float), (n, 1))
-        return x, np.zeros((n, 2)), np.zeros((n, 2))
 
 
 def check_path(
