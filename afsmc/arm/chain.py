@@ -110,7 +110,9 @@ class Chain:
 
     @classmethod
     def of(cls, model: mujoco.MjModel, tool: str, joints: tuple[str, ...] | None = None,
-           *, where: str = "model") -> Chain:
+           *, where: str = "model", data: mujoco.MjData | None = None) -> Chain:
+        """The driven chain of ``model`` to ``tool``; ``data``: a data of the model to run
+        its kinematics at q0 in (an ``MjData`` costs more to allocate than the rest)."""
         _refuse(model, where)
         site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool)
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, tool)
@@ -147,7 +149,7 @@ class Chain:
                    dof=np.array([model.jnt_dofadr[j] for j in ids]),
                    actuator=np.array([a for a, _ in motors]),
                    gear=np.array([g for _, g in motors]), tool=tool, tool_kind=kind,
-                   tool_id=tool_id, tool_body=tool_body, axes=_task_axes(model, ids))
+                   tool_id=tool_id, tool_body=tool_body, axes=_task_axes(model, ids, data))
 
     # ------------------------------------------------------------------ kinematics
     def tool_position(self, data: mujoco.MjData) -> np.ndarray:
@@ -229,10 +231,14 @@ def _motors(model: mujoco.MjModel, joints: list[int], where: str) -> list[tuple[
     return [found[j] for j in joints]
 
 
-def _task_axes(model: mujoco.MjModel, joints: list[int]) -> tuple[int, ...]:
+def _task_axes(model: mujoco.MjModel, joints: list[int],
+               data: mujoco.MjData | None = None) -> tuple[int, ...]:
     """(0, 2) etc. for a planar arm (every joint a hinge about one world axis e_k, at q0),
     else (0, 1, 2)."""
-    data = mujoco.MjData(model)
+    if data is None:
+        data = mujoco.MjData(model)
+    else:
+        data.qpos[:] = model.qpos0
     mujoco.mj_kinematics(model, data)
     axes = []
     for j in joints:

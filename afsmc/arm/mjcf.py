@@ -39,6 +39,7 @@ MODEL_FILE = "two_link_elbow.xml"
 POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo still accepts as a body inertia
 
 
+@functools.cache
 def models_dir() -> Path:
     """The shipped MJCF models (``models/`` in the source tree, the package ``afsmc._models``).
 
@@ -68,7 +69,7 @@ def build_spec(
     ``effects``: joint ``damping``, ``frictionloss`` and ``armature`` per hinge, and rod links
     (centre of mass at L/2, inertia m L^2 / 12 about the axes across the rod) instead of the
     file's point masses. None: the file's arm (paper Table 1 structure)."""
-    spec = mujoco.MjSpec.from_file(str(path or model_path()))
+    spec = _parsed(str(path or model_path())).copy()
     L1, L2 = true_params.L1, true_params.L2
     spec.option.gravity = [0.0, 0.0, -true_params.g]
     if timestep is not None:
@@ -288,6 +289,12 @@ def batch_model(arms: Sequence[tuple[ArmParams, Payload | None]], timestep: floa
 
 
 @functools.lru_cache(maxsize=4)
+@functools.cache
+def _parsed(path: str) -> mujoco.MjSpec:
+    """The MJCF file parsed once per process (``build_spec`` edits a copy)."""
+    return mujoco.MjSpec.from_file(path)
+
+
 def _template(B: int, timestep: float, g: float) -> mujoco.MjModel:
     from afsmc.arm.params import TABLE1_TRUE
 

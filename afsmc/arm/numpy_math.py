@@ -89,21 +89,20 @@ def tmv(A, x, out):
 
 @nb.njit(cache=True, inline="always")
 def pairwise_sum(a, n):
-    """numpy's add.reduce of a[0:n] (pairwise: sequential below 8 terms, 8 lanes up to 128)."""
+    """numpy's add.reduce of a[0:n] (pairwise: sequential below 8 terms, 8 lanes up to 128;
+    the lanes are scalars: an array here would be allocated at every call)."""
     if n < 8:
         res = 0.0
         for i in range(n):
             res += a[i]
         return res
-    r = np.empty(8)
-    for j in range(8):
-        r[j] = a[j]
+    r0, r1, r2, r3, r4, r5, r6, r7 = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]
     i = 8
     while i < n - (n % 8):
-        for j in range(8):
-            r[j] += a[i + j]
+        r0, r1, r2, r3 = r0 + a[i], r1 + a[i + 1], r2 + a[i + 2], r3 + a[i + 3]
+        r4, r5, r6, r7 = r4 + a[i + 4], r5 + a[i + 5], r6 + a[i + 6], r7 + a[i + 7]
         i += 8
-    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
     while i < n:
         res += a[i]
         i += 1
@@ -121,29 +120,31 @@ def sign(v):
 
 
 @nb.njit(cache=True, inline="always")
-def basis(s, cen, wid, m, psi):
-    """Eq. (60) on one axis, as fuzzy.normalized_basis: psi[0:m] = mu / sum mu."""
+def basis(s, cen, co, wid, wo, m, psi, row, tmp):
+    """Eq. (60) on one axis, as fuzzy.normalized_basis: psi[row, 0:m] = mu / sum mu, the
+    centres and widths at cen[co:co + m], wid[wo:wo + m] (offsets and indices, not views:
+    a view costs a reference count); ``tmp`` (>= m) scratch."""
     for j in range(m):
-        z = (s - cen[j]) / wid[j]
-        psi[j] = math.exp(-z * z)
-    tot = pairwise_sum(psi, m)
+        z = (s - cen[co + j]) / wid[wo + j]
+        tmp[j] = math.exp(-z * z)
+    tot = pairwise_sum(tmp, m)
     if tot > 1e-300:
         for j in range(m):
-            psi[j] = psi[j] / tot
+            psi[row, j] = tmp[j] / tot
     else:  # every Gaussian underflowed: the nearest rule takes the whole weight
         best, jb = np.inf, 0
         for j in range(m):
-            dj = abs(s - cen[j])
+            dj = abs(s - cen[co + j])
             if dj < best:
                 best, jb = dj, j
         for j in range(m):
-            psi[j] = 0.0
-        psi[jb] = 1.0
+            psi[row, j] = 0.0
+        psi[row, jb] = 1.0
 
 
 @nb.njit(cache=True, inline="always")
-def dot(a, b, m, tmp):
-    """numpy's (a * b).sum() over m terms."""
+def dot(a, ao, b, row, m, tmp):
+    """numpy's (a[ao:ao + m] * b[row, :m]).sum(); ``tmp`` (>= m) scratch."""
     for j in range(m):
-        tmp[j] = a[j] * b[j]
+        tmp[j] = a[ao + j] * b[row, j]
     return pairwise_sum(tmp, m)

@@ -44,7 +44,7 @@ def mv2(m00, m01, m10, m11, x0, x1):
     return fma(m00, x0, m01 * x1), fma(m10, x0, m11 * x1)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def task_space_model(par, q1, q2, qd1, qd2):
     """dynamics.task_space_model on floats: (det J, a, b, c, d, Mx11, Mx12, Mx22, H1, H2) with
     J = [[a, b], [c, d]]; det is checked by the caller."""

@@ -131,7 +131,7 @@ def _gain_s(par, o, s, W, j, m):
         W[j, r] = acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def law_step(code, par, st, q, qd, x, xd, ref, J, Mx, Hx, NT, Mv, h, F, tau, s, terms, null,
              lv, psi, rate):
     """One step of law ``code`` (``law.step``): F (m), tau (n), s (m), terms (3, m) and the
@@ -192,9 +192,8 @@ def law_step(code, par, st, q, qd, x, xd, ref, J, Mx, Hx, NT, Mv, h, F, tau, s, 
         _gain_s(par, _at(par, BETA_), s, lv, DM, m)
         oD, oC, oW = _at(par, DELTA_), _at(par, CENTRES_), _at(par, WIDTHS_)
         for a in range(m):
-            basis(s[a], par[oC + a * M:oC + (a + 1) * M], par[oW + a * M:oW + (a + 1) * M], M,
-                  psi[a])
-            rho = dot(st[a * M:(a + 1) * M], psi[a], M, rate)
+            basis(s[a], par, oC + a * M, par, oW + a * M, M, psi, a, rate)
+            rho = dot(st, a * M, psi, a, M, rate)
             if code == AFSMC61_:  # eq. (61): no robust term
                 F[a] = lv[FH, a] - rho - lv[DM, a]
                 terms[0, a], terms[1, a] = rho, lv[DM, a]
@@ -253,9 +252,8 @@ def _shahnazi(par, st, m, M, s, lv, dt, F, terms, psi, rate):
     zeta_min = par[_at(par, ZETA_MIN_)]
     N = m * M
     for a in range(m):
-        basis(s[a], st[N + a * M:N + (a + 1) * M], st[2 * N + a * M:2 * N + (a + 1) * M], M,
-              psi[a])
-        lv[RHO, a] = dot(st[a * M:(a + 1) * M], psi[a], M, rate)
+        basis(s[a], st, N + a * M, st, 2 * N + a * M, M, psi, a, rate)
+        lv[RHO, a] = dot(st, a * M, psi, a, M, rate)
     for a in range(m):
         pi = st[3 * N + a] * s[a] + st[3 * N + m + a] * st[3 * N + 2 * m + a]
         F[a] = lv[FH, a] - lv[DM, a] - lv[RHO, a] - pi

@@ -18,6 +18,7 @@ The nominal models have contacts and constraints disabled: neither enters M, the
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -36,6 +37,14 @@ _NO_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 _NOMINAL_OFF = _NO_CONTACT | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
 #: (model, data, payload, prefix): a member's grasp or release, edited in a compiled model
 PlacePayload = Callable[[mujoco.MjModel, mujoco.MjData, Any, str], None]
+
+
+@functools.cache
+def _placeholder() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """An empty model and its data, compiled once: the nominal model of a member whose law
+    has closed forms (the engine never steps or reads it)."""
+    model = mujoco.MjModel.from_xml_string("<mujoco/>")
+    return model, mujoco.MjData(model)
 
 
 @dataclass
@@ -105,8 +114,7 @@ class MemberModels:
         self.name, self.chain, self.place = name, chain, place
         self.true_model, self.true_data = true_model, true_data
         if nominal_model is None:  # the law's closed forms: a placeholder the engine skips
-            nominal_model = mujoco.MjModel.from_xml_string("<mujoco/>")
-            nominal_data = mujoco.MjData(nominal_model)
+            nominal_model, nominal_data = _placeholder()
             self.closed_form = True
         else:
             nominal_model.opt.disableflags |= _NOMINAL_OFF

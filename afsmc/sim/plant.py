@@ -108,7 +108,7 @@ class MujocoPlant:
             self._model = self.spec.compile()
             self.data = mujoco.MjData(self._model)
             self.ids = ModelIds.of(self._model)
-            self.chain = chain.Chain.of(self._model, "tool", ("q1", "q2"))
+            self.chain = chain.Chain.of(self._model, "tool", ("q1", "q2"), data=self.data)
             self._jacp = np.zeros((3, self._model.nv))
             p, v = self.ids.tip_pos_adr, self.ids.tip_vel_adr
             self._pos = slice(p, p + 3, 2)  # world x, z of the 3-vector sensors (a basic
