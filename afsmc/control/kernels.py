@@ -131,7 +131,7 @@ def _gain_s(par, o, s, W, j, m):
         W[j, r] = acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def law_step(code, par, st, q, qd, x, xd, ref, J, Mx, Hx, NT, Mv, h, F, tau, s, terms, null,
              lv, psi, rate):
     """One step of law ``code`` (``law.step``): F (m), tau (n), s (m), terms (3, m) and the
