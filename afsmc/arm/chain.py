@@ -175,6 +175,28 @@ class Chain:
         mujoco.mj_jacDot(model, data, jacp, None, self.tool_point(data), self.tool_body)
         return jacp[np.ix_(np.array(self.axes), self.dof)]
 
+    # ------------------------------------------------------------------ the tool's frame
+    def tool_rotation(self, data: mujoco.MjData) -> np.ndarray:
+        """The tool frame's orientation R (tool to world), shape (3, 3), after
+        ``mj_kinematics`` (a body tool: the body's frame)."""
+        xmat = data.site_xmat[self.tool_id] if self.tool_kind == "site" else \
+            data.xmat[self.tool_id]
+        return np.array(xmat).reshape(3, 3)
+
+    def rotational_jacobian(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+        """J_r with omega = J_r qd, the tool's world angular velocity, shape (3, n) (1/1),
+        after ``mj_kinematics`` and ``mj_comPos``."""
+        jacr = np.zeros((3, model.nv))
+        mujoco.mj_jac(model, data, None, jacr, self.tool_point(data), self.tool_body)
+        return jacr[:, self.dof]
+
+    def rotational_jacobian_dot(self, model: mujoco.MjModel, data: mujoco.MjData
+                                ) -> np.ndarray:
+        """d/dt of ``rotational_jacobian``, shape (3, n), after ``mj_forward``."""
+        jacr = np.zeros((3, model.nv))
+        mujoco.mj_jacDot(model, data, None, jacr, self.tool_point(data), self.tool_body)
+        return jacr[:, self.dof]
+
 
 def _refuse(model: mujoco.MjModel, where: str) -> None:
     """Refuse what the task-space laws cannot drive: tendons, free or ball joints."""
