@@ -1,0 +1,133 @@
+"""Desired tool orientations R_d(t) with their world angular velocity and acceleration, and a
+pose path: a position path of today with one of them.
+
+Every orientation path maps times t (N,) to (R_d (N, 3, 3), omega_d (N, 3) rad/s, alpha_d
+(N, 3) rad/s^2), world frame (``afsmc.arm.orientation``'s conventions):
+
+- ``FixedOrientation(R)``: held;
+- ``Slerp(R0, R1, move_time, t0)``: the shortest arc from R0 to R1 on a minimum-jerk time law
+  (rest to rest), held at its ends;
+- ``Turn(R0, axis, rate)``: a turn about a world axis at a constant rate (rad/s);
+- ``LookAt(point, position, up)``: the tool's z axis pointed from the desired tool position at
+  a world point, its x axis as close to ``up`` x z as the pointing allows; its rates by
+  central differences of the closed-form frame (step ``LOOK_AT_STEP``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from afsmc.arm import orientation as ori
+from afsmc.sim.trajectories import Trajectory
+
+__all__ = ["FixedOrientation", "LookAt", "OrientationPath", "PosePath", "Slerp", "Turn"]
+
+LOOK_AT_STEP = 1e-4  # s: the central difference of a look-at frame's rates
+
+
+class OrientationPath(ABC):
+    """A desired tool orientation against time."""
+
+    @abstractmethod
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R_d (N, 3, 3), omega_d (N, 3), alpha_d (N, 3)) at the times ``t`` (N,)."""
+
+
+@dataclass(frozen=True)
+class FixedOrientation(OrientationPath):
+    R: np.ndarray
+
+    def sample(self, t):
+        n = len(np.asarray(t))
+        return np.tile(np.asarray(self.R, dtype=float), (n, 1, 1)), np.zeros((n, 3)), \
+            np.zeros((n, 3))
+
+
+@dataclass(frozen=True)
+class Slerp(OrientationPath):
+    R0: np.ndarray
+    R1: np.ndarray
+    move_time: float
+    t0: float = 0.0
+
+    def sample(self, t):
+        t = np.asarray(t, dtype=float)
+        w = ori.log_map(np.asarray(self.R1) @ np.asarray(self.R0).T)  # the whole turn (rad)
+        tau = np.clip((t - self.t0) / self.move_time, 0.0, 1.0)
+        inside = ((t > self.t0) & (t < self.t0 + self.move_time)).astype(float)
+        p = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+        dp = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / self.move_time * inside
+        ddp = (60 * tau - 180 * tau**2 + 120 * tau**3) / self.move_time**2 * inside
+        R = np.array([ori.exp_map(pk * w) @ np.asarray(self.R0, dtype=float) for pk in p])
+        return R, dp[:, None] * w, ddp[:, None] * w
+
+
+@dataclass(frozen=True)
+class Turn(OrientationPath):
+    R0: np.ndarray
+    axis: tuple[float, float, float]
+    rate: float  # rad/s
+
+    def sample(self, t):
+        t = np.asarray(t, dtype=float)
+        a = np.asarray(self.axis, dtype=float)
+        a = a / np.linalg.norm(a)
+        R = np.array([ori.exp_map(self.rate * tk * a) @ np.asarray(self.R0, dtype=float)
+                      for tk in t])
+        return R, np.tile(self.rate * a, (len(t), 1)), np.zeros((len(t), 3))
+
+
+def look_at_frame(position: np.ndarray, point: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The frame whose z axis points from ``position`` at ``point``, x along up x z."""
+    z = np.asarray(point, dtype=float) - np.asarray(position, dtype=float)
+    z = z / np.linalg.norm(z)
+    x = np.cross(up, z)
+    if np.linalg.norm(x) < 1e-9:  # up along the line of sight: any x across it
+        x = np.cross([1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0], z)
+    x = x / np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+@dataclass(frozen=True)
+class LookAt(OrientationPath):
+    point: tuple[float, float, float]
+    position: Trajectory  # the tool's desired position path
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+    def _frames(self, t: np.ndarray) -> np.ndarray:
+        x = self.position.sample(t)[0]
+        return np.array([look_at_frame(xk, self.point, np.asarray(self.up)) for xk in x])
+
+    def sample(self, t):
+        t = np.asarray(t, dtype=float)
+        h = LOOK_AT_STEP
+        R, ahead, back = self._frames(t), self._frames(t + h), self._frames(t - h)
+        omega = np.array([ori.log_map(a @ b.T) / (2 * h) for a, b in zip(ahead, back,
+                                                                           strict=True)])
+        w_ahead = np.array([ori.log_map(a @ r.T) / h for a, r in zip(ahead, R, strict=True)])
+        w_back = np.array([ori.log_map(r @ b.T) / h for r, b in zip(R, back, strict=True)])
+        return R, omega, (w_ahead - w_back) / h
+
+
+@dataclass(frozen=True)
+class PosePath:
+    """A pose path: ``position`` (a position path of m = 3) and ``orientation``."""
+
+    position: Trajectory
+    orientation: OrientationPath
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(x_d, xd_d, xdd_d) of the position (N, 3) each, then (R_d, omega_d, alpha_d)."""
+        return (*self.position.sample(t), *self.orientation.sample(t))
+
+    def at(self, t: float) -> tuple[np.ndarray, ...]:
+        return tuple(a[0] for a in self.sample(np.array([t], dtype=float)))
+
+
+def turn_angle(R0: np.ndarray, R1: np.ndarray) -> float:
+    """The angle (rad) of the shortest turn from R0 to R1."""
+    return float(np.linalg.norm(ori.log_map(np.asarray(R1) @ np.asarray(R0).T)))
+
