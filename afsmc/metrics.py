@@ -87,6 +87,10 @@ def after(t: np.ndarray, t_transient: float | None = None) -> np.ndarray:
     return t >= t_transient
 
 
+#: the task axes' names: a point's x, y (z), then a pose's orientation error rx, ry, rz
+POSE_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
 def summary(
     t: np.ndarray, e: np.ndarray, tau: np.ndarray, dt: float, t_transient: float | None = None,
     *, every: int = 1,
@@ -96,7 +100,9 @@ def summary(
     their spacing). Per task axis x, y (z): max |e| and RMS e after the transient, max |e| over
     the run; per joint j: max |tau_j| over the run and after the transient, chattering, the
     high-frequency power fraction and the effort (the last two of joints 1-2); ``rms_e`` and
-    ``max_e``, the RMS and the largest of the Euclidean |e| after the transient."""
+    ``max_e``, the RMS and the largest of the Euclidean |e| after the transient. A pose task
+    (m = 6): the axes rx, ry, rz too (rad), ``rms_e`` and ``max_e`` of the tool point alone,
+    ``max_e_o`` the largest orientation error |e_o| (rad) after the transient."""
     late = after(t, t_transient)
     me, re, me_all = max_abs(e[late]), rms(e[late]), max_abs(e)
     mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
@@ -124,8 +130,15 @@ def summary(
         "effort_2": float(eff[1]),
         "t_transient": float(t[late][0]) if late.any() else float("nan"),
     }
-    for i in range(2, e.shape[1]):  # the third task axis
-        row["max_abs_e_z"], row["rms_e_z"] = float(me[i]), float(re[i])
+    for i in range(2, e.shape[1]):  # the third task axis; a pose's orientation error (rad)
+        name = POSE_AXES[i]
+        row[f"max_abs_e_{name}"], row[f"rms_e_{name}"] = float(me[i]), float(re[i])
+    if e.shape[1] == len(POSE_AXES):  # the Euclidean errors of the position and orientation
+        point, turn = e[late][:, :3], e[late][:, 3:]
+        row["rms_e"] = float(np.sqrt(np.mean(np.sum(point**2, axis=1)))) if late.any() else \
+            np.nan
+        row["max_e_o"] = float(np.linalg.norm(turn, axis=1).max()) if late.any() else np.nan
+        e = e[:, :3]
     for j in range(2, tau.shape[1]):  # every joint beyond the second
         row[f"max_abs_tau_{j + 1}"] = float(mt[j])
         row[f"max_abs_tau_{j + 1}_late"] = float(mt_late[j])

@@ -48,7 +48,9 @@ def test_a_turn_turns_about_its_axis_at_its_rate():
 
 def test_look_at_points_the_tool_z_axis_at_the_point_all_along_the_path():
     path = PosePath(CIRCLE, PATHS["look_at"])
-    x, _, _, R, _, _ = path.sample(np.linspace(0.0, 4.0, 9))
-    for xk, Rk in zip(x, R, strict=True):
+    t = np.linspace(0.0, 4.0, 9)
+    x, R = path.sample(t)[0], path.frames(t)
+    assert x.shape == (9, 6) and not x[:, 3:].any()  # the orientation part: relative to R_d
+    for xk, Rk in zip(x[:, :3], R, strict=True):
         sight = np.array([0.5, 0.0, 0.0]) - xk
         np.testing.assert_allclose(Rk[:, 2], sight / np.linalg.norm(sight), atol=1e-12)

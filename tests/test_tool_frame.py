@@ -81,7 +81,5 @@ def test_pinocchio_places_the_tool_frame_where_mujoco_does(name):
                                              pin.ReferenceFrame.LOCAL_WORLD_ALIGNED), (6, pm.nv))
         np.testing.assert_allclose(J6[3:], chain.rotational_jacobian(model, data), atol=1e-12)
         offsets.append(placement.rotation.T @ chain.tool_rotation(data))
-    # the two frames may differ by a rotation fixed in the tool (each model's frame convention),
-    # never by one that changes with the pose
-    for offset in offsets[1:]:
-        np.testing.assert_allclose(offset, offsets[0], atol=1e-12)
+    for offset in offsets:  # Pinocchio's frame is the MJCF's tool site, orientation and all
+        np.testing.assert_allclose(offset, np.eye(3), atol=1e-12)

@@ -33,7 +33,9 @@ from afsmc.arm import kinematics as kin
 from afsmc.arm.chain import Chain
 from afsmc.arm.params import ArmParams, Payload
 
-__all__ = ["ModelSource", "NominalArm", "TaskModel", "TwoLinkNominal"]
+__all__ = ["TASKS", "ModelSource", "NominalArm", "TaskModel", "TwoLinkNominal"]
+
+TASKS = ("position", "pose")
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,16 +94,25 @@ class NominalArm:
     """MuJoCo on the controller's (nominal) model of an arm."""
 
     def __init__(self, model: mujoco.MjModel, chain: Chain, *, rcond: float = 1e-2,
-                 spec: mujoco.MjSpec | None = None) -> None:
-        """``spec``: the MJCF the model was compiled from (a batch attaches copies of it)."""
+                 spec: mujoco.MjSpec | None = None, task: str = "position") -> None:
+        """``spec``: the MJCF the model was compiled from (a batch attaches copies of it).
+        ``task``: "position" (the tool point on the chain's task axes, m of them) or "pose"
+        (the tool point in 3-D and the tool's orientation: m = 6, the rows of J the tool
+        point's linear then its angular velocity, omega = J_r qd)."""
         if not 0 < rcond < 1:
             raise ValueError("regularisation.rcond: must be in (0, 1)")
+        if task not in TASKS:
+            raise ValueError(f"task: must be one of {', '.join(TASKS)}")
+        if task == "pose" and (chain.axes != (0, 1, 2) or chain.n < 6):
+            raise ValueError(f"task: a pose needs a spatial arm of 6 joints or more (this one "
+                             f"has {chain.n}, task axes {chain.axes})")
         self.model = model
         self.spec = spec
         self.chain = chain
+        self.task = task
         self.data = mujoco.MjData(model)
         self.rcond = float(rcond)
-        self.m, self.n = chain.m, chain.n
+        self.m, self.n = (6 if task == "pose" else chain.m), chain.n
         self._M = np.zeros((model.nv, model.nv))
 
     def set_payload(self, payload: Any) -> None:
@@ -117,6 +128,14 @@ class NominalArm:
         mujoco.mj_forward(m, d)
         return ch.tool_position(d), ch.jacobian(m, d) @ np.asarray(qd, dtype=float)
 
+    def tool_frame(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The tool's orientation R and world angular velocity J_r_hat qd by the nominal
+        kinematics (a pose task's nominal_fk)."""
+        m, d, ch = self.model, self.data, self.chain
+        d.qpos[ch.qpos], d.qvel[ch.dof] = q, qd
+        mujoco.mj_forward(m, d)
+        return ch.tool_rotation(d), ch.rotational_jacobian(m, d) @ np.asarray(qd, dtype=float)
+
     def at(self, q: np.ndarray, qd: np.ndarray) -> TaskModel:
         m, d, ch = self.model, self.data, self.chain
         d.qpos[ch.qpos], d.qvel[ch.dof] = q, qd
@@ -125,15 +144,29 @@ class NominalArm:
         dof = ch.dof
         M = self._M[np.ix_(dof, dof)].copy()
         h = d.qfrc_bias[dof].copy()
-        J = ch.jacobian(m, d)
-        Jdot = ch.jacobian_dot(m, d)
+        J, Jdot = ch.jacobian(m, d), ch.jacobian_dot(m, d)
+        if self.task == "pose":
+            J = np.vstack([J, ch.rotational_jacobian(m, d)])
+            Jdot = np.vstack([Jdot, ch.rotational_jacobian_dot(m, d)])
         Minv_JT = np.linalg.solve(M, J.T)
         Mx_inv = J @ Minv_JT
-        sv = np.linalg.svd(Mx_inv, compute_uv=False)
-        regularised = bool(sv[-1] < self.rcond * sv[0])
-        M_x = np.linalg.pinv(Mx_inv, rcond=self.rcond) if regularised else np.linalg.inv(Mx_inv)
+        if self.task == "pose":  # metres and radians: judge the conditioning without units
+            d = np.sqrt(np.diag(Mx_inv))
+            M_x, regularised = self._inverse(Mx_inv / np.outer(d, d))
+            M_x = M_x / np.outer(d, d)
+        else:
+            M_x, regularised = self._inverse(Mx_inv)
         H_x = M_x @ (J @ np.linalg.solve(M, h) - Jdot @ np.asarray(qd, dtype=float))
         Jbar = Minv_JT @ M_x
         N_T = np.eye(len(dof)) - J.T @ Jbar.T
-        sigma = float(np.linalg.svd(J, compute_uv=False)[-1])
+        sigma = float(np.linalg.svd(J[:3] if self.task == "pose" else J,
+                                    compute_uv=False)[-1])
         return TaskModel(J, M_x, H_x, M, h, Jbar, N_T, sigma, regularised)
+
+    def _inverse(self, A: np.ndarray) -> tuple[np.ndarray, bool]:
+        """A^-1, or its pseudo-inverse dropping the singular values below rcond x the largest
+        (and whether it did)."""
+        sv = np.linalg.svd(A, compute_uv=False)
+        regularised = bool(sv[-1] < self.rcond * sv[0])
+        return (np.linalg.pinv(A, rcond=self.rcond) if regularised else np.linalg.inv(A),
+                regularised)

@@ -42,7 +42,8 @@ from afsmc.sim.plant import rk4_step
 __all__ = ["ARM_TOLERANCES", "paper_arm_pinocchio", "validate_arm_log"]
 
 ARM_TOLERANCES = {"model": PINOCCHIO_TOLERANCE, "forward_dynamics": PINOCCHIO_TOLERANCE,
-                  "tip_sensor": 1e-12, "tau_ext": 1e-9, "replay_q": 1e-12, "replay_qd": 1e-9,
+                  "tip_sensor": 1e-12, "tau_ext": 1e-9, "orientation": 1e-10, "replay_q": 1e-12,
+                  "replay_qd": 1e-9,
                   "trajectory_t": 1e-9, "trajectory_q": 1e-8, "trajectory_tip": 1e-8,
                   "trajectory_tau": 1e-5}
 MODEL_STATES = 400
@@ -101,8 +102,14 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
     held = _held(scn, r.t)
     _, chain0, _ = models.of(held[0])
     axes = list(chain0.axes)
+    pose = scn.task == "pose"  # the logged x: the tool point, then the orientation error
+    if pose:
+        from afsmc.arm.orientation import orientation_error
+        from afsmc.scenario.build import make_trajectory
+
+        frames = make_trajectory(scn.trajectory, 6).frames(r.t)  # type: ignore[attr-defined]
     rows = np.unique(np.linspace(0, r.steps - 1, min(MODEL_STATES, r.steps)).astype(int))
-    res = {k: np.zeros(r.steps) for k in ("model", "fd", "tip", "tau_ext")}
+    res = {k: np.zeros(r.steps) for k in ("model", "fd", "tip", "tau_ext", "orientation")}
     for k in range(r.steps):
         model, chain, pa = models.of(held[k])
         pm, pd = pa.pin_model, pa.pin_model.createData()
@@ -110,11 +117,14 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         pin.forwardKinematics(pm, pd, q)
         pin.updateFramePlacements(pm, pd)
         x = pd.oMf[pa.tool_frame].translation[axes]
-        res["tip"][k] = np.abs(x - r.x[k]).max()
+        res["tip"][k] = np.abs(x - r.x[k][:len(axes)]).max()
+        if pose:  # the logged orientation error, recomputed from Pinocchio's tool frame
+            e_o = orientation_error(pd.oMf[pa.tool_frame].rotation, frames[k])
+            res["orientation"][k] = np.abs(e_o - r.x[k][3:]).max()
         pin.computeJointJacobians(pm, pd, q)
         J = np.reshape(pin.getFrameJacobian(pm, pd, pa.tool_frame,
                                             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
-                       (6, pm.nv))[axes]
+                       (6, pm.nv))[[*axes, 3, 4, 5] if pose else axes]
         res["tau_ext"][k] = np.abs(J.T @ r.F_ext[k] - r.tau_ext[k]).max()
         if k in rows:
             res["model"][k], res["fd"][k] = _model_at(model, chain, pa, q, v, r.tau[k],
@@ -127,6 +137,9 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         _check("tip_sensor", "log", res["tip"], "logged tool point against Pinocchio's x(q) (m)"),
         _check("tau_ext", "log", res["tau_ext"], "logged tau_ext against J_pin^T F_ext (N m)"),
     ]
+    if pose:
+        checks.append(_check("orientation", "log", res["orientation"], "logged orientation "
+                             "error against log(R_pin R_d^T) of Pinocchio's tool frame (rad)"))
     checks += _replay(r, models, held, every)
     if not trajectory:
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")

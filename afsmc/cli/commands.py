@@ -109,8 +109,8 @@ def _install_sigterm() -> None:
 
 
 def _axes(m: dict[str, float]) -> list[str]:
-    """The task axes a metrics row has (x, y, and z on a spatial arm)."""
-    return [a for a in ("x", "y", "z") if f"max_abs_e_{a}" in m]
+    """The task axes a metrics row has (x, y, z on a spatial arm, rx, ry, rz on a pose)."""
+    return [a for a in ("x", "y", "z", "rx", "ry", "rz") if f"max_abs_e_{a}" in m]
 
 
 def _joints(m: dict[str, float]) -> list[int]:
@@ -145,17 +145,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"{r.dt * 1e3:g} ms, status {r.status}" + (f" ({r.message})" if r.message else ""))
         if m:
             axes, joints = _axes(m), _joints(m)
+            unit = "m; rad for rx, ry, rz" if "rx" in axes else "m"
             print(text_table(["task axis", *axes], [
-                [f"max |e| after t = {m['t_transient']:g} s (m)",
+                [f"max |e| after t = {m['t_transient']:g} s ({unit})",
                  *(m[f"max_abs_e_{a}"] for a in axes)],
-                ["rms e after the transient (m)", *(m[f"rms_e_{a}"] for a in axes)]]))
+                [f"rms e after the transient ({unit})", *(m[f"rms_e_{a}"] for a in axes)]]))
             print(text_table(["joint", *(str(j) for j in joints)], [
                 ["max |tau| (N m)", *(m[f"max_abs_tau_{j}"] for j in joints)],
                 ["chattering C_j, mean |dtau_j| per step (N m)",
                  *(m[f"chattering_{j}"] for j in joints)]]))
             if "max_e" in m:
-                print(f"max |e| (Euclidean, {len(axes)} axes) after the transient: "
-                      f"{m['max_e']:.3g} m; max |tau| over {len(joints)} joints: "
+                point = [a for a in axes if not a.startswith("r")]
+                turn = (f"; max orientation error |e_o| {m['max_e_o']:.3g} rad"
+                        if "max_e_o" in m else "")
+                print(f"max |e| (Euclidean, {len(point)} axes) after the transient: "
+                      f"{m['max_e']:.3g} m{turn}; max |tau| over {len(joints)} joints: "
                       f"{m['max_abs_tau']:.3g} N m")
         size = logged.path.stat().st_size / 1e6 if logged.path else 0.0
         print(f"log: {logged.path} ({size:.1f} MB, written in {logged.write_seconds:.2f} s)")

@@ -204,8 +204,10 @@ class TaskSpaceController(ABC):
     # ---------------------------------------------------------- shapes
     @property
     def axes(self) -> tuple[str, ...]:
-        """The task axes' names: x, y on a planar arm (the paper's), x, y, z in space."""
-        return AXIS_NAMES[: self.m] if self.m == 3 else ("x", "y")
+        """The task axes' names: x, y on a planar arm (the paper's), x, y, z in space, and
+        x, y, z, rx, ry, rz on a pose task (the orientation error's components)."""
+        return {2: ("x", "y"), 3: AXIS_NAMES[:3], 6: (*AXIS_NAMES[:3], "rx", "ry", "rz")
+                }.get(self.m, tuple(f"a{i + 1}" for i in range(self.m)))
 
     def per_axis(self, value: Any, name: str, *, positive: bool = True) -> np.ndarray:
         return per_axis(value, self.m, name, positive=positive)

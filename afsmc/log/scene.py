@@ -50,9 +50,10 @@ def _color(r: float, g: float, b: float, a: float = 1.0) -> fm.Color:
 
 
 def _embed(points: np.ndarray, axes: tuple[int, ...], plane: np.ndarray) -> np.ndarray:
-    """Task-space points (N, m) as world points (N, 3), off-axis coordinates from ``plane``."""
+    """Task-space points (N, m) as world points (N, 3), off-axis coordinates from ``plane``
+    (a pose task's rows: their position part, the first len(axes) columns)."""
     full = np.tile(plane, (len(points), 1))
-    full[:, list(axes)] = points
+    full[:, list(axes)] = points[:, :len(axes)]
     return full
 
 

@@ -16,11 +16,20 @@ from typing import Any
 
 import numpy as np
 
+from afsmc.arm import orientation as ori
 from afsmc.control import TaskSpaceController
 from afsmc.errors import UserError
 from afsmc.scenario.schema import Scenario, law_of
 from afsmc.scenario.sources import BuiltArm, source_of
 from afsmc.sim.disturbances import Constant, Disturbance, Sine, Step, WhiteNoise, total_disturbance
+from afsmc.sim.orientation_paths import (
+    FixedOrientation,
+    LookAt,
+    OrientationPath,
+    PosePath,
+    Slerp,
+    Turn,
+)
 from afsmc.sim.outcome import PayloadEvent
 from afsmc.sim.paths import Circle3, FigureEight3, HoldPoint
 from afsmc.sim.result import RunResult
@@ -72,7 +81,11 @@ def _vector(value: Any, m: int, where: str) -> tuple[float, ...]:
 
 
 def make_trajectory(spec: Any, m: int) -> Trajectory:
-    """The path of a validated ``trajectory`` section in an m-axis task space."""
+    """The path of a validated ``trajectory`` section in an m-axis task space (m = 6: a pose,
+    the position path in 3-D with ``orientation``)."""
+    if spec.orientation is not None:
+        position = make_trajectory(spec.model_copy(update={"orientation": None}), 3)
+        return PosePath(position, make_orientation(spec.orientation, position))
     if spec.type == "circle":
         c = _vector(spec.centre, m, "trajectory.centre")
         if m == 2:
@@ -89,6 +102,25 @@ def make_trajectory(spec: Any, m: int) -> Trajectory:
         return MinimumJerk(_vector(spec.start, m, "trajectory.start"),
                            _vector(spec.goal, m, "trajectory.goal"), spec.move_time, spec.t0)
     return HoldPoint(_vector(spec.point, m, "trajectory.point"))
+
+
+def rotation_of(spec: Any) -> np.ndarray:
+    """A validated ``Rotation`` as a matrix (3, 3)."""
+    return ori.matrix_of_rpy(*spec.rpy) if spec.rpy is not None else ori.matrix_of_quat(
+        np.asarray(spec.quaternion, dtype=float))
+
+
+def make_orientation(spec: Any, position: Trajectory) -> OrientationPath:
+    """The orientation path of a validated ``trajectory.orientation`` section."""
+    if spec.type == "fixed":
+        return FixedOrientation(rotation_of(spec.rotation))
+    if spec.type == "slerp":
+        return Slerp(rotation_of(spec.start), rotation_of(spec.goal), spec.move_time, spec.t0)
+    if spec.type == "turn":
+        if not any(spec.axis):
+            raise UserError("trajectory.orientation.axis: must not be zero")
+        return Turn(rotation_of(spec.start), tuple(spec.axis), spec.rate)
+    return LookAt(tuple(spec.point), position, tuple(spec.up))
 
 
 def make_disturbances(specs: list[Any], m: int) -> list[Disturbance]:

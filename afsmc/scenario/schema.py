@@ -124,6 +124,53 @@ class NominalSpec(Strict):
 
 
 # ------------------------------------------------------------ trajectory, initial, disturbance
+class Rotation(Strict):
+    """An orientation: ``rpy`` (degrees; R = Rz(yaw) Ry(pitch) Rx(roll)) or ``quaternion``
+    (w, x, y, z)."""
+
+    rpy: Vec3 | None = None
+    quaternion: Annotated[list[Finite], Field(min_length=4, max_length=4)] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Rotation:
+        if (self.rpy is None) == (self.quaternion is None):
+            raise ValueError("give exactly one of rpy: [roll, pitch, yaw] or quaternion: "
+                             "[w, x, y, z]")
+        if self.quaternion is not None and not any(self.quaternion):
+            raise ValueError("quaternion: must not be zero")
+        return self
+
+
+class FixedOrientationSpec(Strict):
+    type: Literal["fixed"]
+    rotation: Rotation
+
+
+class SlerpSpec(Strict):
+    type: Literal["slerp"]
+    start: Rotation
+    goal: Rotation
+    move_time: Pos  # s, a minimum-jerk time law
+    t0: NonNeg = 0.0
+
+
+class TurnSpec(Strict):
+    type: Literal["turn"]
+    start: Rotation
+    axis: Vec3  # world frame
+    rate: Finite  # rad/s
+
+
+class LookAtSpec(Strict):
+    type: Literal["look_at"]
+    point: Vec3  # m, world: the tool's z axis points at it
+    up: Vec3 = [0.0, 0.0, 1.0]
+
+
+OrientationSpec = Annotated[FixedOrientationSpec | SlerpSpec | TurnSpec | LookAtSpec,
+                            Field(discriminator="type")]
+
+
 class TrajectoryBase(Strict):
     """How close to a singular pose the path may come: the paper arm's ``singularity_margin``
     (min |sin q2|), an MJCF arm's ``manipulability_margin`` (m, the smallest singular value of
@@ -131,6 +178,7 @@ class TrajectoryBase(Strict):
 
     singularity_margin: Annotated[float, Field(gt=0, lt=1)] | None = None
     manipulability_margin: NonNeg | None = None
+    orientation: OrientationSpec | None = None  # the tool's, for task: pose
 
 
 class CircleSpec(TrajectoryBase):
@@ -252,6 +300,7 @@ class Scenario(Strict):
     seed: Annotated[int, Field(ge=0)] = 0
     log: Log = Log()
     max_error: Pos = 0.5  # m: a larger tracking error ends the run as diverged
+    task: Literal["position", "pose"] = "position"  # pose: the tool's orientation too (m = 6)
 
     @model_validator(mode="before")
     @classmethod
@@ -274,6 +323,11 @@ class Scenario(Strict):
                     f"plant.events.{i}.t: {ev.t:g} s is after the end of the run "
                     f"({self.duration:g} s)"
                 )
+        if (self.task == "pose") != (self.trajectory.orientation is not None):
+            raise ValueError("trajectory.orientation: give it with task: pose, and only then"
+                             if self.task == "position" else
+                             "task: pose needs trajectory.orientation (fixed, slerp, turn or "
+                             "look_at)")
         source_of(self).refuse_foreign_keys(self)
         return self
 

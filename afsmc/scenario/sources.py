@@ -106,6 +106,9 @@ class PaperArm:
         return _fill(raw, "trajectory", {"type": "circle", "singularity_margin": 0.2})
 
     def refuse_foreign_keys(self, scn: Any) -> None:
+        if scn.task != "position":
+            raise ValueError("task: pose: the paper's arm has two joints and tracks a point "
+                             "in its plane")
         if scn.trajectory.manipulability_margin is not None:
             raise ValueError("trajectory.manipulability_margin: an MJCF arm's; the paper's arm "
                              "keeps |sin q2| >= trajectory.singularity_margin")
@@ -303,10 +306,11 @@ class MjcfArm:
         try:
             nominal = NominalArm(nominal_model,
                                  Chain.of(nominal_model, source.tool, source.joints),
-                                 rcond=scn.controller.regularisation.rcond, spec=nominal_spec)
+                                 rcond=scn.controller.regularisation.rcond, spec=nominal_spec,
+                                 task=scn.task)
         except ValueError as exc:
             raise UserError(f"controller.{exc}") from None
-        return BuiltArm(plant, nominal, self.payload, plant.chain.m, n, posture_from_start=True,
+        return BuiltArm(plant, nominal, self.payload, nominal.m, n, posture_from_start=True,
                         info={"backend": "mujoco", "model_xml": plant.model_xml,
                               "arm_source": source.name, "tool": source.tool,
                               "payload0": _payload_info(payload0)})
@@ -330,7 +334,8 @@ class MjcfArm:
                      q0: np.ndarray) -> np.ndarray:
         from afsmc.arm.reach import inverse_kinematics
 
-        x0 = trajectory.at(0.0)[0] + _vector(offset, ch.m, "initial.tip_offset")
+        position = getattr(trajectory, "position", trajectory)  # of a pose: its point
+        x0 = position.at(0.0)[0] + _vector(offset, ch.m, "initial.tip_offset")
         q0, err = inverse_kinematics(arm.plant.model, ch, x0, q0)
         if err > 1e-6:
             raise UserError(f"initial.tip_offset: the tool cannot reach X_d(0) + tip_offset "
@@ -344,7 +349,7 @@ class MjcfArm:
         from afsmc.arm.reach import ReachError, check_reach
 
         ts = np.linspace(0.0, scn.duration, PREFLIGHT_SAMPLES)
-        path = trajectory.sample(ts)[0]
+        path = getattr(trajectory, "position", trajectory).sample(ts)[0]
         src = arm.plant.source
         margin = scn.trajectory.manipulability_margin
         margin = 0.02 if margin is None else float(margin)

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from afsmc.arm import kinematics as kin
+from afsmc.arm.orientation import orientation_error
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.outcome import PayloadEvent, assemble_result, due, event_record, failure_message
 from afsmc.sim.result import SERIES, EventRecord, RunResult
@@ -82,6 +83,7 @@ def python_loop(
     n = round(duration / dt) + 1
     t = np.arange(n) * dt
     x_des, xd_des, xdd_des = trajectory.sample(t)
+    frames = trajectory.frames(t) if hasattr(trajectory, "frames") else None  # a pose task
     F_ext = -(np.zeros((n, m)) if T_dX is None else np.asarray(T_dX, dtype=float))
     rec = {key: np.zeros((n, nj if key in JOINT_SERIES else m)) for key in SERIES}
     rec["x_des"][:], rec["xd_des"][:], rec["F_ext"][:] = x_des, xd_des, F_ext
@@ -123,8 +125,13 @@ def python_loop(
             if not math.isfinite(float(np.sum(q)) + float(np.sum(qd))):
                 status, message = "failed", failure_message("non-finite state", t[k])
                 break
+            if frames is not None:  # the pose task: the orientation as its error, omega
+                R, omega = plant.tool_frame()
+                x = np.concatenate([x, orientation_error(R, frames[k])])
+                xd = np.concatenate([xd, omega])
             rec_q[k], rec_qd[k], rec_x[k], rec_xd[k] = q, qd, x, xd
-            err = math.hypot(*[x[a] - x_des_f[k][a] for a in range(m)])  # before the noise
+            # the tracking error of the tool point (m), before the noise
+            err = math.hypot(*[x[a] - x_des_f[k][a] for a in range(min(m, 3))])
             if noise is not None:
                 x, xd = x + noise[0][k], xd + noise[1][k]
                 q, qd = q + noise[2][k], qd + noise[3][k]
@@ -134,6 +141,10 @@ def python_loop(
                 x = np.round(x / x_step) * x_step
             if feedback == "nominal_fk":  # the controller's own model, never the truth
                 x, xd = controller.nominal.tip(q, qd)  # type: ignore[attr-defined]
+                if frames is not None:
+                    R, omega = controller.nominal.tool_frame(q, qd)  # type: ignore[attr-defined]
+                    x = np.concatenate([x, orientation_error(R, frames[k])])
+                    xd = np.concatenate([xd, omega])
             state[k] = controller.state
             tm = controller.model(q, qd)
             if tm.regularised:

@@ -113,18 +113,26 @@ class LookAt(OrientationPath):
 
 
 @dataclass(frozen=True)
-class PosePath:
-    """A pose path: ``position`` (a position path of m = 3) and ``orientation``."""
+class PosePath(Trajectory):
+    """A pose path: ``position`` (a position path of m = 3) and ``orientation``.
+
+    As a ``Trajectory`` it gives the law's reference in the pose task's coordinates (m = 6):
+    x_d = [p_d, 0], xd_d = [v_d, omega_d], xdd_d = [a_d, alpha_d], the orientation part
+    relative to the desired frame itself (the measured one enters as the error
+    log(R R_d^T), ``afsmc.arm.orientation``); ``frames(t)`` gives R_d (N, 3, 3)."""
 
     position: Trajectory
     orientation: OrientationPath
 
-    def sample(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(x_d, xd_d, xdd_d) of the position (N, 3) each, then (R_d, omega_d, alpha_d)."""
-        return (*self.position.sample(t), *self.orientation.sample(t))
+    def sample(self, t):
+        x, xd, xdd = self.position.sample(t)
+        _, omega, alpha = self.orientation.sample(t)
+        return (np.hstack([x, np.zeros_like(x)]), np.hstack([xd, omega]),
+                np.hstack([xdd, alpha]))
 
-    def at(self, t: float) -> tuple[np.ndarray, ...]:
-        return tuple(a[0] for a in self.sample(np.array([t], dtype=float)))
+    def frames(self, t: np.ndarray) -> np.ndarray:
+        """R_d at the times ``t``, shape (N, 3, 3)."""
+        return self.orientation.sample(t)[0]
 
 
 def turn_angle(R0: np.ndarray, R1: np.ndarray) -> float:

@@ -248,8 +248,17 @@ class MjcfPlant:
                            ch.jacobian(self.model, d) @ qd)
 
     def generalized_force(self, F_ext: np.ndarray) -> np.ndarray:
-        """J_true^T F_ext (N m) for a force F_ext (N, task axes) at the tool point."""
-        return self.chain.jacobian(self.model, self.data).T @ F_ext
+        """J_true^T F_ext (N m) for a force F_ext (N, task axes) at the tool point; on a pose
+        task F_ext (6,) is a force (N) at the tool point and a torque (N m) about it."""
+        J = self.chain.jacobian(self.model, self.data)
+        if len(F_ext) == J.shape[0] + 3:
+            J = np.vstack([J, self.chain.rotational_jacobian(self.model, self.data)])
+        return J.T @ F_ext
+
+    def tool_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """The tool's orientation R (3, 3) and world angular velocity J_r qd (3,)."""
+        d, ch = self.data, self.chain
+        return ch.tool_rotation(d), ch.rotational_jacobian(self.model, d) @ d.qvel[ch.dof]
 
     def step(self, tau: np.ndarray, tau_ext: np.ndarray) -> None:
         d, ch = self.data, self.chain

@@ -37,7 +37,7 @@ ENGINE_ALIASES = {"python": "readable"}
 
 
 def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: int = 1,
-                   **_ignored) -> str | None:
+                   trajectory: Any = None, **_ignored) -> str | None:
     """Why the compiled engine cannot run this (None: it can). Every argument of ``simulate``
     that the compiled loop does not implement must be refused here."""
     from afsmc.arm.task_model import NominalArm, TwoLinkNominal
@@ -46,6 +46,8 @@ def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: i
 
     if not isinstance(plant, MujocoPlant | MjcfPlant):
         return f"plant {type(plant).__name__}: the compiled engine steps MuJoCo only"
+    if hasattr(trajectory, "frames"):
+        return "task pose: the readable loop runs it (the compiled engine tracks a point)"
     if not kernels.supports(controller):
         return (f"law {type(controller).__module__}.{type(controller).__name__}: no compiled "
                 "kernel (a law of one's own, or a built-in one with a method replaced)")

@@ -1,0 +1,96 @@
+"""The pose task (m = 6): the tool point and the tool's orientation tracked together on a
+6-joint arm, its nominal model, its refusals and its log's validation."""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+import pytest
+
+from afsmc import log as mcaplog
+from afsmc.arm import orientation as ori
+from afsmc.check.validate import validate_log
+from afsmc.errors import UserError
+from afsmc.log.logged_run import run_and_log
+from afsmc.scenario.build import build, run
+from tests.helpers import shipped
+
+POSE = "arms/ur5e_pose.yaml"
+
+
+@pytest.fixture(scope="module")
+def pose_run():
+    return run(shipped(POSE))
+
+
+def test_the_ur5e_tracks_the_circle_and_the_turning_orientation_after_the_transient(pose_run):
+    r = pose_run
+    assert r.status == "ok" and r.e.shape[1] == 6
+    late = r.t >= 2.0
+    assert np.linalg.norm(r.e[late, :3], axis=1).max() < 1e-3  # m
+    assert np.linalg.norm(r.e[late, 3:], axis=1).max() < 1e-2  # rad
+    # the slerp turned the tool a quarter turn about the vertical between t = 1 s and 3 s
+    model, data = _true_model(r)
+    R0, R1 = (_tool_rotation(model, data, r.q[k]) for k in (0, r.steps - 1))
+    np.testing.assert_allclose(ori.log_map(R1 @ R0.T), [0.0, 0.0, np.pi / 2], atol=0.3)
+
+
+def _true_model(r):
+    model = mujoco.MjModel.from_xml_string(r.info["model_xml"])
+    return model, mujoco.MjData(model)
+
+
+def _tool_rotation(model, data, q):
+    data.qpos[:len(q)] = q
+    mujoco.mj_kinematics(model, data)
+    return data.site_xmat[model.site("tool").id].reshape(3, 3).copy()
+
+
+def test_the_pose_tasks_nominal_model_stacks_the_rotational_jacobian_under_the_point():
+    setup = build(shipped(POSE, duration=0.01))
+    nominal, q = setup.controller.nominal, setup.q0
+    tm = nominal.at(q, np.zeros_like(q))
+    ch, m, d = nominal.chain, nominal.model, nominal.data
+    np.testing.assert_allclose(tm.J[:3], ch.jacobian(m, d), atol=1e-15)
+    np.testing.assert_allclose(tm.J[3:], ch.rotational_jacobian(m, d), atol=1e-15)
+    np.testing.assert_allclose(tm.M_x, tm.M_x.T, atol=1e-9)
+    assert np.linalg.eigvalsh(tm.M_x).min() > -1e-9  # positive semi-definite, regularised
+    # on the directions it keeps, M_x inverts J M^-1 J^T (the truncated pseudo-inverse:
+    # M_x A M_x = M_x, where A M_x A = A would need every direction kept)
+    A = tm.J @ np.linalg.solve(tm.M, tm.J.T)
+    np.testing.assert_allclose(tm.M_x @ A @ tm.M_x, tm.M_x, atol=1e-9 * np.abs(tm.M_x).max())
+
+
+@pytest.mark.parametrize("changes, needle", [
+    ({"task": "position"}, "trajectory.orientation: give it with task: pose"),
+    ({"trajectory.orientation": None}, "task: pose needs trajectory.orientation"),
+])
+def test_a_pose_and_an_orientation_come_together(changes, needle):
+    with pytest.raises(UserError, match=needle):
+        shipped(POSE, **changes)
+
+
+def test_the_paper_arm_refuses_a_pose():
+    with pytest.raises(UserError, match="task: pose: the paper's arm"):
+        shipped("paper/step1_smc.yaml", task="pose", **{"trajectory.orientation": {
+            "type": "fixed", "rotation": {"rpy": [0, 0, 0]}}})
+
+
+def test_the_readable_loop_runs_a_pose_and_says_why(pose_run):
+    assert pose_run.info["arm_engine"] == "readable"
+    assert "task pose" in pose_run.info["engine_reason"]
+
+
+def test_a_pose_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_path):
+    logged = run_and_log(shipped(POSE, duration=0.3), tmp_path / "pose.mcap")
+    report = validate_log(logged.path)
+    assert report.verdict == "ok", report.table()
+    assert report.value("orientation") < 1e-10
+    data = mcaplog.read(logged.path)
+    doctored = copy.deepcopy(data)
+    doctored.result.series["tau"] *= 1.01
+    path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
+                         scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
+    assert validate_log(path, trajectory=False).verdict == "FAIL"
