@@ -28,6 +28,8 @@ __all__ = ["Scenario", "law_model", "law_of", "scenario_model", "validate_scenar
 
 Vec = Annotated[list[Finite], Field(min_length=2, max_length=3)]  # m numbers, m = 2 or 3
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+#: a force on every task axis: m numbers (a pose's: a force (N) and a torque (N m), m = 6)
+TaskVec = Annotated[list[Finite], Field(min_length=2, max_length=6)]
 PerJoint = NonNeg | list[NonNeg]  # one number for every joint, or n
 
 
@@ -231,25 +233,25 @@ class Initial(Strict):
 
 class SineSpec(Strict):
     type: Literal["sine"]
-    amplitude: Vec = [5.0, 5.0]  # N
+    amplitude: TaskVec = [5.0, 5.0]  # N
     omega: Finite = 1.0  # rad/s
     phase: Finite = 0.0
 
 
 class StepSpec(Strict):
     type: Literal["step"]
-    value: Vec
+    value: TaskVec
     t0: NonNeg
 
 
 class ConstantSpec(Strict):
     type: Literal["constant"]
-    value: Vec
+    value: TaskVec
 
 
 class NoiseDisturbanceSpec(Strict):
     type: Literal["noise"]
-    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=3)]
+    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=6)]
 
 
 DisturbanceSpec = Annotated[
