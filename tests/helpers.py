@@ -26,6 +26,7 @@ ALL_CONTROLLER_SCENARIOS = {
     "smc_boundary": "baselines/smc_boundary.yaml",
     "computed_torque": "baselines/computed_torque.yaml",
     "super_twisting": "baselines/super_twisting.yaml",
+    "osc": "baselines/osc.yaml",
 }
 
 

@@ -61,7 +61,8 @@ GAINS = {"smc19": ("K",), "smc36": ("K", "beta"), "smc_boundary": ("K", "beta", 
          "afsmc80": ("beta", "rules", "delta", "eta0", "Gamma", "gamma_mode", "gamma_width"),
          "shahnazi": ("beta", "rules", "delta", "eta0", "delta_c", "delta_w", "kP0", "kI0",
                       "gamma_p", "gamma_i", "zeta_min"),
-         "computed_torque": ("Kp", "Kd"), "super_twisting": ("k1", "k2", "beta")}
+         "computed_torque": ("Kp", "Kd"), "super_twisting": ("k1", "k2", "beta"),
+         "osc": ("stiffness", "damping_ratio")}
 
 
 def _per_axis_law(law, mode: str = "sign"):

@@ -19,6 +19,7 @@ from .helpers import ALL_CONTROLLER_SCENARIOS, shipped
 REL = 1e-12  # numpy's exp/tanh and libm's differ in the last bit now and then (~1e-16)
 
 VARIANTS = {name: (path, {}) for name, path in ALL_CONTROLLER_SCENARIOS.items()}
+VARIANTS["osc"] = ("paper/step3_2_afsmc80.yaml", {"controller": {"type": "osc"}})
 VARIANTS["afsmc80_tanh"] = ("paper/step3_2_afsmc80.yaml", {"controller.gamma_mode": "tanh"})
 VARIANTS["afsmc61_9_rules"] = ("paper/step3_1_afsmc61.yaml",
                                {"controller.rules": {"count": 9, "half_range": 0.3}})

@@ -48,10 +48,12 @@ def test_smooth_afsmc80_with_a_perfect_model_keeps_converging_below_a_micrometre
 #: max |e| (m) over 3 s <= t <= 6 s under Table 1 uncertainty and the paper's disturbance, about
 #: twice what each law gave when measured (MuJoCo 3.x, RK4, dt 0.5 ms): smc 2.80e-4,
 #: smc19 2.35e-4, computed_torque 2.26e-4, fsmc 1.60e-4, afsmc61 1.19e-4, afsmc80 6.71e-5,
-#: smc_boundary 3.48e-5, shahnazi 1.74e-5, super_twisting 1.10e-7.
+#: smc_boundary 3.48e-5, shahnazi 1.74e-5, super_twisting 1.10e-7; osc 6.96e-3 (no robust or
+#: integral term: the 5 N disturbance over its stiffness, 5 N / (150 1/s^2 x ~5 kg) ~ 7 mm).
 LATE_ERROR_BOUND = {
     "smc36": 6e-4, "smc19": 5e-4, "computed_torque": 5e-4, "fsmc": 3.5e-4, "afsmc61": 2.5e-4,
     "afsmc80": 1.5e-4, "smc_boundary": 7e-5, "shahnazi": 3.5e-5, "super_twisting": 2.5e-7,
+    "osc": 1.4e-2,
 }
 
 

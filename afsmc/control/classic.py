@@ -19,6 +19,13 @@ class ComputedTorqueSpec(LawSpec):
                      paper=[140.0, 140.0])
 
 
+class OSCSpec(LawSpec):
+    stiffness: Gain = param(150.0, "1/s^2", "kp (robosuite's OSC default, 150)",
+                            tune=(1.0, 1e4), log=True)
+    damping_ratio: Gain = param(1.0, "-", "kd = 2 damping_ratio sqrt(kp) (1: critical)",
+                                tune=(0.1, 4.0))
+
+
 class SuperTwistingSpec(LawSpec):
     beta: GainMatrix = param(80.0, "N s/m", "damping gain", tune=(1.0, 1000.0), log=True,
                              paper=[[80.0, 0.0], [0.0, 80.0]])
@@ -47,6 +54,34 @@ class ComputedTorque(TaskSpaceController):
     def force(self, sl: Sliding, model: NominalModel):
         pd = -self.Kd * sl.edot - self.Kp * sl.e
         return model.M_x @ (sl.xdd_d + pd) + model.H_x, {"pd": pd}
+
+
+class OSC(TaskSpaceController):
+    """Operational-space control as robosuite's ``OSC_POSE`` (and mjctrl's ``opspace.py``):
+    a stiffness and a damping in task space, shaped by the nominal task inertia, and the
+    nominal model's bias compensated:
+
+        F = M_x_hat (-kp e - kd edot) + H_x_hat.
+
+    kp = ``stiffness`` (1/s^2), kd = 2 ``damping_ratio`` sqrt(kp) (1/s; robosuite's names and
+    defaults: 150 and 1, critical damping), shape (m,). Acting through M_x_hat,
+    the gains mean the same on every axis of every arm, a pose's turns too. No acceleration
+    feedforward (``computed_torque`` adds xdd_d), no robust term: the baseline the users of
+    such arms compare against.
+    """
+
+    name = "osc"
+    Spec = OSCSpec
+    term_names: ClassVar[tuple[str, ...]] = ("pd",)
+
+    def configure(self, *, stiffness, damping_ratio) -> None:  # type: ignore[override]
+        self.stiffness = self.per_axis(stiffness, "stiffness")
+        self.damping_ratio = self.per_axis(damping_ratio, "damping_ratio")
+        self.Kp, self.Kd = self.stiffness, 2.0 * self.damping_ratio * np.sqrt(self.stiffness)
+
+    def force(self, sl: Sliding, model: NominalModel):
+        pd = -self.Kd * sl.edot - self.Kp * sl.e
+        return model.M_x @ pd + model.H_x, {"pd": pd}
 
 
 class SuperTwisting(TaskSpaceController):

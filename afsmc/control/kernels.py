@@ -30,7 +30,7 @@ import numpy as np
 from afsmc.arm.numpy_math import MAX_RULES, basis, dot, fma, mv, sign, tmv
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80
 from afsmc.control.base import TaskSpaceController
-from afsmc.control.classic import ComputedTorque, SuperTwisting
+from afsmc.control.classic import OSC, ComputedTorque, SuperTwisting
 from afsmc.control.fsmc import FSMC
 from afsmc.control.shahnazi import Shahnazi
 from afsmc.control.smc import SMC19, SMC36, SMCBoundary
@@ -38,11 +38,11 @@ from afsmc.control.smc import SMC19, SMC36, SMCBoundary
 __all__ = ["CODES", "GAINS", "HEADER", "LAW_GAINS", "MAX_RULES", "law_step", "pack",
            "posture_vector", "supports"]
 
-SMC19_, SMC36_, BOUNDARY_, FSMC_, AFSMC61_, AFSMC80_, SHAHNAZI_, CT_, STA_ = range(9)
+SMC19_, SMC36_, BOUNDARY_, FSMC_, AFSMC61_, AFSMC80_, SHAHNAZI_, CT_, STA_, OSC_ = range(10)
 #: the law code of each built-in law class (exact class: a subclass may change the law)
 CODES: dict[type[TaskSpaceController], int] = {
     SMC19: SMC19_, SMC36: SMC36_, SMCBoundary: BOUNDARY_, FSMC: FSMC_, AFSMC61: AFSMC61_,
-    AFSMC80: AFSMC80_, Shahnazi: SHAHNAZI_, ComputedTorque: CT_, SuperTwisting: STA_}
+    AFSMC80: AFSMC80_, Shahnazi: SHAHNAZI_, ComputedTorque: CT_, SuperTwisting: STA_, OSC: OSC_}
 #: every gain a kernel reads, by the name of the law's attribute that holds it
 GAINS = ("K", "beta", "phi", "half_width", "delta", "Gamma", "gamma_tanh", "gamma_width",
          "centres", "widths", "Kp", "Kd", "k1", "k2", "delta_c", "delta_w", "gamma_p",
@@ -55,7 +55,7 @@ LAW_GAINS: dict[int, tuple[str, ...]] = {
     FSMC_: ("K", "beta", "half_width"), AFSMC61_: ("beta", "delta", "centres", "widths"),
     AFSMC80_: ("beta", "delta", "Gamma", "gamma_tanh", "gamma_width", "centres", "widths"),
     SHAHNAZI_: ("beta", "delta", "delta_c", "delta_w", "gamma_p", "gamma_i", "zeta_min"),
-    CT_: ("Kp", "Kd"), STA_: ("beta", "k1", "k2")}
+    CT_: ("Kp", "Kd"), STA_: ("beta", "k1", "k2"), OSC_: ("Kp", "Kd")}
 HEADER = 7
 LAM = HEADER + len(GAINS)  # lambda starts here
 PATCHABLE = ("step", "force", "rate", "model", "sliding", "nullspace", "switching", "rho",
@@ -154,11 +154,11 @@ def law_step(code, par, st, q, qd, x, xd, ref, J, Mx, Hx, NT, Mv, h, F, tau, s, 
     _mx_row(Mx, lv, XR, lv, FH, m)
     for a in range(m):
         lv[FH, a] += Hx[a]
-    if code == CT_:  # computed torque
+    if code in (CT_, OSC_):  # computed torque; OSC: without xdd_d
         oKp, oKd = _at(par, KP_), _at(par, KD_)
         for a in range(m):
             terms[0, a] = -par[oKd + a] * lv[ED, a] - par[oKp + a] * lv[E, a]
-            lv[XR, a] = ref[2 * m + a] + terms[0, a]
+            lv[XR, a] = ref[2 * m + a] + terms[0, a] if code == CT_ else terms[0, a]
         _mx_row(Mx, lv, XR, lv, DM, m)
         for a in range(m):
             F[a] = lv[DM, a] + Hx[a]

@@ -26,7 +26,7 @@ from importlib.metadata import entry_points
 
 from afsmc.control.adaptive_fuzzy import AFSMC61, AFSMC80, linear_prior
 from afsmc.control.base import TaskSpaceController
-from afsmc.control.classic import ComputedTorque, SuperTwisting
+from afsmc.control.classic import OSC, ComputedTorque, SuperTwisting
 from afsmc.control.fsmc import FSMC
 from afsmc.control.shahnazi import Shahnazi
 from afsmc.control.smc import SMC19, SMC36, SMCBoundary
@@ -40,7 +40,7 @@ ENTRY_POINT_GROUP = "afsmc.controllers"
 REGISTRY: dict[str, type[TaskSpaceController]] = {
     cls.name: cls
     for cls in (SMC19, SMC36, FSMC, AFSMC61, AFSMC80, Shahnazi, SMCBoundary, ComputedTorque,
-                SuperTwisting)
+                SuperTwisting, OSC)
 }
 
 #: names accepted in scenario files for laws that were renamed
