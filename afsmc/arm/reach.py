@@ -48,16 +48,23 @@ def inverse_kinematics(model: mujoco.MjModel, chain: Chain, target: np.ndarray,
 def check_reach(model: mujoco.MjModel, chain: Chain, points: np.ndarray, times: np.ndarray,
                 q0: np.ndarray, *, margin: float, tol: float = 1e-6) -> float:
     """Follow ``points`` (N, m) from ``q0``; returns the smallest sigma_min(J) met. Raises
-    ``ReachError`` naming the time where the arm cannot reach the path or sigma_min < margin."""
+    ``ReachError`` naming the time where the arm cannot reach the path, sigma_min < margin, or
+    the inverse kinematics takes a joint out of the range the file gives it (``limited``)."""
     data = mujoco.MjData(model)
     q = np.asarray(q0, dtype=float)
     worst = math.inf
+    limits = [(j, name, *model.jnt_range[model.joint(name).id])
+              for j, name in enumerate(chain.joints) if model.jnt_limited[model.joint(name).id]]
     for x, t in zip(points, times, strict=True):
         q, err = inverse_kinematics(model, chain, x, q)
         if err > tol:
             raise ReachError(f"the arm cannot reach the path at t = {t:.3f} s: x_d = "
                              f"{np.round(x, 4).tolist()} m is {err:.3g} m away from the "
                              "closest tool point found")
+        for j, name, low, high in limits:  # the file's joint ranges
+            if not low <= q[j] <= high:
+                raise ReachError(f"joint {name!r} leaves its range [{low:g}, {high:g}] at "
+                                 f"t = {t:.3f} s (q = {q[j]:.4g}) to follow the path")
         data.qpos[chain.qpos] = q
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
