@@ -225,7 +225,7 @@ def test_the_engines_chain_jacobians_equal_mujocos_bit_for_bit_in_a_batch_model(
     models = MemberModels.batch(plants, [None] * 3)
     m, d = models.true_model, models.true_data
     rng = np.random.default_rng(7)
-    axes = np.array(models.chain.axes, dtype=np.int64)
+    axes = np.array((*models.chain.axes, 3, 4, 5), dtype=np.int64)  # a pose's rows too
     for _ in range(5):
         d.qpos[:], d.qvel[:] = rng.uniform(-2, 2, m.nq), rng.uniform(-3, 3, m.nv)
         mujoco.mj_forward(m, d)
@@ -233,13 +233,14 @@ def test_the_engines_chain_jacobians_equal_mujocos_bit_for_bit_in_a_batch_model(
             dofs, (tool, body) = models.layout[b, 1], models.tools[b, :2]
             point = d.site_xpos[tool] if models.chain.tool_kind == "site" else d.xpos[tool]
             jacp, jdot = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-            mujoco.mj_jac(m, d, jacp, None, point, body)
-            mujoco.mj_jacDot(m, d, jdot, None, point, body)
+            jacr, jrdot = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+            mujoco.mj_jac(m, d, jacp, jacr, point, body)
+            mujoco.mj_jacDot(m, d, jdot, jrdot, point, body)
             J, Jd = np.zeros((len(axes), len(dofs))), np.zeros((len(axes), len(dofs)))
             point_jacobian(d.cdof, d.subtree_com, models.roots[b, 0], point.copy(), dofs, axes, J)
             point_jacobian_dot(d.cdof, d.cdof_dot, d.cvel, d.subtree_com, models.roots[b, 0],
                                body, point.copy(), dofs, axes, Jd)
-            assert np.array_equal(J, jacp[np.ix_(axes, dofs)])
-            assert np.array_equal(Jd, jdot[np.ix_(axes, dofs)])
+            assert np.array_equal(J, np.vstack([jacp, jacr])[np.ix_(axes, dofs)])
+            assert np.array_equal(Jd, np.vstack([jdot, jrdot])[np.ix_(axes, dofs)])
             others = np.setdiff1d(np.arange(m.nv), dofs)
             assert not jacp[:, others].any()  # the member's point moves with its own dofs only

@@ -78,9 +78,27 @@ def test_the_paper_arm_refuses_a_pose():
             "type": "fixed", "rotation": {"rpy": [0, 0, 0]}}})
 
 
-def test_the_readable_loop_runs_a_pose_and_says_why(pose_run):
-    assert pose_run.info["arm_engine"] == "readable"
-    assert "task pose" in pose_run.info["engine_reason"]
+@pytest.mark.parametrize("relative", [POSE, "arms/puma_pose.yaml"])
+def test_the_compiled_engine_runs_a_pose_as_the_readable_loop_does(relative):
+    scn = shipped(relative, duration=0.5)
+    fast, slow = run(scn, engine="compiled"), run(scn, engine="readable")
+    assert (fast.info["arm_engine"], slow.info["arm_engine"]) == ("compiled", "readable")
+    assert (fast.status, fast.steps) == (slow.status, slow.steps) == ("ok", 1001)
+    for key, tol in (("q", 1e-12), ("x", 1e-12), ("s", 1e-10), ("tau", 1e-9), ("F", 1e-9)):
+        assert np.abs(fast.series[key] - slow.series[key]).max() <= tol, key
+
+
+def test_the_compiled_orientation_error_is_the_log_map_near_pi_too():
+    from afsmc.sim.chain_jacobian import orientation_error_into
+
+    rng = np.random.default_rng(11)
+    for angle in (0.0, 1e-9, 0.5, 3.0, np.pi - 1e-7, np.pi):
+        axis = rng.standard_normal(3)
+        R_d = ori.exp_map(rng.standard_normal(3))
+        R = ori.exp_map(angle * axis / np.linalg.norm(axis)) @ R_d
+        out = np.zeros((1, 6))
+        orientation_error_into((R.reshape(1, 9), 0), R_d.reshape(1, 9), 0, (out, 0), 3)
+        np.testing.assert_allclose(out[0, 3:], ori.orientation_error(R, R_d), atol=1e-9)
 
 
 def test_a_pose_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_path):

@@ -118,11 +118,14 @@ def _spd_inverse(A, m, out, L, Li):
 
 
 @nb.njit(cache=True)
-def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws):
+def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws, pose=False):
     """M_x = (J M^-1 J^T)^-1 (a pseudo-inverse dropping eigenvalues at or below ``rcond`` x
     the largest, as numpy's pinv), H_x = M_x (J M^-1 h - Jdot qd), Jbar = M^-1 J^T M_x,
     N^T = I - J^T Jbar^T, in place; returns (regularised, sigma_min of J).
-    Shapes: J, Jdot (m, n), MinvJT (n, m), Minv_h, qd (n,); ``ws``: scratch (7, m, m)."""
+    Shapes: J, Jdot (m, n), MinvJT (n, m), Minv_h, qd (n,); ``ws``: scratch (7, m, m).
+    ``pose``: the rows are a point's 3 and a turn's 3 (metres and radians): the conditioning
+    is judged on the diagonally scaled J M^-1 J^T, as ``NominalArm.at`` does, and sigma_min
+    is the point's (its 3 rows)."""
     m, n = J.shape
     A, V, S, L, Li = ws[0], ws[1], ws[2], ws[3], ws[4]
     w, r = ws[5, 0], ws[6, 0]
@@ -135,7 +138,17 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws):
     for i in range(m):  # symmetric in exact arithmetic: its mean, for the eigen solver
         for j in range(i + 1, m):
             A[i, j] = A[j, i] = 0.5 * (A[i, j] + A[j, i])
-    small, big = _sym_eigvals(A, m)
+    if pose:  # without units: D^-1 A D^-1, D = sqrt(diag A) (r holds D)
+        for i in range(m):
+            r[i] = math.sqrt(A[i, i])
+        for i in range(m):
+            for j in range(m):
+                A[i, j] = A[i, j] / (r[i] * r[j])
+    if m <= 3:
+        small, big = _sym_eigvals(A, m)
+    else:  # no closed form: the Jacobi eigenvalues
+        _sym_eig(A, m, w, V, S)
+        small, big = w[:m].min(), w[:m].max()
     regularised = abs(small) < rcond * abs(big) or not small > 0.0
     if regularised:  # the eigenvectors too (numpy's pinv of a symmetric matrix)
         _sym_eig(A, m, w, V, S)
@@ -149,6 +162,10 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws):
                 Mx[i, j] = v
     else:
         _spd_inverse(A, m, Mx, L, Li)
+    if pose:  # back to units: M_x = D^-1 (D^-1 A D^-1)^-1 D^-1
+        for i in range(m):
+            for j in range(m):
+                Mx[i, j] = Mx[i, j] / (r[i] * r[j])
     for i in range(m):
         v = 0.0
         for k in range(n):
@@ -171,16 +188,17 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws):
             for k in range(m):
                 v -= J[k, i] * Jbar[j, k]
             NT[i, j] = v
-    for i in range(m):  # sigma_min of J: from J J^T, or by Jacobi near a singular pose
-        for j in range(m):
+    mp = 3 if pose else m  # sigma_min of J (a pose: of its point's rows) from J J^T, or by
+    for i in range(mp):  # Jacobi near a singular pose
+        for j in range(mp):
             v = 0.0
             for k in range(n):
                 v += J[i, k] * J[j, k]
             A[i, j] = v
-    small, big = _sym_eigvals(A, m)
+    small, big = _sym_eigvals(A, mp)
     if small > 1e-6 * big:
         return regularised, math.sqrt(small)
-    return regularised, _sigma_min(J)
+    return regularised, _sigma_min(J[:mp])
 
 
 @nb.njit(cache=True)

@@ -11,15 +11,20 @@ They are inlined into the engine's loop (a call with array arguments costs refer
     J[:, i]  = cdof_lin[i] + cdof_rot[i] x offset                                (mj_jac)
     Jd[:, i] = cdof_dot_lin[i] + cdof_dot_rot[i] x offset + cdof_rot[i] x pvel   (mj_jacDot)
 
+and an axis code 3, 4, 5 is a row of the rotational Jacobian, cdof_rot[i] (its rate
+cdof_dot_rot[i]), as ``mj_jac``'s and ``mj_jacDot``'s ``jacr`` (a pose task's last rows).
+
 with pvel = cvel_lin[body] - offset x cvel_rot[body], the point's linear velocity
 (``mju_transformSpatial``). tests/test_arm_engine.py holds them equal to MuJoCo's, bit for bit.
 """
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 
-__all__ = ["point_jacobian", "point_jacobian_dot"]
+__all__ = ["orientation_error_into", "point_jacobian", "point_jacobian_dot"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -34,7 +39,8 @@ def _cross(a0, a1, a2, b0, b1, b2, r):
 
 @nb.njit(cache=True, inline="always")
 def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
-    """J (m, n) = rows ``axes`` of the point's Jacobian on ``dofs`` (n,)."""
+    """J (m, n) = rows ``axes`` of the point's Jacobian on ``dofs`` (n,): 0-2 the point's
+    linear velocity, 3-5 the body's angular velocity."""
     o0 = point[0] - subtree_com[root, 0]
     o1 = point[1] - subtree_com[root, 1]
     o2 = point[2] - subtree_com[root, 2]
@@ -42,7 +48,11 @@ def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
         i = dofs[j]  # (scalar reads: an array view per dof costs more than the arithmetic)
         for a in range(axes.shape[0]):
             r = axes[a]
-            J[a, j] = cdof[i, 3 + r] + _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], o0, o1, o2, r)
+            if r >= 3:
+                J[a, j] = cdof[i, r - 3]
+            else:
+                J[a, j] = cdof[i, 3 + r] + _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], o0, o1,
+                                                  o2, r)
 
 
 @nb.njit(cache=True, inline="always")
@@ -59,6 +69,52 @@ def point_jacobian_dot(cdof, cdof_dot, cvel, subtree_com, root, body, point, dof
         i = dofs[j]
         for a in range(axes.shape[0]):
             r = axes[a]
+            if r >= 3:
+                Jd[a, j] = cdof_dot[i, r - 3]
+                continue
             Jd[a, j] = (cdof_dot[i, 3 + r] + _cross(cdof_dot[i, 0], cdof_dot[i, 1],
                                                     cdof_dot[i, 2], o0, o1, o2, r)) + \
                 _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], p0, p1, p2, r)
+
+
+@nb.njit(cache=True, inline="always")
+def _e(xmat, frames, row, i, j):
+    """(R R_d^T)[i, j] for R = xmat[tool] and R_d = frames[row], both (9,) row-major; ``xmat``
+    is given as (xmats, tool) (an index, not a view: a view costs a reference count)."""
+    xm, tool = xmat
+    return (xm[tool, 3 * i] * frames[row, 3 * j] + xm[tool, 3 * i + 1] * frames[row, 3 * j + 1]
+            + xm[tool, 3 * i + 2] * frames[row, 3 * j + 2])
+
+
+@nb.njit(cache=True, inline="always")
+def orientation_error_into(xmat, frames, row, into, at):
+    """out[at:at + 3] = log(R R_d^T) (rad, world), ``afsmc.arm.orientation.orientation_error``
+    in scalars: R = xmats[tool] of ``xmat`` = (xmats (k, 9), tool), R_d = frames[row] (9,);
+    ``into`` = (out (B, m), b): written in out[b, at:at + 3]."""
+    out, ob = into
+    e00, e11, e22 = _e(xmat, frames, row, 0, 0), _e(xmat, frames, row, 1, 1), \
+        _e(xmat, frames, row, 2, 2)
+    cos = min(1.0, max(-1.0, 0.5 * (e00 + e11 + e22 - 1.0)))
+    theta = math.acos(cos)
+    v0 = 0.5 * (_e(xmat, frames, row, 2, 1) - _e(xmat, frames, row, 1, 2))
+    v1 = 0.5 * (_e(xmat, frames, row, 0, 2) - _e(xmat, frames, row, 2, 0))
+    v2 = 0.5 * (_e(xmat, frames, row, 1, 0) - _e(xmat, frames, row, 0, 1))
+    if theta < 1e-8:
+        out[ob, at], out[ob, at + 1], out[ob, at + 2] = v0, v1, v2
+        return
+    if math.pi - theta > 1e-6:
+        f = theta / math.sin(theta)
+        out[ob, at], out[ob, at + 1], out[ob, at + 2] = f * v0, f * v1, f * v2
+        return
+    # near pi: the axis from the symmetric part B = (E + E^T) / 2 - cos I, its sign from v
+    k = 0 if e00 >= e11 and e00 >= e22 else (1 if e11 >= e22 else 2)
+    bkk = max(_e(xmat, frames, row, k, k) - cos, 1e-300)
+    a0 = (0.5 * (_e(xmat, frames, row, 0, k) + _e(xmat, frames, row, k, 0))
+          - (cos if k == 0 else 0.0)) / math.sqrt(bkk)
+    a1 = (0.5 * (_e(xmat, frames, row, 1, k) + _e(xmat, frames, row, k, 1))
+          - (cos if k == 1 else 0.0)) / math.sqrt(bkk)
+    a2 = (0.5 * (_e(xmat, frames, row, 2, k) + _e(xmat, frames, row, k, 2))
+          - (cos if k == 2 else 0.0)) / math.sqrt(bkk)
+    sgn = -1.0 if a0 * v0 + a1 * v1 + a2 * v2 < 0.0 else 1.0
+    f = sgn * theta / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    out[ob, at], out[ob, at + 1], out[ob, at + 2] = f * a0, f * a1, f * a2

@@ -45,7 +45,7 @@ from afsmc.arm import two_link_kernels as TL
 from afsmc.arm.numpy_math import tmv
 from afsmc.control import kernels as LK
 from afsmc.sim import mujoco_c as mjc
-from afsmc.sim.chain_jacobian import point_jacobian, point_jacobian_dot
+from afsmc.sim.chain_jacobian import orientation_error_into, point_jacobian, point_jacobian_dot
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
 from afsmc.sim.members import Member, MemberModels, stack_unique
 from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, due, event_record, member_result
@@ -71,10 +71,11 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
          nqpos, nqvel, nbias, nsite_xpos, nxpos, ncdof, ncdof_dot, ncvel, nsubtree_com, npar, code,
          par, state, ref, fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error,
          max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
-         light):
+         light, xmat, nxmat, frames):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B, _, n = lay.shape
     m = axes.shape[0]
+    pose = m == 6  # a pose task: rows 3-5 the orientation error log(R R_d^T) and omega
     nv_n = nqvel.shape[0]
     pt = np.zeros(3)
     Y, X = np.zeros((m + 1, nv_n)), np.zeros((m + 1, nv_n))
@@ -119,7 +120,11 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                     xdm[b, a] = sens[sensors[b, 1] + axes[a]]
             else:
                 for a in range(m):
-                    xm[b, a] = pt[axes[a]]
+                    if axes[a] < 3:
+                        xm[b, a] = pt[axes[a]]
+                if pose:
+                    orientation_error_into((xmat, tools[b, 0]), frames,
+                                           arr_i[b, 3] * n_steps + k, (xm, b), 3)
                 for a in range(m):
                     v = 0.0
                     for j in range(n):
@@ -140,7 +145,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 err[b] = math.hypot(xm[b, 0] - ref[ri, k, 0], xm[b, 1] - ref[ri, k, 1])
             else:
                 e2 = 0.0
-                for a in range(m):
+                for a in range(min(m, 3)):  # the tool point's (a pose's orientation apart)
                     e2 += (xm[b, a] - ref[ri, k, a]) ** 2
                 err[b] = math.sqrt(e2)
             wi = arr_i[b, 2]
@@ -173,7 +178,11 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                     continue
                 pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
                 for a in range(m):
-                    xn[b, a] = pt[axes[a]]
+                    if axes[a] < 3:
+                        xn[b, a] = pt[axes[a]]
+                if pose:
+                    orientation_error_into((nxmat, tools[b, 2]), frames,
+                                           arr_i[b, 3] * n_steps + k, (xn, b), 3)
                 point_jacobian(ncdof, nsubtree_com, roots[b, 1], pt, lay[b, NV], axes, Jn[b])
                 point_jacobian_dot(ncdof, ncdof_dot, ncvel, nsubtree_com, roots[b, 1],
                                    tools[b, 3], pt, lay[b, NV], axes, Jd[b])
@@ -209,7 +218,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                         MinvJT[j, a] = X[a, dj]
                 J[:, :] = Jn[b]
                 regularised, sigma = TK.task_space(J, Jd[b], MinvJT, Minv_h, qdm[b],
-                                                   par[b, 5], Mx, Hx, Jbar, NT, ws)
+                                                   par[b, 5], Mx, Hx, Jbar, NT, ws, pose)
                 if full:
                     rsigma[b, k] = sigma
                 if regularised:
@@ -291,7 +300,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     readable loop gives it (``full=False``: only x and tau are recorded, for metrics: series
     x, x_des, e, tau)."""
     B, ch = len(members), models.chain
-    nj, m = ch.n, ch.m
+    nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, or a pose's six
     t = np.arange(n) * dt
     packs = []
     for mb in members:
@@ -312,7 +321,8 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     ref, ri = stack_unique([mb.x_ref for mb in members], (n, 3 * m))
     fext, fi = stack_unique([mb.F_ext for mb in members], (n, m))
     noise, ni = stack_unique([mb.noise for mb in members], (n, 2 * m + 2 * nj))
-    arr_i = np.array(list(zip(ri, fi, ni, strict=True)), dtype=np.int64)
+    frames, wi = stack_unique([mb.frames for mb in members], (n, 9))  # a pose's R_d
+    arr_i = np.array(list(zip(ri, fi, ni, wi, strict=True)), dtype=np.int64)
     substeps = members[0].substeps
     if any(mb.substeps != substeps for mb in members):
         raise ValueError("run_members: the members of a batch take one substeps")
@@ -337,7 +347,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     models.reset([(mb.q0, mb.qd0) for mb in members])
     mt, dtr, mn, dn = models.true_model, models.true_data, models.nominal_model, models.nominal_data
     integ = INTEGRATORS[int(mt.opt.integrator)]
-    axes = np.array(ch.axes, dtype=np.int64)
+    axes = np.array(ch.axes + ((3, 4, 5) if m == ch.m + 3 else ()), dtype=np.int64)
     k, interrupted = 0, False
     try:
         while k < n and (status == RUNNING).any():
@@ -358,7 +368,9 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                      dn.cdof, dn.cdof_dot, dn.cvel, dn.subtree_com, npar, code, par, state, ref,
                      fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error, max_torque,
                      status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
-                     light)
+                     light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
+                     _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
+                     frames.reshape(-1, 9))
             if progress is not None:
                 progress(min(k, n), n)
     except KeyboardInterrupt:
@@ -383,6 +395,12 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
         for r in out:
             r.info[LATE_INTERRUPT] = True
     return out
+
+
+def _rows9(mat: np.ndarray) -> np.ndarray:
+    """A (k, 9) view of MuJoCo's row-major orientations (k >= 1: an empty model's is given a
+    row the engine never reads)."""
+    return mat.reshape(-1, 9) if mat.size else np.zeros((1, 9))
 
 
 def _step_of(t_ev: float, t: np.ndarray) -> int:

@@ -66,6 +66,7 @@ class Member:
     control_delay: int = 0  # whole control periods between computing a torque and applying it
     quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
     nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
+    frames: np.ndarray | None = None  # (N, 9): a pose task's R_d per step, row-major
 
 
 def batchable(model: mujoco.MjModel) -> str | None:

@@ -46,8 +46,6 @@ def engine_support(*, plant: Plant, controller: TaskSpaceController, substeps: i
 
     if not isinstance(plant, MujocoPlant | MjcfPlant):
         return f"plant {type(plant).__name__}: the compiled engine steps MuJoCo only"
-    if hasattr(trajectory, "frames"):
-        return "task pose: the readable loop runs it (the compiled engine tracks a point)"
     if not kernels.supports(controller):
         return (f"law {type(controller).__module__}.{type(controller).__name__}: no compiled "
                 "kernel (a law of one's own, or a built-in one with a method replaced)")
@@ -160,7 +158,8 @@ def member(*, controller: TaskSpaceController, trajectory: Trajectory, duration:
         max_error=max_error, max_torque=max_torque, name=name, substeps=int(substeps),
         control_delay=int(control_delay),
         quantization=(float(quantization[0]), float(quantization[1])),
-        nominal_fk=feedback == "nominal_fk")
+        nominal_fk=feedback == "nominal_fk",
+        frames=trajectory.frames(t).reshape(n, 9) if hasattr(trajectory, "frames") else None)
 
 
 def _compiled(*, plant, controller, progress, **args) -> RunResult:
