@@ -101,3 +101,12 @@ def test_slerp_runs_the_shortest_arc_at_a_constant_rate():
     for u in (0.25, 0.5, 0.8):
         part = np.linalg.norm(ori.log_map(ori.slerp(R0, R1, u) @ R0.T))
         assert part == pytest.approx(u * total, abs=1e-13)
+
+
+def test_the_vectorised_maps_are_the_maps_row_by_row():
+    W = np.array([*_random_vectors(30, 3.1), np.zeros(3), [0.0, 0.0, math.pi - 1e-9],
+                  [1e-10, 0.0, 0.0]])
+    R = ori.exp_maps(W)
+    for w, Rk in zip(W, R, strict=True):
+        np.testing.assert_allclose(Rk, ori.exp_map(w), atol=1e-15)
+    np.testing.assert_allclose(ori.log_maps(R), [ori.log_map(Rk) for Rk in R], atol=1e-12)

@@ -29,8 +29,9 @@ import math
 
 import numpy as np
 
-__all__ = ["error_rate", "exp_map", "left_jacobian_inverse", "log_map", "matrix_of_quat",
-           "matrix_of_rpy", "orientation_error", "quat_of_matrix", "skew", "slerp"]
+__all__ = ["error_rate", "exp_map", "exp_maps", "left_jacobian_inverse", "log_map", "log_maps",
+           "matrix_of_quat", "matrix_of_rpy", "orientation_error", "quat_of_matrix", "skew",
+           "slerp"]
 
 _SMALL = 1e-8  # rad: below it the series of the maps replace their closed forms
 
@@ -126,3 +127,34 @@ def slerp(R0: np.ndarray, R1: np.ndarray, u: float) -> np.ndarray:
     """The rotation a fraction ``u`` of the way from R0 to R1 on the shortest arc:
     exp(u log(R1 R0^T)) R0 (world-frame interpolation, constant angular velocity in u)."""
     return exp_map(u * log_map(np.asarray(R1) @ np.asarray(R0).T)) @ np.asarray(R0)
+
+
+def exp_maps(W: np.ndarray) -> np.ndarray:
+    """``exp_map`` of each row of W (N, 3), shape (N, 3, 3), vectorised."""
+    W = np.asarray(W, dtype=float)
+    theta = np.linalg.norm(W, axis=1)
+    K = np.zeros((len(W), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -W[:, 2], W[:, 1], -W[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = W[:, 2], -W[:, 1], W[:, 0]
+    small = theta < _SMALL
+    safe = np.where(small, 1.0, theta)
+    a = np.where(small, 1.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5, (1.0 - np.cos(safe)) / safe**2)
+    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+
+
+def log_maps(R: np.ndarray) -> np.ndarray:
+    """``log_map`` of each rotation of R (N, 3, 3), shape (N, 3), vectorised (a rotation
+    within 1e-6 rad of pi goes through ``log_map`` itself)."""
+    R = np.asarray(R, dtype=float)
+    cos = np.clip(0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    theta = np.arccos(cos)
+    v = 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0],
+                        R[:, 1, 0] - R[:, 0, 1]], axis=1)
+    near_pi = math.pi - theta <= 1e-6
+    small = theta < _SMALL
+    f = np.where(small | near_pi, 1.0, theta / np.sin(np.where(small | near_pi, 1.0, theta)))
+    out = f[:, None] * v
+    for k in np.flatnonzero(near_pi):
+        out[k] = log_map(R[k])
+    return out

@@ -61,7 +61,7 @@ class Slerp(OrientationPath):
         p = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
         dp = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / self.move_time * inside
         ddp = (60 * tau - 180 * tau**2 + 120 * tau**3) / self.move_time**2 * inside
-        R = np.array([ori.exp_map(pk * w) @ np.asarray(self.R0, dtype=float) for pk in p])
+        R = ori.exp_maps(p[:, None] * w) @ np.asarray(self.R0, dtype=float)
         return R, dp[:, None] * w, ddp[:, None] * w
 
 
@@ -75,20 +75,22 @@ class Turn(OrientationPath):
         t = np.asarray(t, dtype=float)
         a = np.asarray(self.axis, dtype=float)
         a = a / np.linalg.norm(a)
-        R = np.array([ori.exp_map(self.rate * tk * a) @ np.asarray(self.R0, dtype=float)
-                      for tk in t])
+        R = ori.exp_maps(self.rate * t[:, None] * a) @ np.asarray(self.R0, dtype=float)
         return R, np.tile(self.rate * a, (len(t), 1)), np.zeros((len(t), 3))
 
 
-def look_at_frame(position: np.ndarray, point: np.ndarray, up: np.ndarray) -> np.ndarray:
-    """The frame whose z axis points from ``position`` at ``point``, x along up x z."""
-    z = np.asarray(point, dtype=float) - np.asarray(position, dtype=float)
-    z = z / np.linalg.norm(z)
-    x = np.cross(up, z)
-    if np.linalg.norm(x) < 1e-9:  # up along the line of sight: any x across it
-        x = np.cross([1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0], z)
-    x = x / np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
+def look_at_frames(positions: np.ndarray, point: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The frames (N, 3, 3) whose z axis points from each of ``positions`` (N, 3) at
+    ``point``, x along up x z (across the line of sight where up lies along it)."""
+    z = np.asarray(point, dtype=float) - np.asarray(positions, dtype=float)
+    z = z / np.linalg.norm(z, axis=1, keepdims=True)
+    x = np.cross(np.asarray(up, dtype=float), z)
+    along = np.linalg.norm(x, axis=1) < 1e-9
+    if along.any():
+        other = np.where(np.abs(z[along, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        x[along] = np.cross(other, z[along])
+    x = x / np.linalg.norm(x, axis=1, keepdims=True)
+    return np.stack([x, np.cross(z, x), z], axis=2)
 
 
 @dataclass(frozen=True)
@@ -98,17 +100,16 @@ class LookAt(OrientationPath):
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)
 
     def _frames(self, t: np.ndarray) -> np.ndarray:
-        x = self.position.sample(t)[0]
-        return np.array([look_at_frame(xk, self.point, np.asarray(self.up)) for xk in x])
+        return look_at_frames(self.position.sample(t)[0], self.point, self.up)
 
     def sample(self, t):
         t = np.asarray(t, dtype=float)
         h = LOOK_AT_STEP
         R, ahead, back = self._frames(t), self._frames(t + h), self._frames(t - h)
-        omega = np.array([ori.log_map(a @ b.T) / (2 * h) for a, b in zip(ahead, back,
-                                                                           strict=True)])
-        w_ahead = np.array([ori.log_map(a @ r.T) / h for a, r in zip(ahead, R, strict=True)])
-        w_back = np.array([ori.log_map(r @ b.T) / h for r, b in zip(R, back, strict=True)])
+        T = np.swapaxes  # the transposes of a stack of frames
+        omega = ori.log_maps(ahead @ T(back, 1, 2)) / (2 * h)
+        w_ahead = ori.log_maps(ahead @ T(R, 1, 2)) / h
+        w_back = ori.log_maps(R @ T(back, 1, 2)) / h
         return R, omega, (w_ahead - w_back) / h
 
 
