@@ -39,6 +39,8 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     assert res["mcap_messages"] > 0 and res["solve_ivp_finished"]
     assert "loop_ratio" in capsys.readouterr().out
     assert set(res["arms"]) == {"puma560", "ur5e"}  # the spatial arms, each to its own step
+    assert set(res["poses"]) == {"puma560", "ur5e"}  # and their pose tasks, beside them
+    assert {"loop_ratio[ur5e_pose]", "batch_ratio[puma560_pose]"} <= set(res["figures"])
     for row in res["arms"].values():
         assert row["bare_mj_step_us"] > 0 and row["loop_step_us"] > row["bare_mj_step_us"]
         assert row["batch_step_us"] > 0 and row["logged_step_us"] > row["loop_step_us"]

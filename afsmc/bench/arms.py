@@ -10,7 +10,8 @@ just before and just after, as the paper arm's ratios are):
 - ``logged_ratio``: a control step of ``run_and_log`` of the shipped scenario (4 s: the run,
   its checks and a full-rate log).
 
-Targets (``ARM_TARGETS``): loop_ratio <= 1.5, batch_ratio <= 0.5, logged_ratio <= 3.
+Targets (``ARM_TARGETS``): loop_ratio <= 1.5, batch_ratio <= 0.5, logged_ratio <= 3. The same
+figures of each arm's pose task (``POSE_SCENARIO``, m = 6) stand beside them, without targets.
 """
 
 from __future__ import annotations
@@ -25,21 +26,23 @@ import numpy as np
 
 from afsmc.bench.figures import Figure, Target, judge
 
-__all__ = ["ARM_BATCH", "ARM_SCENARIO", "ARM_TARGETS", "arm_checks", "arm_figures",
-           "arm_table"]
+__all__ = ["ARM_BATCH", "ARM_SCENARIO", "ARM_TARGETS", "POSE_SCENARIO", "arm_checks",
+           "arm_figures", "arm_table"]
 
 ARM_SCENARIO = {"puma560": "arms/puma_circle.yaml", "ur5e": "arms/ur5e_grasp.yaml"}
+POSE_SCENARIO = {"puma560": "arms/puma_pose.yaml", "ur5e": "arms/ur5e_pose.yaml"}
 ARM_TARGETS = {"loop_ratio": Target(1.5), "batch_ratio": Target(0.5),
                "logged_ratio": Target(3.0)}
 ARM_BATCH = 64
 
 
-def _scenario(arm: str, duration: float | None, **nominal: float):
+def _scenario(arm: str, duration: float | None, *, relative: str | None = None,
+              **nominal: float):
     from afsmc.scenario.files import read_yaml
     from afsmc.scenario.schema import validate_scenario
     from afsmc.scenario.shipped import scenario_path
 
-    raw = read_yaml(scenario_path(ARM_SCENARIO[arm]))
+    raw = read_yaml(scenario_path(relative or ARM_SCENARIO[arm]))
     raw["duration"] = duration or raw["duration"]
     raw["plant"]["events"] = [ev for ev in raw["plant"].get("events", [])
                               if ev["t"] < raw["duration"]]
@@ -73,13 +76,13 @@ def _loop_us(scn) -> float:
     return (time.perf_counter() - t0) / (r.steps - 1) * 1e6
 
 
-def _batch_us(arm: str, duration: float, size: int) -> float:
+def _batch_us(arm: str, duration: float, size: int, relative: str | None = None) -> float:
     from afsmc.scenario.build import build
     from afsmc.sim.batch import simulate_batch
 
     rng = np.random.default_rng(0)
-    runs = [build(_scenario(arm, duration, mass_scale=float(rng.uniform(0.8, 1.2))))
-            .simulate_kwargs()
+    runs = [build(_scenario(arm, duration, relative=relative,
+                            mass_scale=float(rng.uniform(0.8, 1.2)))).simulate_kwargs()
             for _ in range(size)]
     t0 = time.perf_counter()
     results = simulate_batch(runs, full=False)
@@ -99,25 +102,29 @@ def _logged_us(scn) -> float:
 
 
 def arm_figures(*, quick: bool = False, repeats: int = 5, arms=tuple(ARM_SCENARIO),
-                say=lambda _msg: None) -> tuple[dict[str, Any], dict[str, Figure]]:
-    """(per arm: bare, loop, batch and logged µs (medians); figures of the ratios)."""
+                say=lambda _msg: None, scenarios: dict[str, str] = ARM_SCENARIO, label: str = ""
+                ) -> tuple[dict[str, Any], dict[str, Figure]]:
+    """(per arm: bare, loop, batch and logged µs (medians); figures of the ratios), of the
+    arms' ``scenarios`` (``POSE_SCENARIO``: their pose tasks; ``label`` their figures' tag)."""
     duration, batch_duration = (0.2, 0.05) if quick else (2.0, 1.0)
     size = 4 if quick else ARM_BATCH
     bare_steps = 500 if quick else 4000
     out: dict[str, Any] = {}
     figures: dict[str, Figure] = {}
     for arm in arms:
-        scn = _scenario(arm, duration)
-        logged_scn = _scenario(arm, 0.2 if quick else None)  # the shipped run, 4 s
+        relative = scenarios[arm]
+        scn = _scenario(arm, duration, relative=relative)
+        logged_scn = _scenario(arm, 0.2 if quick else None, relative=relative)  # shipped, 4 s
         _loop_us(scn)  # compiles (or loads) the kernels outside the timing
-        _batch_us(arm, 0.02, 2)
+        _batch_us(arm, 0.02, 2, relative)
         times: dict[str, list[float]] = {"bare": [bare_arm_step_us(arm, bare_steps)]}
         ratios: dict[str, list[float]] = {k: [] for k in ARM_TARGETS}
         for r in range(1 if quick else repeats):
             say(f"arm {arm}: closed loop, batch of {size}, logged run, repeat {r + 1}")
             for key in ARM_TARGETS:
                 us = (_loop_us(scn) if key == "loop_ratio" else _logged_us(logged_scn)
-                      if key == "logged_ratio" else _batch_us(arm, batch_duration, size))
+                      if key == "logged_ratio" else _batch_us(arm, batch_duration, size,
+                                                              relative))
                 times.setdefault(key, []).append(us)
                 times["bare"].append(bare_arm_step_us(arm, bare_steps))
                 ratios[key].append(us / (0.5 * (times["bare"][-2] + times["bare"][-1])))
@@ -125,8 +132,8 @@ def arm_figures(*, quick: bool = False, repeats: int = 5, arms=tuple(ARM_SCENARI
                     **{key.replace("ratio", "step_us"): float(np.median(times[key]))
                        for key in ARM_TARGETS}}
         for key in ARM_TARGETS:
-            figures[f"{key}[{arm}]"] = Figure.of(ratios[key])
-            out[arm][key] = figures[f"{key}[{arm}]"].median
+            figures[f"{key}[{arm}{label}]"] = Figure.of(ratios[key])
+            out[arm][key] = figures[f"{key}[{arm}{label}]"].median
     return out, figures
 
 
@@ -144,14 +151,16 @@ def arm_checks(res: dict[str, Any]) -> dict[str, str]:
 
 
 def arm_table(res: dict[str, Any]) -> str:
-    """The arms' figures as a Markdown table."""
+    """The arms' figures as a Markdown table (their pose tasks' rows after them)."""
     from afsmc.tables import markdown_table
 
     fig = {key: Figure.from_dict(d) for key, d in res["figures"].items()}
-    rows = [[arm, f"{row['bare_mj_step_us']:.1f}", f"{row['loop_step_us']:.1f}",
-             fig[f"loop_ratio[{arm}]"].text(), f"{row['batch_step_us']:.1f}",
-             fig[f"batch_ratio[{arm}]"].text(), f"{row['logged_step_us']:.1f}",
-             fig[f"logged_ratio[{arm}]"].text()] for arm, row in res.get("arms", {}).items()]
+    rows = [[f"{arm}{tag.replace('_', ' ')}", f"{row['bare_mj_step_us']:.1f}",
+             f"{row['loop_step_us']:.1f}", fig[f"loop_ratio[{arm}{tag}]"].text(),
+             f"{row['batch_step_us']:.1f}", fig[f"batch_ratio[{arm}{tag}]"].text(),
+             f"{row['logged_step_us']:.1f}", fig[f"logged_ratio[{arm}{tag}]"].text()]
+            for part, tag in (("arms", ""), ("poses", "_pose"))
+            for arm, row in res.get(part, {}).items()]
     return markdown_table(["arm", "bare mj_step µs", "closed loop µs", "loop ratio",
                            f"batch arm-step µs ({ARM_BATCH})", "batch ratio", "logged µs",
                            "logged ratio"], rows)
@@ -163,7 +172,10 @@ def main() -> None:
 
     quick = "--quick" in sys.argv
     arms, figures = arm_figures(quick=quick, say=lambda msg: print(msg, file=sys.stderr))
-    res = {"arms": arms, "quick": quick, "figures": {k: f.as_dict() for k, f in figures.items()}}
+    poses, pose_figures = arm_figures(quick=quick, scenarios=POSE_SCENARIO, label="_pose",
+                                      say=lambda msg: print(msg, file=sys.stderr))
+    res = {"arms": arms, "poses": poses, "quick": quick,
+           "figures": {k: f.as_dict() for k, f in {**figures, **pose_figures}.items()}}
     print(arm_table(res))
     for name, verdict in arm_checks(res).items():
         print(f"{verdict:<12}  {name}")

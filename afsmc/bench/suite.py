@@ -43,7 +43,7 @@ import mujoco
 import numpy as np
 
 from afsmc import __version__
-from afsmc.bench.arms import arm_checks, arm_figures, arm_table
+from afsmc.bench.arms import POSE_SCENARIO, arm_checks, arm_figures, arm_table
 from afsmc.bench.figures import MET, NOT_MET, WITHIN_NOISE, Figure, Target, judge
 from afsmc.bench.ivp import solve_ivp_closed_loop, solve_ivp_per_period
 from afsmc.scenario.shipped import law_scenarios, scenario_path
@@ -278,6 +278,10 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     say("the spatial arms")
     out["arms"], arm_figs = arm_figures(quick=quick, repeats=repeats, say=say)
     figures.update(arm_figs)
+    say("the spatial arms' pose tasks")
+    out["poses"], pose_figs = arm_figures(quick=quick, repeats=repeats, say=say,
+                                          scenarios=POSE_SCENARIO, label="_pose")
+    figures.update(pose_figs)
 
     say("solve_ivp")
     scn = _paper_scenario(LOGGED_CONTROLLER, 0.05 if quick else 10.0)
