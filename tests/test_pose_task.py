@@ -112,3 +112,35 @@ def test_a_pose_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_pat
     path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
                          scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
     assert validate_log(path, trajectory=False).verdict == "FAIL"
+
+
+def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_task_inertia_of_each_turn():
+    from afsmc.scenario.build import pose_defaults
+    from afsmc.scenario.files import read_yaml, scenario_from_dict
+    from afsmc.scenario.shipped import scenario_path
+
+    raw = read_yaml(scenario_path(POSE))
+    raw["controller"] = {"type": "smc36", "lambda": 30, "K": 10.0}  # K given, beta not
+    scn = scenario_from_dict(raw)
+    setup = build(scn)
+    M_x = setup.controller.nominal.at(setup.q0, np.zeros(6)).M_x
+    ratio = np.diag(M_x)[3:] / np.diag(M_x)[:3].mean()
+    law = setup.controller
+    np.testing.assert_allclose(law.K, 10.0)  # what the scenario gives stays as given
+    np.testing.assert_allclose(np.diag(law.beta)[:3], 80.0)  # the Spec's default, N s/m
+    np.testing.assert_allclose(np.diag(law.beta)[3:], 80.0 * ratio, rtol=1e-12)
+    assert pose_defaults(scn.controller, law.nominal, setup.q0).lam == scn.controller.lam
+
+
+@pytest.mark.parametrize("law", ["smc36", "fsmc", "afsmc61", "super_twisting", "osc"])
+def test_a_law_with_its_defaults_runs_both_pose_scenarios_to_the_end(law):
+    from afsmc.scenario.files import read_yaml, scenario_from_dict
+    from afsmc.scenario.shipped import scenario_path
+
+    for relative in (POSE, "arms/puma_pose.yaml"):
+        raw = read_yaml(scenario_path(relative))
+        raw["controller"] = {"type": law, "lambda": 30}
+        result = run(scenario_from_dict(raw))
+        assert result.status == "ok", (relative, result.message)
+        late = result.t >= 2.0
+        assert np.linalg.norm(result.e[late, :3], axis=1).max() < 0.05  # m

@@ -37,8 +37,7 @@ from afsmc.sim.simulate import simulate
 from afsmc.sim.trajectories import Circle, FigureEight, MinimumJerk, Trajectory
 
 __all__ = ["ENGINES", "Setup", "annotate", "build", "make_controller", "make_disturbances",
-           "make_trajectory",
-           "run"]
+           "make_trajectory", "pose_defaults", "run"]
 
 ENGINES = ("auto", "compiled", "readable")
 _SIMULATE_KEYS = ("plant", "controller", "trajectory", "duration", "dt", "q0", "qd0", "T_dX",
@@ -139,6 +138,34 @@ def make_disturbances(specs: list[Any], m: int) -> list[Disturbance]:
     return out
 
 
+def pose_defaults(spec: Any, nominal: Any, q0: np.ndarray) -> Any:
+    """A law's force gains on a pose task (units N, N s/m, N/m, ...) that the scenario does
+    not give: its defaults on the tool point's axes, scaled on each orientation axis by the
+    nominal task inertia there against the tool point's (M_x[a, a] / the mean of M_x's x, y, z
+    diagonal, at the start). The robust terms act without M_x: a default in N on a wrist's
+    turn of 1e-3 kg m^2 would loop (beta / m_x dt > 1); so scaled, each axis's default moves
+    it as the position default moves the tool point."""
+    M_x = nominal.at(q0, np.zeros_like(q0)).M_x
+    d = np.diag(M_x)
+    scale = np.ones(6)
+    scale[3:] = np.maximum(d[3:], 0.0) / d[:3].mean()
+    updates: dict[str, Any] = {}
+    for name, info in type(spec).model_fields.items():
+        extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+        value = getattr(spec, name)
+        if (name in spec.model_fields_set or value is None
+                or not str(extra.get("unit", "")).startswith("N")):
+            continue
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim == 0:
+            arr = np.full(6, float(arr))
+        if arr.shape == (6,):
+            updates[name] = (arr * scale).tolist()
+        elif arr.shape == (6, 6):
+            updates[name] = (arr * scale[:, None]).tolist()
+    return spec.model_copy(update=updates)
+
+
 def _sensor_noise(noise: Any, n: int, arm: BuiltArm, rng: np.random.Generator
                   ) -> tuple[np.ndarray, ...] | None:
     """(x, xd, q, qd) measurement noise per control step, (n, m), (n, m), (n, joints) twice,
@@ -174,9 +201,11 @@ def build(scn: Scenario) -> Setup:
     qd0 = np.zeros(arm.n) if scn.initial.qd is None else np.asarray(scn.initial.qd, dtype=float)
     if qd0.shape != (arm.n,):
         raise UserError(f"initial.qd: give {arm.n} joint velocities")
+    spec = pose_defaults(scn.controller, arm.nominal, q0) if scn.task == "pose" else \
+        scn.controller
     try:
         controller = law_of(scn).from_spec(
-            scn.controller, nominal=arm.nominal, dt=scn.dt, nominal_payload=arm.nominal_payload,
+            spec, nominal=arm.nominal, dt=scn.dt, nominal_payload=arm.nominal_payload,
             posture=q0 if arm.posture_from_start else None)
     except ValueError as exc:
         raise UserError(f"controller.{exc}") from None
