@@ -183,11 +183,16 @@ def test_a_grasp_mid_run_changes_the_plant_as_a_model_built_with_the_payload():
     assert [e.kind for e in r.events][:1] == ["grasp"] and r.events[0].step == 200
 
 
+#: max |e| after 0.25 s; osc has no robust nor integral term: the nominal model's 15 % mass
+#: error sags the tool by the gravity it leaves out over its stiffness (5 mm measured)
+PUMA_CIRCLE_ERROR = {"osc": 1e-2}
+
+
 @pytest.mark.parametrize("name", sorted(REGISTRY))
 def test_every_arm_law_tracks_a_3d_circle_on_the_puma_with_its_defaults(name):
     r = _run("puma560", name, PUMA_Q0, 0.5)
     assert r.ok, r.message
-    assert np.linalg.norm(r.e, axis=1)[500:].max() < 3e-3
+    assert np.linalg.norm(r.e, axis=1)[500:].max() < PUMA_CIRCLE_ERROR.get(name, 3e-3)
 
 
 def test_on_the_puma_smc36_chatters_and_the_fuzzy_smc_does_not():

@@ -29,7 +29,8 @@ def test_a_quick_bench_writes_every_key_of_the_contract(tmp_path, capsys):
     res = json.loads(_quick(tmp_path).read_text())
     assert set(KEYS) <= set(res)
     assert set(res["loop_ratio"]) == {"smc19", "smc36", "fsmc", "afsmc61", "afsmc80", "shahnazi",
-                                      "smc_boundary", "computed_torque", "super_twisting"}
+                                      "smc_boundary", "computed_torque", "super_twisting",
+                                      "osc"}
     assert set(res["engine"].values()) == {"compiled"}
     assert res["batch_ratio"] > 0 and res["sweep_arm_steps_per_s"] > 0
     assert all(v > 0 for v in res["closed_loop_step_us"].values())

@@ -44,6 +44,9 @@ PAPER_STEPS: dict[str, tuple[str, str]] = {
 #: The shipped baselines: law -> scenario (each file is named after its law).
 BASELINES: dict[str, str] = {law: f"baselines/{law}.yaml" for law in
                              ("smc19", "smc_boundary", "computed_torque", "super_twisting")}
+#: The built-in laws that are neither the paper's nor in its reproduction: law -> scenario
+#: (on the paper's arm and path, as the baselines).
+OTHER_LAWS: dict[str, str] = {"osc": "baselines/osc.yaml"}
 #: The shipped scenario of each shipped arm from an MJCF (``afsmc study --arm NAME`` runs it);
 #: the paper's two_link_elbow has the paper steps.
 ARM_SCENARIOS: dict[str, str] = {
@@ -80,9 +83,10 @@ def baseline_scenarios() -> list[Path]:
 
 
 def law_scenarios() -> dict[str, str]:
-    """Every built-in law's shipped scenario: law -> scenario (the paper's steps and the
-    baselines)."""
-    return {**{law: relative for law, relative in PAPER_STEPS.values()}, **BASELINES}
+    """Every built-in law's shipped scenario: law -> scenario (the paper's steps, the
+    baselines, the other laws)."""
+    return {**{law: relative for law, relative in PAPER_STEPS.values()}, **BASELINES,
+            **OTHER_LAWS}
 
 
 @dataclass(frozen=True)
