@@ -21,7 +21,7 @@ from pydantic import BaseModel, Field, SerializeAsAny, create_model, model_valid
 
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.registry import Imports, resolve_law
-from afsmc.control.spec import Finite, LawSpec, NonNeg, Pos, Strict
+from afsmc.control.spec import Finite, LawSpec, NonNeg, Pos, Strict, param
 
 __all__ = ["Scenario", "law_model", "law_of", "scenario_model", "validate_scenario",
            "validated_law"]
@@ -37,9 +37,10 @@ PerJoint = NonNeg | list[NonNeg]  # one number for every joint, or n
 class ArmFile(Strict):
     """An MJCF file: its ``tool`` (site or body) and optionally the driven ``joints``."""
 
-    mjcf: str
-    tool: str
-    joints: list[str] | None = None
+    mjcf: str = param(..., "", "the MJCF file (a path relative to the folder afsmc runs in)")
+    tool: str = param(..., "", "a site or a body (its origin) of the model: the task-space point")
+    joints: list[str] | None = param(None, "", "the driven joints, base first (default: every "
+                                     "joint from the base to the tool)")
 
 
 class PayloadSpec(Strict):
@@ -47,18 +48,21 @@ class PayloadSpec(Strict):
     the grasp frame (the paper arm's link-2 tip [along the link, across it]; an MJCF arm's tool
     frame [x, y, z]); default: at the grasp point."""
 
-    mass: NonNeg
-    offset: Vec | None = None
+    mass: NonNeg = param(..., "kg", "the payload's point mass")
+    offset: Vec | None = param(None, "m", "from the grasp point, in the grasp frame: [along, "
+                               "across link 2] on the paper's arm, [x, y, z] of the tool frame "
+                               "on another (default: at the grasp point)")
 
 
 class Event(Strict):
     """At time ``t`` (s): ``grasp`` a payload, or ``release: true``. ``update_nominal``: the
     controller's model learns of it too (default false: only the plant changes)."""
 
-    t: NonNeg
-    grasp: PayloadSpec | None = None
-    release: bool = False
-    update_nominal: bool = False
+    t: NonNeg = param(..., "s", "when the event happens")
+    grasp: PayloadSpec | None = param(None, "", "the payload grasped at t")
+    release: bool = param(False, "", "true: the payload held is released at t")
+    update_nominal: bool = param(False, "", "the controller's model learns of the event too "
+                                 "(false: only the plant changes)")
 
     @model_validator(mode="after")
     def _one_action(self) -> Event:
@@ -78,22 +82,33 @@ class PlantSpec(Strict):
     mass at L/2, inertia m L^2/12 about it) and ``backend`` (mujoco, or analytic: its closed
     forms integrated)."""
 
-    arm: str | ArmFile = "two_link_elbow"
-    L1: Pos | None = None
-    L2: Pos | None = None
-    m1: Pos | None = None
-    m2: Pos | None = None
-    g: Pos | None = None
-    links: Literal["point", "rod"] | None = None
-    backend: Literal["mujoco", "analytic"] = "mujoco"
-    substeps: Annotated[int, Field(ge=1, le=1000)] = 1
-    torque_limit: Pos | list[Pos] | None = None
-    payload: PayloadSpec | None = None
-    events: list[Event] = []
-    joint_damping: PerJoint = 0.0
-    joint_friction: PerJoint = 0.0
-    armature: PerJoint = 0.0
-    control_delay: Annotated[int, Field(ge=0, le=1000)] = 0
+    arm: str | ArmFile = param("two_link_elbow", "", "the arm: two_link_elbow (the paper's), "
+                               "a shipped arm (three_link, puma560, ur5e) or {mjcf, tool, joints}")
+    L1: Pos | None = param(None, "m", "paper arm: length of link 1")
+    L2: Pos | None = param(None, "m", "paper arm: length of link 2")
+    m1: Pos | None = param(None, "kg", "paper arm: point mass at the end of link 1")
+    m2: Pos | None = param(None, "kg", "paper arm: point mass at the end of link 2")
+    g: Pos | None = param(None, "m/s^2", "paper arm: gravity")
+    links: Literal["point", "rod"] | None = param(
+        None, "", "paper arm: point (the paper's masses at the link ends) or rod (uniform rods: "
+        "mass at L/2, inertia m L^2/12 about it)")
+    backend: Literal["mujoco", "analytic"] = param(
+        "mujoco", "", "paper arm: mujoco, or analytic (its closed forms integrated)")
+    substeps: Annotated[int, Field(ge=1, le=1000)] = param(1, "", "physics steps per control "
+                                                           "period")
+    torque_limit: Pos | list[Pos] | None = param(None, "N m", "the applied torques are clipped "
+                                                 "to +-limit: one number or one per joint")
+    payload: PayloadSpec | None = param(None, "", "a payload held from t = 0")
+    events: list[Event] = param([], "", "grasps and releases during the run")
+    joint_damping: PerJoint = param(0.0, "N m s/rad", "viscous joint damping, added to the "
+                                    "model's; the controller's model lacks it (one or n numbers)")
+    joint_friction: PerJoint = param(0.0, "N m", "MuJoCo's joint friction loss, a constraint "
+                                     "(the analytic backend refuses it; one or n numbers)")
+    armature: PerJoint = param(0.0, "kg m^2", "rotor inertia, added to the model's; the "
+                               "controller's model lacks it (one or n numbers)")
+    control_delay: Annotated[int, Field(ge=0, le=1000)] = param(
+        0, "control periods", "between computing a torque and applying it (zero torque until "
+        "the first command arrives)")
 
 
 class BodyEstimate(Strict):
@@ -101,10 +116,12 @@ class BodyEstimate(Strict):
     children's positions, centre of mass, sites and geoms: the link it carries) and an offset
     of its centre of mass (m, body frame)."""
 
-    mass_scale: Pos = 1.0
-    inertia_scale: Pos = 1.0
-    length_scale: Pos = 1.0
-    com_offset: Vec3 = [0.0, 0.0, 0.0]
+    mass_scale: Pos = param(1.0, "", "factor on the body's mass")
+    inertia_scale: Pos = param(1.0, "", "factor on the body's rotational inertia (on top of "
+                               "its mass scale)")
+    length_scale: Pos = param(1.0, "", "factor on the positions measured in the body's frame "
+                              "(the link it carries)")
+    com_offset: Vec3 = param([0.0, 0.0, 0.0], "m", "shift of the centre of mass, body frame")
 
 
 class NominalSpec(Strict):
@@ -113,16 +130,19 @@ class NominalSpec(Strict):
     paper arm's own keys: its estimates ``L1``, ``L2``, ``m1``, ``m2``, ``g`` (Table 1, right
     column; L2_hat printed "0.9 kg" is 0.9 m), which the scales multiply."""
 
-    L1: Pos | None = None
-    L2: Pos | None = None
-    m1: Pos | None = None
-    m2: Pos | None = None
-    g: Pos | None = None
-    mass_scale: Pos = 1.0
-    inertia_scale: Pos = 1.0
-    length_scale: Pos = 1.0
-    bodies: dict[str, BodyEstimate] = {}
-    payload: PayloadSpec | None = None
+    L1: Pos | None = param(None, "m", "paper arm: the controller's estimate of L1")
+    L2: Pos | None = param(None, "m", "paper arm: the controller's estimate of L2")
+    m1: Pos | None = param(None, "kg", "paper arm: the controller's estimate of m1")
+    m2: Pos | None = param(None, "kg", "paper arm: the controller's estimate of m2")
+    g: Pos | None = param(None, "m/s^2", "paper arm: the controller's estimate of g")
+    mass_scale: Pos = param(1.0, "", "factor on every mass of the controller's model")
+    inertia_scale: Pos = param(1.0, "", "factor on every rotational inertia, on top of the mass "
+                               "scale (not on the paper's arm: point masses)")
+    length_scale: Pos = param(1.0, "", "factor on every length (J_hat is wrong, as in the "
+                              "paper)")
+    bodies: dict[str, BodyEstimate] = param({}, "", "per body estimates by body name, on top "
+                                            "of the global scales")
+    payload: PayloadSpec | None = param(None, "", "the payload the controller believes held")
 
 
 # ------------------------------------------------------------ trajectory, initial, disturbance
@@ -130,8 +150,9 @@ class Rotation(Strict):
     """An orientation: ``rpy`` (degrees; R = Rz(yaw) Ry(pitch) Rx(roll)) or ``quaternion``
     (w, x, y, z)."""
 
-    rpy: Vec3 | None = None
-    quaternion: Annotated[list[Finite], Field(min_length=4, max_length=4)] | None = None
+    rpy: Vec3 | None = param(None, "deg", "roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)")
+    quaternion: Annotated[list[Finite], Field(min_length=4, max_length=4)] | None = param(
+        None, "", "w, x, y, z (normalised when read)")
 
     @model_validator(mode="after")
     def _one(self) -> Rotation:
@@ -144,29 +165,30 @@ class Rotation(Strict):
 
 
 class FixedOrientationSpec(Strict):
-    type: Literal["fixed"]
-    rotation: Rotation
+    type: Literal["fixed"] = param(..., "", "fixed: one orientation throughout")
+    rotation: Rotation = param(..., "", "the orientation")
 
 
 class SlerpSpec(Strict):
-    type: Literal["slerp"]
-    start: Rotation
-    goal: Rotation
-    move_time: Pos  # s, a minimum-jerk time law
-    t0: NonNeg = 0.0
+    type: Literal["slerp"] = param(..., "", "slerp: from start to goal about one axis")
+    start: Rotation = param(..., "", "the orientation until t0")
+    goal: Rotation = param(..., "", "the orientation from t0 + move_time on")
+    move_time: Pos = param(..., "s", "duration of the move, on a minimum-jerk time law")
+    t0: NonNeg = param(0.0, "s", "start of the move")
 
 
 class TurnSpec(Strict):
-    type: Literal["turn"]
-    start: Rotation
-    axis: Vec3  # world frame
-    rate: Finite  # rad/s
+    type: Literal["turn"] = param(..., "", "turn: at a constant rate about a world axis")
+    start: Rotation = param(..., "", "the orientation at t = 0")
+    axis: Vec3 = param(..., "", "the axis of the turn, world frame")
+    rate: Finite = param(..., "rad/s", "the rate of the turn")
 
 
 class LookAtSpec(Strict):
-    type: Literal["look_at"]
-    point: Vec3  # m, world: the tool's z axis points at it
-    up: Vec3 = [0.0, 0.0, 1.0]
+    type: Literal["look_at"] = param(..., "", "look_at: the tool's z axis points at a point")
+    point: Vec3 = param(..., "m", "the world point the tool's z axis points at")
+    up: Vec3 = param([0.0, 0.0, 1.0], "", "world direction: the tool's x axis as close to "
+                     "up x z as the pointing allows")
 
 
 OrientationSpec = Annotated[FixedOrientationSpec | SlerpSpec | TurnSpec | LookAtSpec,
@@ -178,39 +200,44 @@ class TrajectoryBase(Strict):
     (min |sin q2|), an MJCF arm's ``manipulability_margin`` (m, the smallest singular value of
     J); each arm's default is its source's."""
 
-    singularity_margin: Annotated[float, Field(gt=0, lt=1)] | None = None
-    manipulability_margin: NonNeg | None = None
-    orientation: OrientationSpec | None = None  # the tool's, for task: pose
+    singularity_margin: Annotated[float, Field(gt=0, lt=1)] | None = param(
+        None, "", "paper arm: the smallest |sin q2| allowed on the path")
+    manipulability_margin: NonNeg | None = param(
+        None, "m", "another arm: the smallest singular value of J allowed on the path")
+    orientation: OrientationSpec | None = param(None, "", "the tool's orientation (with "
+                                                "task: pose, and only then)")
 
 
 class CircleSpec(TrajectoryBase):
-    type: Literal["circle"]
-    centre: Vec = [1.0, 0.5]  # m
-    radius: Pos = 0.3  # m
-    period: Pos = 6.283185307179586  # s
-    phase: Finite = 0.0  # rad
-    normal: Vec3 = [0.0, 0.0, 1.0]  # of the circle's plane, when m = 3
+    type: Literal["circle"] = param(..., "", "circle: at a constant speed")
+    centre: Vec = param([1.0, 0.5], "m", "the centre (m numbers)")
+    radius: Pos = param(0.3, "m", "the radius")
+    period: Pos = param(6.283185307179586, "s", "the time of one turn")
+    phase: Finite = param(0.0, "rad", "the angle on the circle at t = 0")
+    normal: Vec3 = param([0.0, 0.0, 1.0], "", "the normal of the circle's plane (m = 3)")
 
 
 class FigureEightSpec(TrajectoryBase):
-    type: Literal["figure_eight"]
-    centre: Vec = [1.0, 0.5]
-    amplitude: Annotated[list[Pos], Field(min_length=2, max_length=2)] = [0.3, 0.15]
-    period: Pos = 8.0
-    normal: Vec3 = [0.0, 0.0, 1.0]
+    type: Literal["figure_eight"] = param(..., "", "figure_eight: a Lissajous figure 1:2")
+    centre: Vec = param([1.0, 0.5], "m", "the centre (m numbers)")
+    amplitude: Annotated[list[Pos], Field(min_length=2, max_length=2)] = param(
+        [0.3, 0.15], "m", "the half widths [u, v] along the plane's two axes")
+    period: Pos = param(8.0, "s", "the time of one figure")
+    normal: Vec3 = param([0.0, 0.0, 1.0], "", "the normal of the figure's plane (m = 3)")
 
 
 class MinimumJerkSpec(TrajectoryBase):
-    type: Literal["minimum_jerk"]
-    start: Vec
-    goal: Vec
-    move_time: Pos  # s
-    t0: NonNeg = 0.0
+    type: Literal["minimum_jerk"] = param(..., "", "minimum_jerk: a move from start to goal, "
+                                          "then rest")
+    start: Vec = param(..., "m", "the point until t0")
+    goal: Vec = param(..., "m", "the point from t0 + move_time on")
+    move_time: Pos = param(..., "s", "the duration of the move")
+    t0: NonNeg = param(0.0, "s", "the start of the move")
 
 
 class HoldSpec(TrajectoryBase):
-    type: Literal["hold"]
-    point: Vec
+    type: Literal["hold"] = param(..., "", "hold: one point throughout")
+    point: Vec = param(..., "m", "the point held")
 
 
 TrajectorySpec = Annotated[
@@ -225,33 +252,38 @@ class Initial(Strict):
     paper arm the inverse kinematics is its closed form with sign(sin q2) = ``elbow``, used
     only when q is not given. Velocities ``qd`` (rad/s, default 0)."""
 
-    q: list[Finite] | None = None
-    tip_offset: Vec | None = None
-    elbow: Literal[1, -1] | None = None
-    qd: list[Finite] | None = None
+    q: list[Finite] | None = param(None, "rad", "the joint angles (n numbers; default all "
+                                   "zero)")
+    tip_offset: Vec | None = param(None, "m", "the tool moved to X_d(0) + tip_offset by inverse "
+                                   "kinematics from q")
+    elbow: Literal[1, -1] | None = param(None, "", "paper arm: the sign of sin q2 of its "
+                                         "closed-form inverse kinematics (used without q)")
+    qd: list[Finite] | None = param(None, "rad/s", "the joint velocities (default 0)")
 
 
 class SineSpec(Strict):
-    type: Literal["sine"]
-    amplitude: TaskVec = [5.0, 5.0]  # N
-    omega: Finite = 1.0  # rad/s
-    phase: Finite = 0.0
+    type: Literal["sine"] = param(..., "", "sine: amplitude sin(omega t + phase) per axis")
+    amplitude: TaskVec = param([5.0, 5.0], "N", "one per task axis (a pose's rotation axes: "
+                               "N m)")
+    omega: Finite = param(1.0, "rad/s", "the angular frequency")
+    phase: Finite = param(0.0, "rad", "the phase at t = 0")
 
 
 class StepSpec(Strict):
-    type: Literal["step"]
-    value: TaskVec
-    t0: NonNeg
+    type: Literal["step"] = param(..., "", "step: value from t0 on")
+    value: TaskVec = param(..., "N", "one per task axis (a pose's rotation axes: N m)")
+    t0: NonNeg = param(..., "s", "when the step comes")
 
 
 class ConstantSpec(Strict):
-    type: Literal["constant"]
-    value: TaskVec
+    type: Literal["constant"] = param(..., "", "constant: value throughout")
+    value: TaskVec = param(..., "N", "one per task axis (a pose's rotation axes: N m)")
 
 
 class NoiseDisturbanceSpec(Strict):
-    type: Literal["noise"]
-    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=6)]
+    type: Literal["noise"] = param(..., "", "noise: Gaussian, drawn from the scenario seed")
+    sigma: Annotated[list[NonNeg], Field(min_length=2, max_length=6)] = param(
+        ..., "N", "the standard deviation per task axis (a pose's rotation axes: N m)")
 
 
 DisturbanceSpec = Annotated[
@@ -263,46 +295,55 @@ class Quantization(Strict):
     """Resolution of the position measurements (0 = none): encoder steps of the joint angles
     (rad) and of the tip sensor (m). Applied after the noise."""
 
-    joint_position: NonNeg = 0.0  # rad
-    tip_position: NonNeg = 0.0  # m
+    joint_position: NonNeg = param(0.0, "rad", "the encoder step of the joint angles")
+    tip_position: NonNeg = param(0.0, "m", "the resolution of the tip sensor")
 
 
 class Noise(Strict):
     """Standard deviations of Gaussian measurement noise, drawn from the scenario seed, and
     the measurement's ``quantization``."""
 
-    tip_position: NonNeg = 0.0  # m
-    tip_velocity: NonNeg = 0.0  # m/s
-    joint_position: NonNeg = 0.0  # rad
-    joint_velocity: NonNeg = 0.0  # rad/s
-    quantization: Quantization = Quantization()
+    tip_position: NonNeg = param(0.0, "m", "σ of the measured tool point")
+    tip_velocity: NonNeg = param(0.0, "m/s", "σ of the measured tool velocity")
+    joint_position: NonNeg = param(0.0, "rad", "σ of the measured joint angles")
+    joint_velocity: NonNeg = param(0.0, "rad/s", "σ of the measured joint velocities")
+    quantization: Quantization = param(Quantization(), "", "the measurement's resolution")
 
 
 class Log(Strict):
     """MCAP logging: one data message every ``every`` control steps; /tf, /scene at
     ``viewer_rate`` Hz; ``path`` (default logs/<name>.mcap)."""
 
-    every: Annotated[int, Field(ge=1)] = 1
-    viewer_rate: Annotated[float, Field(gt=0, le=1000)] = 50.0
-    path: str | None = None
+    every: Annotated[int, Field(ge=1)] = param(1, "control steps", "one data message every "
+                                               "`every` control steps")
+    viewer_rate: Annotated[float, Field(gt=0, le=1000)] = param(50.0, "Hz", "the rate of /tf "
+                                                                "and /scene")
+    path: str | None = param(None, "", "the log file (default logs/<name>.mcap)")
 
 
 class Scenario(Strict):
-    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
-    description: str = ""
-    duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = 10.0  # s
-    dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = 0.0005  # s
-    plant: PlantSpec = PlantSpec()
-    nominal: NominalSpec = NominalSpec()
-    controller: SerializeAsAny[LawSpec]  # the law's own Spec: see validate_scenario
-    trajectory: TrajectorySpec = CircleSpec(type="circle")
-    initial: Initial = Initial()
-    disturbance: list[DisturbanceSpec] = [SineSpec(type="sine")]
-    noise: Noise = Noise()
-    seed: Annotated[int, Field(ge=0)] = 0
-    log: Log = Log()
-    max_error: Pos = 0.5  # m: a larger tracking error ends the run as diverged
-    task: Literal["position", "pose"] = "position"  # pose: the tool's orientation too (m = 6)
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")] = param(
+        ..., "", "the run's name (letters, digits, _ . -): the default log is logs/<name>.mcap")
+    description: str = param("", "", "free text")
+    duration: Annotated[float, Field(gt=0, le=3600, allow_inf_nan=False)] = param(
+        10.0, "s", "the length of the run")
+    dt: Annotated[float, Field(gt=0, le=0.01, allow_inf_nan=False)] = param(
+        0.0005, "s", "the control period (and the physics step, times plant.substeps)")
+    plant: PlantSpec = param(PlantSpec(), "", "the true arm and how it is simulated")
+    nominal: NominalSpec = param(NominalSpec(), "", "the controller's (mis-estimated) model")
+    # the law's own Spec: see validate_scenario
+    controller: SerializeAsAny[LawSpec] = param(..., "", "the law (type) and its parameters")
+    trajectory: TrajectorySpec = param(CircleSpec(type="circle"), "", "the desired path")
+    initial: Initial = param(Initial(), "", "the initial state")
+    disturbance: list[DisturbanceSpec] = param([SineSpec(type="sine")], "", "external forces "
+                                               "at the tool, summed")
+    noise: Noise = param(Noise(), "", "measurement noise and quantization")
+    seed: Annotated[int, Field(ge=0)] = param(0, "", "the one seed of every random draw")
+    log: Log = param(Log(), "", "MCAP logging")
+    max_error: Pos = param(0.5, "m", "a larger tracking error ends the run as diverged")
+    task: Literal["position", "pose"] = param(
+        "position", "", "position: the tool point (m = 2 or 3); pose: the point and the tool's "
+        "orientation (m = 6)")
 
     @model_validator(mode="before")
     @classmethod
