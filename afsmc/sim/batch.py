@@ -10,15 +10,17 @@ gravity (``batch_key`` says which runs can share a batch).
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import mujoco
+import numpy as np
 
 from afsmc.sim.result import RunResult
 from afsmc.sim.simulate import engine_support, member
 
-__all__ = ["BatchReset", "batch_key", "simulate_batch"]
+__all__ = ["BatchReset", "batch_key", "batch_rows", "simulate_batch"]
 
 
 def batch_key(run: Mapping[str, Any]) -> tuple | None:
@@ -39,25 +41,87 @@ def simulate_batch(runs: Sequence[Mapping[str, Any]], *, full: bool = True,
                    progress=None) -> list[RunResult]:
     """Run B simulate() argument sets together; results in order, each as ``simulate`` gives
     it (``full=False``: only x, x_des, e and tau are recorded, for metrics)."""
+    simulate_batch_check(runs)
+    r0 = runs[0]
+    n = round(r0["duration"] / r0["dt"]) + 1
+    return _run_batch(runs, _members(runs), n=n, full=full, progress=progress)
+
+
+def _run_batch(runs: Sequence[Mapping[str, Any]], members: list, *, n: int, full: bool,
+               progress=None, on_chunk=None) -> list[RunResult]:
     from afsmc.sim.engine import run_members
     from afsmc.sim.members import MemberModels
 
-    keys = {batch_key(r) for r in runs}
-    if None in keys or len(keys) != 1:
-        raise ValueError("simulate_batch: the runs need the compiled engine and one arm, "
-                         "time step, length, substeps and gravity (see batch_key)")
-    r0 = runs[0]
-    n = round(r0["duration"] / r0["dt"]) + 1
     models = MemberModels.batch([r["plant"] for r in runs],
                                 [r["controller"].nominal for r in runs])
-    results = run_members(models, [member(**r) for r in runs], dt=r0["dt"], n=n, full=full,
-                          progress=progress, info={"batch_size": len(runs)})
+    results = run_members(models, members, dt=runs[0]["dt"], n=n, full=full,
+                          progress=progress, info={"batch_size": len(runs)},
+                          on_chunk=on_chunk)
     if any(_bad_state_warnings(models.true_data)):  # counted since run_members' reset
         # MuJoCo reset the whole batch's state on one member's bad value: run each alone
         raise BatchReset("MuJoCo reset the batch (bad qpos/qvel/qacc)")
     for r, res in zip(runs, results, strict=True):
         res.info.update(r["plant"].run_info("compiled"))
     return results
+
+
+def batch_rows(runs: Sequence[Mapping[str, Any]], *, progress=None
+               ) -> list[tuple[RunResult, dict[str, float]]]:
+    """``simulate_batch`` keeping no series: each run's result (its outcome, no series) and
+    its metrics row, the keys and numbers ``metrics.summary`` gives of its whole series
+    (``afsmc.sim.batch_metrics``), {} for a run that kept no step or was interrupted. A member
+    that fails is run again with the others that failed, its window after the transient now
+    known (at most twice the cost of a failed run; a run that ends ok runs once)."""
+    from afsmc.sim.batch_metrics import BatchRows, window_start
+
+    simulate_batch_check(runs)
+    r0 = runs[0]
+    n = round(r0["duration"] / r0["dt"]) + 1
+    t = np.arange(n) * r0["dt"]  # the engine's own t
+    members = _members(runs)
+    m, nj = members[0].law.m, len(members[0].q0)
+    acc = BatchRows([(window_start(t, n), n)] * len(runs), [mb.x_ref for mb in members],
+                    m=m, nj=nj)
+    results = _run_batch(runs, members, n=n, full=False, progress=progress, on_chunk=acc)
+    rows = [acc.row(b) if res.status == "ok" else {} for b, res in enumerate(results)]
+    again = [b for b, res in enumerate(results) if res.status == "failed" and res.steps]
+    if again:
+        kept = [results[b].steps for b in again]
+        acc = BatchRows([(window_start(t, k), k) for k in kept],
+                        [members[b].x_ref for b in again], m=m, nj=nj)
+        redo = _run_batch([runs[b] for b in again], [members[b] for b in again], n=n,
+                          full=False, on_chunk=acc)
+        for i, (b, res) in enumerate(zip(again, redo, strict=True)):
+            if (res.status, res.steps) != ("failed", kept[i]):
+                raise RuntimeError(f"run {b} of the batch did not repeat its failure")
+            rows[b] = acc.row(i)
+    return list(zip(results, rows, strict=True))
+
+
+def simulate_batch_check(runs: Sequence[Mapping[str, Any]]) -> None:
+    """Refuse runs that cannot share a batch (``batch_key``)."""
+    keys = {batch_key(r) for r in runs}
+    if None in keys or len(keys) != 1:
+        raise ValueError("simulate_batch: the runs need the compiled engine and one arm, "
+                         "time step, length, substeps and gravity (see batch_key)")
+
+
+def _members(runs: Sequence[Mapping[str, Any]]) -> list:
+    """The engine's members, built one at a time; equal inputs (a sweep's shared path, no
+    disturbance) held once: a batch's inputs grow with what differs, not with its size."""
+    seen: dict[tuple, np.ndarray] = {}
+    out = []
+    for r in runs:
+        mb = member(**r)
+        for attr in ("x_ref", "F_ext", "noise", "frames"):
+            a = getattr(mb, attr)
+            if a is None:
+                continue
+            a = np.ascontiguousarray(a, dtype=float)
+            key = (attr, a.shape, hashlib.blake2b(a.data, digest_size=16).digest())
+            setattr(mb, attr, seen.setdefault(key, a))
+        out.append(mb)
+    return out
 
 
 class BatchReset(RuntimeError):

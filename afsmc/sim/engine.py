@@ -140,7 +140,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                     rstate[b, k, i] = state[b, i]
             else:
                 for a in range(m):
-                    light[k, b, a] = xm[b, a]
+                    light[k - k0, b, a] = xm[b, a]
             if m == 2:
                 err[b] = math.hypot(xm[b, 0] - ref[ri, k, 0], xm[b, 1] - ref[ri, k, 1])
             else:
@@ -257,7 +257,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                     rec_j[b, k, 4 * n + j] = null[j]
             else:
                 for j in range(n):
-                    light[k, b, m + j] = tau[j]
+                    light[k - k0, b, m + j] = tau[j]
             fail = 0
             if not finite:
                 fail = 3
@@ -295,10 +295,15 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
 
 def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n: int,
                 full: bool = True, progress: Callable[[int, int], None] | None = None,
-                info: dict[str, object] | None = None) -> list[RunResult]:
+                info: dict[str, object] | None = None,
+                on_chunk: Callable[[int, int, np.ndarray, np.ndarray, np.ndarray], None]
+                | None = None) -> list[RunResult]:
     """Run every member for n control steps on ``models``; one RunResult per member, as the
     readable loop gives it (``full=False``: only x and tau are recorded, for metrics: series
-    x, x_des, e, tau)."""
+    x, x_des, e, tau). ``on_chunk(k0, k1, light, status, kept)`` (with ``full=False``): the
+    steps k0 .. k1-1 of x and tau of every member (``light[k - k0, b]``, valid while the
+    member ran: ``status``, ``kept``) handed over as each compiled chunk returns, and no
+    series kept: the results have none (``afsmc.sim.batch_metrics`` makes the rows)."""
     B, ch = len(members), models.chain
     nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, or a pose's six
     t = np.arange(n) * dt
@@ -341,7 +346,10 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     rec_terms, rstate = np.zeros((B, N, 3, m)), np.zeros((B, N, state.shape[1]))
     rsigma = np.full((B, N), np.nan)
     reg = np.zeros((B, 2), dtype=np.int64)
-    light = np.zeros((0 if full else n, B, m + nj))  # time-major: one step's writes together
+    # time-major (one step's writes together), one chunk long: the steps of each chunk are
+    # copied into ``whole`` (a series kept) or handed to ``on_chunk`` (none kept)
+    light = np.zeros((0 if full else min(n, CHUNK), B, m + nj))
+    whole = np.zeros((0 if full or on_chunk is not None else n, B, m + nj))
     logs: list[list[EventRecord]] = [[] for _ in range(B)]
     pending = [sorted(mb.events, key=lambda ev: ev.t) for mb in members]
     models.reset([(mb.q0, mb.qd0) for mb in members])
@@ -360,6 +368,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                     logs[b].append(event_record(ev, t[k], k))
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
+            k0 = k
             k = _run(mt._address, dtr._address, mn._address, dn._address, k, max(stop, k + 1), n,
                      integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
                      models.tools, models.roots, models.sensors, models.gear, dtr.qpos, dtr.qvel,
@@ -371,6 +380,10 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                      light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
                      _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
                      frames.reshape(-1, 9))
+            if on_chunk is not None:
+                on_chunk(k0, k, light, status, kept)
+            elif not full:
+                whole[k0:k] = light[:k - k0]
             if progress is not None:
                 progress(min(k, n), n)
     except KeyboardInterrupt:
@@ -383,7 +396,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                                                                    int(reg[b, 1])),
             rec_j=rec_j[b] if full else None, rec_t=rec_t[b] if full else None,
             rec_terms=rec_terms[b] if full else None, rstate=rstate[b] if full else None,
-            sigma=rsigma[b] if full else None, light=None if full else light[:, b],
+            sigma=rsigma[b] if full else None, light=None if full or on_chunk else whole[:, b],
             ref=ref[ri[b]], fext=fext[fi[b]], log=logs[b], final_state=state[b, :nst[b]],
             info={**(info or {}), "substeps": substeps,
                   "feedback": "nominal_fk" if mb.nominal_fk else "sensor"})

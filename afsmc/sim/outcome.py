@@ -131,7 +131,8 @@ def member_result(b: int, mb: Any, *, t: np.ndarray, dt: float, k: int, code: in
     loop gives it: from its full record (``rec_j`` (N, 5n): q, qd, tau, tau_ext, null;
     ``rec_t`` (N, 4m): x, xd, s, F; ``rec_terms``, ``rstate``, ``sigma``) or, for a
     metrics-only run, from ``light`` (N, m + n): x and tau. ``regularised``: (steps where
-    M_x was regularised, the first of them)."""
+    M_x was regularised, the first of them). Neither (``light`` None too): no series, only
+    the outcome (the engine's ``on_chunk`` took the steps)."""
     law, n = mb.law, len(t)
     st, keep, message = member_outcome(code, t=t, k=k, kept=kept, value=value,
                                        failures=failures, max_torque=mb.max_torque,
@@ -159,11 +160,16 @@ def member_result(b: int, mb: Any, *, t: np.ndarray, dt: float, k: int, code: in
         sig = sigma[:max(keep, 1)]
         if np.isfinite(sig).any():  # a model that measures its conditioning (readable loop)
             info.update(regularised_steps=regularised[0], sigma_min=float(np.nanmin(sig)))
-    else:
+    elif light is not None:
         series = {"x": light[:, 0:m].copy(), "tau": light[:, m:].copy()}
         terms, st_rows = {}, np.zeros((n, len(final_state)))
         info["record"] = "metrics"
-    series["x_des"], series["e"] = ref[:, 0:m].copy(), np.zeros((n, m))
+    else:  # no series: the row's metrics were accumulated as the run went
+        nj = len(mb.q0)
+        series, terms = {"x": np.zeros((0, m)), "tau": np.zeros((0, nj))}, {}
+        st_rows, ref = np.zeros((0, len(final_state))), ref[:0]
+        info["record"] = "none"
+    series["x_des"], series["e"] = ref[:, 0:m].copy(), np.zeros((len(ref), m))
     law.state = final_state.copy()  # where the readable loop leaves the law
     info = {**info, "engine": "compiled"}
     return assemble_result(name=mb.name, controller=law.name, dt=dt, t=t, series=series,
