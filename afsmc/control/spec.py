@@ -64,8 +64,10 @@ class Strict(BaseModel):
 
 def param(default: Any, unit: str, doc: str, *, tune: tuple[float, float] | None = None,
           log: bool = False, alias: str | None = None, paper: Any = None) -> Any:
-    """A law parameter: its default, unit (SI), meaning, the range the tuning study searches
-    and ``paper``, its default on the paper's two-link arm (None: ``default`` there too)."""
+    """A documented field (a law parameter, or a scenario key): its default (``...``:
+    required), unit (SI), meaning, the range the tuning study searches and ``paper``, its
+    default on the paper's two-link arm (None: ``default`` there too). The docs' reference
+    pages are generated from these."""
     extra: dict[str, Any] = {"unit": unit}
     if paper is not None:
         extra["paper"] = paper
@@ -79,26 +81,29 @@ class RulesSpec(Strict):
     """Gaussian rule base on s (eq. 57): ``count`` evenly spaced centres on [-half_range,
     half_range] (m/s), width = spacing; or explicit ``centres``/``widths`` (m/s)."""
 
-    count: Annotated[int, Field(ge=2, le=25)] = 5
+    count: Annotated[int, Field(ge=2, le=25)] = param(5, "", "number of rules, evenly spaced")
     half_range: Pos = param(0.2, "m/s", "half range of the rule centres", tune=(0.02, 2.0),
                             log=True)
-    centres: list[Finite] | None = None
-    widths: list[Pos] | None = None
+    centres: list[Finite] | None = param(None, "m/s", "explicit rule centres (instead of count "
+                                         "and half_range)")
+    widths: list[Pos] | None = param(None, "m/s", "explicit rule widths, one per centre")
 
 
 class NullspaceSpec(Strict):
     """The posture term for n > m: kp (1/s^2), kd (1/s); ``posture`` (rad, n) or None (the
     initial joint angles)."""
 
-    kp: NonNeg = 20.0
-    kd: NonNeg = 5.0
-    posture: list[Finite] | None = None
+    kp: NonNeg = param(20.0, "1/s^2", "posture stiffness")
+    kd: NonNeg = param(5.0, "1/s", "posture damping")
+    posture: list[Finite] | None = param(None, "rad", "the joint angles held (n; default: the "
+                                         "initial ones)")
 
 
 class RegularisationSpec(Strict):
     """(J M^-1 J^T)^-1 drops singular values below ``rcond`` x the largest (mjctrl: 1e-2)."""
 
-    rcond: Annotated[float, Field(gt=0, lt=1)] = 1e-2
+    rcond: Annotated[float, Field(gt=0, lt=1)] = param(1e-2, "", "singular values below "
+                                                       "rcond x the largest are dropped")
 
 
 class LawSpec(Strict):
