@@ -232,10 +232,7 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     figures: dict[str, Figure] = {"bare_mj_step_us": Figure.of(bare_us),
                                   "batch_ratio": Figure.of(ratios["batch"])}
     out: dict[str, Any] = {
-        "machine": {"python": platform.python_version(), "platform": platform.platform(),
-                    "processor": platform.processor() or platform.machine(),
-                    "mujoco": mujoco.__version__, "numpy": np.__version__,
-                    "afsmc": __version__, "load_average": _load()},
+        "machine": machine(),
         "quick": quick,
         "repeats": repeats,
         "bare_mj_step_us": bare,
@@ -312,6 +309,29 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     out["verdicts"] = target_checks(out)
     out["met"] = {name: verdict == MET for name, verdict in out["verdicts"].items()}
     return out
+
+
+def machine() -> dict[str, Any]:
+    """Where and when a benchmark ran: the date (UTC), the CPU (model, cores), the load and
+    the versions that set the speed (what the performance page states beside each figure)."""
+    import datetime
+    import os
+
+    import numba
+
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+            "cpu": model, "cores": os.cpu_count(), "python": platform.python_version(),
+            "platform": platform.platform(), "processor": platform.processor()
+            or platform.machine(), "mujoco": mujoco.__version__, "numba": numba.__version__,
+            "numpy": np.__version__, "afsmc": __version__, "load_average": _load()}
 
 
 def _load() -> float | None:
