@@ -111,7 +111,8 @@ class LawSpec(Strict):
     source of the task-space feedback (the tip sensor, or the nominal kinematics), the
     null-space posture term (n > m) and the regularisation of M_x."""
 
-    type: str
+    type: str = param(..., "", "the law: a built-in name, a name an installed package "
+                      "registers, or package.module:Class")
     lam: Gain = param(30.0, "1/s", "sliding surface slope, s = edot + lambda e (Table 2 on "
                       "the paper's arm)", tune=(5.0, 200.0), log=True, alias="lambda",
                       paper=[35.0, 70.0])
