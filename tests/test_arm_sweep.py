@@ -57,13 +57,13 @@ def test_a_sweep_steps_an_arms_samples_as_one_batch_with_the_rows_each_gives_alo
     from afsmc.sweep.execute import run_sample, run_samples
 
     sizes: list[int] = []
-    real = batch.simulate_batch
+    real = batch.batch_rows
 
     def counted(runs, **kwargs):
         sizes.append(len(runs))
         return real(runs, **kwargs)
 
-    monkeypatch.setattr(batch, "simulate_batch", counted)
+    monkeypatch.setattr(batch, "batch_rows", counted)
 
     sweep = tmp_path / "three.yaml"
     sweep.write_text(yaml.safe_dump({

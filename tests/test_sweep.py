@@ -174,15 +174,15 @@ def test_a_ctrl_c_that_lands_as_a_batch_finishes_still_stops_the_sweep(tmp_path,
 
     spec, bases = load_sweep(_sweep_file(tmp_path))
     samples = list(expand(spec, bases))[:4]
-    real = batch.simulate_batch
+    real = batch.batch_rows
 
     def finished_then_interrupted(runs, **kw):
         results = real(runs, **kw)
-        for r in results:
+        for r, _ in results:
             r.info[LATE_INTERRUPT] = True
         return results
 
-    monkeypatch.setattr(batch, "simulate_batch", finished_then_interrupted)
+    monkeypatch.setattr(batch, "batch_rows", finished_then_interrupted)
     with pytest.raises(KeyboardInterrupt):
         run_samples(samples)
     rows, interrupted = run_sweep(samples, workers=0)

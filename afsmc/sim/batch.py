@@ -17,6 +17,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sim.result import RunResult
 from afsmc.sim.simulate import engine_support, member
 
@@ -83,6 +84,8 @@ def batch_rows(runs: Sequence[Mapping[str, Any]], *, progress=None
     acc = BatchRows([(window_start(t, n), n)] * len(runs), [mb.x_ref for mb in members],
                     m=m, nj=nj)
     results = _run_batch(runs, members, n=n, full=False, progress=progress, on_chunk=acc)
+    if any(r.status == "interrupted" or r.info.get(LATE_INTERRUPT) for r in results):
+        return [(r, {}) for r in results]  # a Ctrl-C, perhaps as a chunk was being taken
     rows = [acc.row(b) if res.status == "ok" else {} for b, res in enumerate(results)]
     again = [b for b, res in enumerate(results) if res.status == "failed" and res.steps]
     if again:

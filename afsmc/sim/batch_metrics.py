@@ -126,7 +126,7 @@ class WindowRows:
             self.o_max = np.maximum(self.o_max,
                                     np.sqrt(np.sum(el[..., 3:] ** 2, axis=2)).max(axis=0))
         seq = tl if self.last is None else np.concatenate([self.last[None], tl])
-        d = np.abs(np.diff(seq, axis=0)).reshape(len(seq) - 1, -1)
+        d = np.abs(np.diff(seq, axis=0)).reshape(len(seq) - 1, self.tv.size)
         if len(d):  # numpy's sum along time: one step after another
             self.tv = np.add.reduce(np.concatenate([self.tv[None], d]), axis=0)
         self.last = tl[-1].copy()

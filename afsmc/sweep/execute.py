@@ -12,9 +12,8 @@ or invalid sample is a row with its status; it never stops the sweep.
 from __future__ import annotations
 
 import math
-import signal
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -113,11 +112,12 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
     """Run a batch of samples (one Dask task): the samples that can share a compiled batch
     (``afsmc.sim.batch.batch_key``) are stepped together in one MuJoCo model, the others run
     alone. The rows are those ``run_sample`` gives (a run in a batch computes what it computes
-    alone); ``wall_s`` of a batched row is its share of the batch's wall time."""
-    from afsmc.log.logged_run import log_result
+    alone); ``wall_s`` of a batched row is its share of the batch's wall time. Without logs a
+    batch keeps no series: each row is accumulated as the batch runs
+    (``afsmc.sim.batch.batch_rows``, the same numbers)."""
     from afsmc.scenario.files import scenario_from_dict
     from afsmc.scenario.runs import prepare
-    from afsmc.sim.batch import BatchReset, batch_key, simulate_batch
+    from afsmc.sim.batch import batch_key
 
     rows: dict[int, dict[str, Any]] = {}
     groups: dict[tuple, list[tuple[Sample, Any, Any]]] = {}
@@ -141,27 +141,40 @@ def run_samples(samples: list[Sample], log_dir: str | None = None) -> list[dict[
         rows[sample.run_id]["wall_s"] = time.perf_counter() - t0
     for group in groups.values():
         t0 = time.perf_counter()
-        try:
-            results = simulate_batch([p.kwargs for _, _, p in group], full=log_dir is not None)
-        except BatchReset:  # MuJoCo reset the shared state: each run alone, as it would be
-            for sample, _, _ in group:
-                rows[sample.run_id] = run_sample(sample, log_dir)
-            continue
-        if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
-            raise KeyboardInterrupt
-        for (sample, scn, prepared), result in zip(group, results, strict=True):
-            try:
-                if log_dir is not None:  # what the log records about the setup
-                    prepared.annotate(result)
-                logged = log_result(scn, result, _log_path(log_dir, scn))
-                rows[sample.run_id] = _row(sample, logged)
-            except Exception as exc:
-                rows[sample.run_id] = _error_row(sample, "error",
-                                                 f"{type(exc).__name__}: {exc}")
+        rows.update(_run_group(group, log_dir))
         share = (time.perf_counter() - t0) / len(group)
         for sample, _, _ in group:
-            rows[sample.run_id]["wall_s"] = share
+            rows[sample.run_id].setdefault("wall_s", share)
     return [rows[s.run_id] for s in samples]
+
+
+def _run_group(group: list[tuple[Sample, Any, Any]], log_dir: str | None
+               ) -> dict[int, dict[str, Any]]:
+    """The rows of samples that share a compiled batch."""
+    from afsmc.log.logged_run import LoggedRun, log_result
+    from afsmc.sim.batch import BatchReset, batch_rows, simulate_batch
+
+    kwargs = [p.kwargs for _, _, p in group]
+    try:
+        if log_dir is None:
+            done = [LoggedRun(r, row, None) for r, row in batch_rows(kwargs)]
+        else:
+            done = simulate_batch(kwargs, full=True)
+    except BatchReset:  # MuJoCo reset the shared state: each run alone, as it would be
+        return {sample.run_id: run_sample(sample, log_dir) for sample, _, _ in group}
+    results = [d.result if log_dir is None else d for d in done]
+    if any(r.info.get(LATE_INTERRUPT) for r in results):  # Ctrl-C as the batch ended
+        raise KeyboardInterrupt
+    rows = {}
+    for (sample, scn, prepared), item in zip(group, done, strict=True):
+        try:
+            if log_dir is not None:  # what the log records about the setup
+                prepared.annotate(item)
+                item = log_result(scn, item, _log_path(log_dir, scn))
+            rows[sample.run_id] = _row(sample, item)
+        except Exception as exc:
+            rows[sample.run_id] = _error_row(sample, "error", f"{type(exc).__name__}: {exc}")
+    return rows
 
 
 def _log_path(log_dir: str | None, scn) -> Path | None:
@@ -205,85 +218,13 @@ def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
             "controller": (sample.scenario.get("controller") or {}).get("type", "")}
 
 
-def run_sweep(samples: list[Sample], *, workers: int, scheduler: str | None = None,
+def run_sweep(samples: Sequence[Sample], *, workers: int, scheduler: str | None = None,
               log_dir: str | None = None,
               on_row: Callable[[dict[str, Any], int, int], None] | None = None,
-              batch: int | None = None) -> tuple[list[dict[str, Any]], bool]:
-    """Run every sample; returns (rows in run-id order, interrupted?). ``workers=0``: serial,
-    in this process. ``on_row(row, done, total)`` is called as each row arrives. ``batch``:
-    samples per task, stepped together (``run_samples``; default ``default_batch``)."""
-    rows: list[dict[str, Any]] = []
-    total = len(samples)
-    size = batch or default_batch(total, workers)
-    if size < 1:
-        raise UserError("--batch: must be >= 1")
-    chunks = [samples[i:i + size] for i in range(0, total, size)]
-    interrupted = False
+              batch: int | None = None, keep: bool = True
+              ) -> tuple[list[dict[str, Any]], bool]:
+    """Run every sample; returns (rows in run-id order, interrupted?); ``afsmc.sweep.drive``."""
+    from afsmc.sweep.drive import drive
 
-    def take(batch_rows: list[dict[str, Any]]) -> None:
-        for row in batch_rows:
-            if row["status"] == "interrupted":  # a Ctrl-C inside a run: not a finished row
-                raise KeyboardInterrupt
-            rows.append(row)
-            if on_row:
-                on_row(row, len(rows), total)
-
-    if workers == 0 and scheduler is None:
-        try:
-            for chunk in chunks:
-                take(run_samples(chunk, log_dir))
-        except KeyboardInterrupt:
-            interrupted = True
-        return sorted(rows, key=lambda r: r["run_id"]), interrupted
-
-    import dask
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler is None:
-        # workers start with SIGINT ignored (inherited across exec), so a Ctrl-C at the
-        # terminal, which reaches the whole process group, stops only this driver: it cancels
-        # the tasks and closes the cluster, and no worker dies printing a traceback
-        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        try:
-            # workers are forked from this process once it has loaded the compiled engine:
-            # a spawned worker would import everything and load the kernels again (~2 s each)
-            _warm_engine()
-            with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
-                # CRITICAL: a worker whose heartbeat meets the scheduler closing at a Ctrl-C
-                # logs that as an ERROR with a traceback; a worker's real failure reaches the
-                # driver anyway (the future's exception becomes the rows' reason)
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
-                                       silence_logs=50)
-        finally:
-            signal.signal(signal.SIGINT, handler)
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(scheduler, timeout="5s")
-        except OSError as exc:
-            raise UserError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-    futures = []
-    try:
-        futures = client.map(run_samples, chunks, log_dir=log_dir, pure=False)
-        chunk_of = {f.key: c for f, c in zip(futures, chunks, strict=True)}
-        for future in as_completed(futures):
-            try:
-                batch_rows = future.result()
-            except Exception as exc:  # the worker died under it (KilledWorker, ...): rows
-                batch_rows = [_error_row(s, "error", f"{type(exc).__name__}: {exc}")
-                              for s in chunk_of[future.key]]
-            take(batch_rows)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        try:
-            if interrupted:
-                client.cancel(futures)
-            client.close()
-            if cluster is not None:
-                cluster.close()
-        except KeyboardInterrupt:  # a second Ctrl-C: leave the workers to die with us
-            interrupted = True
-    return sorted(rows, key=lambda r: r["run_id"]), interrupted
+    return drive(samples, workers=workers, scheduler=scheduler, log_dir=log_dir,
+                 on_row=on_row, batch=batch, keep=keep)

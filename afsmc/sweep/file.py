@@ -12,10 +12,10 @@ engine. Varying ``controller.type`` replaces the base controller by that type wi
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, overload
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -28,7 +28,7 @@ from afsmc.scenario.files import (
     refuse_other_kind,
 )
 
-__all__ = ["Sample", "SweepSpec", "expand", "load_sweep"]
+__all__ = ["Sample", "Samples", "SweepSpec", "expand", "load_sweep"]
 
 
 Num = Annotated[float, Field(allow_inf_nan=False)]
@@ -164,22 +164,43 @@ def _override(raw: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
     return apply_overrides(out, list(values.items()))
 
 
+class Samples(Sequence[Sample]):
+    """All samples of a sweep, in run-id order (base x grid point x random sample), each
+    built when asked for: a sweep of 10^6 runs holds its draws, not 10^6 scenarios."""
+
+    def __init__(self, spec: SweepSpec, bases: dict[str, dict[str, Any]]) -> None:
+        rng = np.random.default_rng(spec.seed)
+        self._n = spec.samples if spec.random else 1
+        self._draws = {key: dist.draw(rng, self._n) for key, dist in spec.random.items()}
+        self._grid = [dict(zip(spec.grid, combo, strict=True))
+                      for combo in itertools.product(*spec.grid.values())] or [{}]
+        self._spec, self._bases = spec, bases
+        self._fixed = {b: _override(bases[b], spec.set) for b in spec.bases}
+
+    def __len__(self) -> int:
+        return len(self._spec.bases) * len(self._grid) * self._n
+
+    @overload
+    def __getitem__(self, i: int) -> Sample: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Sample]: ...
+
+    def __getitem__(self, i: int | slice) -> Sample | list[Sample]:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        run_id = i % len(self)
+        rest, d = divmod(run_id, self._n)
+        b, g = divmod(rest, len(self._grid))
+        base = self._spec.bases[b]
+        values = {**self._grid[g], **{k: v[d] for k, v in self._draws.items()}}
+        scenario = _override(self._fixed[base], values)
+        scenario["name"] = f"{self._spec.name}_{run_id:05d}"
+        return Sample(run_id, base, values, scenario)
+
+
 def expand(spec: SweepSpec, bases: dict[str, dict[str, Any]]) -> Iterator[Sample]:
-    """All samples, in run-id order: base x grid point x random sample."""
-    rng = np.random.default_rng(spec.seed)
-    n = spec.samples if spec.random else 1
-    draws: list[dict[str, Any]] = [{} for _ in range(n)]
-    for key, dist in spec.random.items():
-        for i, v in enumerate(dist.draw(rng, n)):
-            draws[i][key] = v
-    grid = [dict(zip(spec.grid, combo, strict=True))
-            for combo in itertools.product(*spec.grid.values())] or [{}]
-    run_id = 0
-    for base in spec.bases:
-        for point in grid:
-            for draw in draws:
-                values = {**point, **draw}
-                scenario = _override(_override(bases[base], spec.set), values)
-                scenario["name"] = f"{spec.name}_{run_id:05d}"
-                yield Sample(run_id, base, values, scenario)
-                run_id += 1
+    """All samples, in run-id order: base x grid point x random sample (``Samples``)."""
+    yield from Samples(spec, bases)
