@@ -225,59 +225,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    import os
-    import time
+    from afsmc.cli.sweep_command import sweep_command
 
-    from afsmc.scenario.shipped import resolve
-    from afsmc.sweep.execute import metric_columns, run_sweep
-    from afsmc.sweep.file import expand, load_sweep
-    from afsmc.sweep.output import CsvRows, columns_for, summarize, write_outputs
-
-    spec, bases = load_sweep(resolve(args.sweep, kind="sweep"))
-    samples = list(expand(spec, bases))
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    if workers < 0:
-        raise UserError("--workers: must be >= 0")
-    out = Path(args.out or f"reports/sweeps/{spec.name}")
-    columns = columns_for(spec.varied, metric_columns(samples))
-    live = CsvRows(out / "results.csv", columns)
-    log_dir = str(out / "logs") if args.logs else None
-    engine = (args.scheduler or (f"a LocalCluster of {workers} worker processes" if workers
-                                 else "this process (serial)"))
-    print(f"sweep {spec.name}: {len(samples)} runs on {engine} -> {out}")
-    _install_sigterm()
-    t0 = time.perf_counter()
-
-    tty = sys.stderr.isatty()
-    next_line = [0]  # piped output: a line every 5 % (a terminal gets one line, rewritten)
-
-    def on_row(row, done, total):
-        live.add(row)
-        if args.quiet:
-            return
-        if tty:
-            sys.stderr.write(f"\r  {done}/{total} runs ({row['status']})")
-            sys.stderr.flush()
-        elif done >= next_line[0] or done == total:
-            print(f"  {done}/{total} runs ({100 * done // total}%), "
-                  f"{time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
-            next_line[0] = done + max(1, total // 20)
-
-    try:
-        rows, interrupted = run_sweep(samples, workers=workers, scheduler=args.scheduler,
-                                      log_dir=log_dir, on_row=on_row, batch=args.batch)
-    finally:
-        live.close()
-    if not args.quiet and tty:
-        sys.stderr.write("\n")
-    minutes = (time.perf_counter() - t0) / 60.0
-    rate = len(rows) / minutes if minutes > 0 else float("nan")
-    summary = summarize(rows, title=spec.name, interrupted=interrupted, total=len(samples),
-                        throughput=rate, workers=engine)
-    written = write_outputs(out, rows, columns, spec.varied, summary)
-    print(summary.split("\n", 2)[2].strip())
-    print("wrote: " + ", ".join(str(p) for p in written))
-    return EXIT_INTERRUPTED if interrupted else EXIT_OK
+    return sweep_command(args, _install_sigterm)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:

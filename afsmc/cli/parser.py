@@ -114,6 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="an existing Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--out", metavar="DIR", help="output folder (default reports/sweeps/<name>)")
+    p.add_argument("--resume", metavar="OUT",
+                   help="go on with the sweep in OUT: run only the samples with no row there")
     p.add_argument("--logs", action="store_true", help="keep each run's MCAP log")
     p.add_argument("--batch", type=int, metavar="N",
                    help="runs per task, stepped together in one MuJoCo model (default: about "

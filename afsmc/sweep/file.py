@@ -180,6 +180,12 @@ class Samples(Sequence[Sample]):
     def __len__(self) -> int:
         return len(self._spec.bases) * len(self._grid) * self._n
 
+    def representatives(self) -> list[Sample]:
+        """A sample of each base and grid point (of every draw where one draws the arm): what
+        differs in the columns of their rows (``execute.metric_columns``)."""
+        arm = any(k.startswith("plant.arm") for k in self._spec.random)
+        return [self[i] for i in range(len(self)) if arm or i % self._n == 0]
+
     @overload
     def __getitem__(self, i: int) -> Sample: ...
 

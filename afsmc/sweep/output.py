@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Sequence
+import os
+import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +15,7 @@ import numpy as np
 from afsmc.sweep.execute import METRIC_COLUMNS, row_error
 from afsmc.tables import markdown_table
 
-__all__ = ["CsvRows", "columns_for", "summarize", "write_outputs"]
+__all__ = ["CsvRows", "columns_for", "sort_rows", "summarize", "write_outputs"]
 
 
 def columns_for(varied: Sequence[str], metrics: Sequence[str] = METRIC_COLUMNS) -> list[str]:
@@ -23,27 +25,83 @@ def columns_for(varied: Sequence[str], metrics: Sequence[str] = METRIC_COLUMNS) 
 
 
 class CsvRows:
-    """results.csv written row by row as runs finish, so an interrupted sweep keeps them.
-    The file is created with the first row: a sweep that cannot start writes nothing."""
+    """results.csv written row by row as runs finish, so an interrupted or killed sweep keeps
+    them: each row one line (a cell's line breaks become spaces), flushed as it is written
+    and synced to the disk at least once a second. The file is created with the first row (a
+    sweep that cannot start writes nothing; ``on_create`` runs then, e.g. to write the
+    manifest); ``append``: add to the rows already there (a resumed sweep)."""
 
-    def __init__(self, path: Path, columns: list[str]) -> None:
+    SYNC_S = 1.0
+
+    def __init__(self, path: Path, columns: list[str], *, append: bool = False,
+                 on_create: Callable[[], None] | None = None) -> None:
         self.path = path
         self.columns = columns
+        self.append = append and path.is_file()
+        self.on_create = on_create
         self._f: Any = None
         self._w: Any = None
+        self._synced = 0.0
 
     def add(self, row: dict[str, Any]) -> None:
         if self._f is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._f = self.path.open("w", newline="", encoding="utf-8")
+            if self.on_create is not None:
+                self.on_create()
+            self._f = self.path.open("a" if self.append else "w", newline="",
+                                     encoding="utf-8")
             self._w = csv.DictWriter(self._f, fieldnames=self.columns, extrasaction="ignore")
-            self._w.writeheader()
-        self._w.writerow(row)
+            if not self.append:
+                self._w.writeheader()
+        self._w.writerow({k: _one_line(v) for k, v in row.items()})
         self._f.flush()
+        now = time.monotonic()
+        if now - self._synced >= self.SYNC_S:
+            os.fsync(self._f.fileno())
+            self._synced = now
 
     def close(self) -> None:
         if self._f is not None:
+            self._f.flush()
+            os.fsync(self._f.fileno())
             self._f.close()
+            self._f = None
+
+
+def _one_line(v: Any) -> Any:
+    return v.replace("\r", " ").replace("\n", " ") if isinstance(v, str) else v
+
+
+#: results.csv's columns that are text whatever they read like
+_TEXT = frozenset({"base", "controller", "status", "message"})
+
+
+def _cell(text: str) -> Any:
+    """A results.csv cell read back: an int, a float, or the text."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def sort_rows(path: Path) -> list[dict[str, Any]]:
+    """results.csv put in run-id order (written whole, then moved over the file: a kill
+    leaves the rows as they were); returns its rows, each cell read back (``_cell``)."""
+    with path.open(newline="", encoding="utf-8") as f:
+        lines = f.read().split("\n")[:-1]  # one row a line (``CsvRows``)
+    header, body = lines[0], lines[1:]
+    body.sort(key=lambda line: int(line.split(",", 1)[0]))
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="", encoding="utf-8") as f:
+        f.write("".join(line + "\n" for line in [header, *body]))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    columns = next(csv.reader([header]))
+    return [{c: v if c in _TEXT else _cell(v) for c, v in zip(columns, cells, strict=True)
+             if v != "" or c == "message"} for cells in csv.reader(body)]
 
 
 def _finite(values) -> np.ndarray:
@@ -83,15 +141,17 @@ def summarize(rows: list[dict[str, Any]], *, title: str, interrupted: bool, tota
 
 
 def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], varied: list[str],
-                  summary: str) -> list[Path]:
-    """Final, sorted results.csv (+ parquet), summary.md and one plot per varied field."""
+                  summary: str, *, rows_written: bool = False) -> list[Path]:
+    """Final, sorted results.csv (+ parquet), summary.md and one plot per varied field;
+    ``rows_written``: results.csv is already on disk, sorted (``sort_rows``)."""
     written = []
     out.mkdir(parents=True, exist_ok=True)
     path = out / "results.csv"
-    with path.open("w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
+    if not rows_written:
+        with path.open("w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+            w.writeheader()
+            w.writerows(rows)
     written.append(path)
     try:
         import pyarrow as pa
@@ -100,7 +160,7 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], var
         table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
         pq.write_table(table, out / "results.parquet")
         written.append(out / "results.parquet")
-    except ImportError:
+    except (ImportError, ValueError, TypeError):  # no pyarrow, or a column of mixed kinds
         pass
     (out / "summary.md").write_text(summary, encoding="utf-8")
     written.append(out / "summary.md")
