@@ -89,6 +89,14 @@ def after(t: np.ndarray, t_transient: float | None = None) -> np.ndarray:
 
 #: the task axes' names: a point's x, y (z), then a pose's orientation error rx, ry, rz
 POSE_AXES = ("x", "y", "z", "rx", "ry", "rz")
+#: a pointed axis's (m = 5): its error across the axis, about the pointing frame's u and v
+POINTING_AXES = ("x", "y", "z", "ru", "rv")
+
+
+def axis_names(m: int) -> tuple[str, ...]:
+    """The names of an m-axis task's axes (m = 2, 3: a point; 5: a pointed axis; 6: a pose);
+    from the fourth on, the orientation's (rad)."""
+    return POINTING_AXES if m == len(POINTING_AXES) else POSE_AXES[:m]
 
 
 def summary(
@@ -101,8 +109,9 @@ def summary(
     the run; per joint j: max |tau_j| over the run and after the transient, chattering, the
     high-frequency power fraction and the effort (the last two of joints 1-2); ``rms_e`` and
     ``max_e``, the RMS and the largest of the Euclidean |e| after the transient. A pose task
-    (m = 6): the axes rx, ry, rz too (rad), ``rms_e`` and ``max_e`` of the tool point alone,
-    ``max_e_o`` the largest orientation error |e_o| (rad) after the transient."""
+    (m = 6): the axes rx, ry, rz too (rad; a pointed axis's, m = 5: ru, rv), ``rms_e`` and
+    ``max_e`` of the tool point alone, ``max_e_o`` the largest orientation error |e_o| (rad)
+    after the transient."""
     late = after(t, t_transient)
     me, re, me_all = max_abs(e[late]), rms(e[late]), max_abs(e)
     mt, ci = max_abs(tau), chattering_index_of(tau[late], every=every)
@@ -130,10 +139,11 @@ def summary(
         "effort_2": float(eff[1]),
         "t_transient": float(t[late][0]) if late.any() else float("nan"),
     }
+    names = axis_names(e.shape[1])
     for i in range(2, e.shape[1]):  # the third task axis; a pose's orientation error (rad)
-        name = POSE_AXES[i]
+        name = names[i]
         row[f"max_abs_e_{name}"], row[f"rms_e_{name}"] = float(me[i]), float(re[i])
-    if e.shape[1] == len(POSE_AXES):  # the Euclidean errors of the position and orientation
+    if e.shape[1] > 3:  # the Euclidean errors of the position and orientation
         point, turn = e[late][:, :3], e[late][:, 3:]
         row["rms_e"] = float(np.sqrt(np.mean(np.sum(point**2, axis=1)))) if late.any() else \
             np.nan

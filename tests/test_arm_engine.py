@@ -225,7 +225,8 @@ def test_the_engines_chain_jacobians_equal_mujocos_bit_for_bit_in_a_batch_model(
     models = MemberModels.batch(plants, [None] * 3)
     m, d = models.true_model, models.true_data
     rng = np.random.default_rng(7)
-    axes = np.array((*models.chain.axes, 3, 4, 5), dtype=np.int64)  # a pose's rows too
+    axes = np.array((*models.chain.axes, 3, 4, 5, 6, 7), dtype=np.int64)  # a pose's rows,
+    turn = np.linalg.qr(rng.standard_normal((3, 3)))[0][:2]  # and a pointed axis's
     for _ in range(5):
         d.qpos[:], d.qvel[:] = rng.uniform(-2, 2, m.nq), rng.uniform(-3, 3, m.nv)
         mujoco.mj_forward(m, d)
@@ -237,10 +238,13 @@ def test_the_engines_chain_jacobians_equal_mujocos_bit_for_bit_in_a_batch_model(
             mujoco.mj_jac(m, d, jacp, jacr, point, body)
             mujoco.mj_jacDot(m, d, jdot, jrdot, point, body)
             J, Jd = np.zeros((len(axes), len(dofs))), np.zeros((len(axes), len(dofs)))
-            point_jacobian(d.cdof, d.subtree_com, models.roots[b, 0], point.copy(), dofs, axes, J)
+            point_jacobian(d.cdof, d.subtree_com, models.roots[b, 0], point.copy(), dofs, axes, J,
+                           turn)
             point_jacobian_dot(d.cdof, d.cdof_dot, d.cvel, d.subtree_com, models.roots[b, 0],
-                               body, point.copy(), dofs, axes, Jd)
-            assert np.array_equal(J, np.vstack([jacp, jacr])[np.ix_(axes, dofs)])
-            assert np.array_equal(Jd, np.vstack([jdot, jrdot])[np.ix_(axes, dofs)])
+                               body, point.copy(), dofs, axes, Jd, turn)
+            assert np.array_equal(J[:-2], np.vstack([jacp, jacr])[np.ix_(axes[:-2], dofs)])
+            assert np.array_equal(Jd[:-2], np.vstack([jdot, jrdot])[np.ix_(axes[:-2], dofs)])
+            np.testing.assert_allclose(J[-2:], turn @ jacr[:, dofs], rtol=0, atol=1e-14)
+            np.testing.assert_allclose(Jd[-2:], turn @ jrdot[:, dofs], rtol=0, atol=1e-14)
             others = np.setdiff1d(np.arange(m.nv), dofs)
             assert not jacp[:, others].any()  # the member's point moves with its own dofs only

@@ -65,7 +65,7 @@ def test_the_pose_tasks_nominal_model_stacks_the_rotational_jacobian_under_the_p
 
 @pytest.mark.parametrize("changes, needle", [
     ({"task": "position"}, "trajectory.orientation: give it with task: pose"),
-    ({"trajectory.orientation": None}, "task: pose needs trajectory.orientation"),
+    ({"trajectory.orientation": None}, "task: a pose or a pointed axis needs trajectory.orie"),
 ])
 def test_a_pose_and_an_orientation_come_together(changes, needle):
     with pytest.raises(UserError, match=needle):
@@ -114,7 +114,7 @@ def test_a_pose_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_pat
     assert validate_log(path, trajectory=False).verdict == "FAIL"
 
 
-def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_task_inertia_of_each_turn():
+def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_effective_inertia_of_each_axis():
     from afsmc.scenario.build import pose_defaults
     from afsmc.scenario.files import read_yaml, scenario_from_dict
     from afsmc.scenario.shipped import scenario_path
@@ -123,16 +123,19 @@ def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_task_inertia_of_
     raw["controller"] = {"type": "smc36", "lambda": 30, "K": 10.0}  # K given, beta not
     scn = scenario_from_dict(raw)
     setup = build(scn)
-    M_x = setup.controller.nominal.at(setup.q0, np.zeros(6)).M_x
-    ratio = np.diag(M_x)[3:] / np.diag(M_x)[:3].mean()
+    tm = setup.controller.nominal.at(setup.q0, np.zeros(6))
+    # the force per unit acceleration along each axis, the others free
+    effective = 1.0 / np.diag(tm.J @ np.linalg.solve(tm.M, tm.J.T))
+    ratio = effective / effective[:3].mean()
     law = setup.controller
     np.testing.assert_allclose(law.K, 10.0)  # what the scenario gives stays as given
-    np.testing.assert_allclose(np.diag(law.beta)[:3], 80.0)  # the Spec's default, N s/m
-    np.testing.assert_allclose(np.diag(law.beta)[3:], 80.0 * ratio, rtol=1e-12)
+    np.testing.assert_allclose(np.diag(law.beta), 80.0 * ratio, rtol=1e-12)  # N s/m default
+    assert np.mean(np.diag(law.beta)[:3]) == pytest.approx(80.0)  # on average the point's
+    assert np.diag(law.beta)[3:].max() < 1.0  # a wrist's turns: a small part of it
     assert pose_defaults(scn.controller, law.nominal, setup.q0).lam == scn.controller.lam
 
 
-@pytest.mark.parametrize("law", ["smc36", "fsmc", "afsmc61", "super_twisting", "osc"])
+@pytest.mark.parametrize("law", ["smc36", "afsmc80", "shahnazi", "osc"])
 def test_a_law_with_its_defaults_runs_both_pose_scenarios_to_the_end(law):
     from afsmc.scenario.files import read_yaml, scenario_from_dict
     from afsmc.scenario.shipped import scenario_path

@@ -21,6 +21,20 @@ Its exact rate, for world angular velocities omega (tool) and omega_d (target), 
 
 with J_l the left Jacobian of SO(3) (``error_rate``; tests/test_orientation.py holds it to
 finite differences); at e_o = 0 it is omega - omega_d.
+
+**A pointed axis** (the partial task, m = 5): only the direction u = R a of one tool-frame axis
+a is controlled, the roll about it left free. Its coordinates are taken in the *target's
+pointing frame* A_d = R_d Q (Q = ``axis_frame(a)``: its third column a, its first two across
+it), so that they do not turn with the free roll: with w = A_d^T u the tool's direction seen
+from it, the error is the rotation vector that carries u_d onto u,
+
+    e_p = theta / sin(theta) (-w_y, w_x),   theta = atan2(|(w_x, w_y)|, w_z),
+
+and the task velocity is T omega with T = (A_d^T (I - u u^T))[:2] (2, 3), the tool's angular
+velocity across its axis: a turn about u changes nothing, so the rows T J_r of the Jacobian
+leave the roll in the null space exactly. At e_p = 0 the rate of e_p is T (omega - omega_d);
+the terms of second order (the target's turn, the roll times the swing) are left out, as the
+pose task's rate omega - omega_d leaves out J_l(e_o)^-1.
 """
 
 from __future__ import annotations
@@ -29,9 +43,10 @@ import math
 
 import numpy as np
 
-__all__ = ["error_rate", "exp_map", "exp_maps", "left_jacobian_inverse", "log_map", "log_maps",
-           "matrix_of_quat", "matrix_of_rpy", "orientation_error", "quat_of_matrix", "skew",
-           "slerp"]
+__all__ = ["axis_frame", "error_rate", "exp_map", "exp_maps", "left_jacobian_inverse", "log_map",
+           "log_maps",
+           "matrix_of_quat", "matrix_of_rpy", "orientation_error", "pointing_error",
+           "pointing_rows", "quat_of_matrix", "skew", "slerp"]
 
 _SMALL = 1e-8  # rad: below it the series of the maps replace their closed forms
 
@@ -96,6 +111,38 @@ def error_rate(R: np.ndarray, R_d: np.ndarray, omega: np.ndarray,
     E = np.asarray(R, dtype=float) @ np.asarray(R_d, dtype=float).T
     return left_jacobian_inverse(log_map(E)) @ (np.asarray(omega, dtype=float)
                                                 - E @ np.asarray(omega_d, dtype=float))
+
+
+def axis_frame(axis) -> np.ndarray:
+    """Q (3, 3): a right-handed tool-frame basis whose third column is the unit ``axis`` (a
+    coordinate axis keeps the tool's own: z gives I, x gives (y, z, x))."""
+    a = np.asarray(axis, dtype=float)
+    norm = float(np.linalg.norm(a))
+    if a.shape != (3,) or not norm > 0.0:
+        raise ValueError("axis: give a non-zero 3-vector")
+    a = a / norm
+    seed = np.eye(3)[int(np.argmin(np.abs(a)))]
+    u = seed - (seed @ a) * a
+    u /= np.linalg.norm(u)
+    return np.column_stack([u, np.cross(a, u), a])
+
+
+def pointing_error(R: np.ndarray, R_d: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """e_p (2,) (rad): the turn that carries the target direction u_d = R_d Q e_z onto the
+    tool's u = R Q e_z, in the target's pointing frame A_d = R_d Q (module docstring)."""
+    w = (np.asarray(R_d, dtype=float) @ Q).T @ (np.asarray(R, dtype=float) @ Q[:, 2])
+    s = math.hypot(w[0], w[1])
+    if s < _SMALL:
+        return np.array([math.pi, 0.0]) if w[2] < 0.0 else np.array([-w[1], w[0]])
+    return math.atan2(s, w[2]) / s * np.array([-w[1], w[0]])
+
+
+def pointing_rows(R: np.ndarray, R_d: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """T (2, 3) = (A_d^T (I - u u^T))[:2]: the pointed axis's task velocity T omega, and its
+    Jacobian rows T J_r (module docstring)."""
+    u = np.asarray(R, dtype=float) @ Q[:, 2]
+    A_d = (np.asarray(R_d, dtype=float) @ Q)[:, :2]
+    return A_d.T - np.outer(A_d.T @ u, u)
 
 
 def matrix_of_quat(q: np.ndarray) -> np.ndarray:

@@ -30,12 +30,13 @@ import numpy as np
 
 from afsmc.arm import dynamics as dyn
 from afsmc.arm import kinematics as kin
+from afsmc.arm import orientation as ori
 from afsmc.arm.chain import Chain
 from afsmc.arm.params import ArmParams, Payload
 
 __all__ = ["TASKS", "ModelSource", "NominalArm", "TaskModel", "TwoLinkNominal"]
 
-TASKS = ("position", "pose")
+TASKS = ("position", "pose", "pointing")
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,26 +95,39 @@ class NominalArm:
     """MuJoCo on the controller's (nominal) model of an arm."""
 
     def __init__(self, model: mujoco.MjModel, chain: Chain, *, rcond: float = 1e-2,
-                 spec: mujoco.MjSpec | None = None, task: str = "position") -> None:
+                 spec: mujoco.MjSpec | None = None, task: str = "position",
+                 axis: tuple[float, float, float] | None = None) -> None:
         """``spec``: the MJCF the model was compiled from (a batch attaches copies of it).
-        ``task``: "position" (the tool point on the chain's task axes, m of them) or "pose"
+        ``task``: "position" (the tool point on the chain's task axes, m of them), "pose"
         (the tool point in 3-D and the tool's orientation: m = 6, the rows of J the tool
-        point's linear then its angular velocity, omega = J_r qd)."""
+        point's linear then its angular velocity, omega = J_r qd) or "pointing" (the tool
+        point and the direction of its tool-frame ``axis``: m = 5, the last two rows T J_r
+        across the axis in the target's pointing frame, ``afsmc.arm.orientation``)."""
         if not 0 < rcond < 1:
             raise ValueError("regularisation.rcond: must be in (0, 1)")
         if task not in TASKS:
             raise ValueError(f"task: must be one of {', '.join(TASKS)}")
-        if task == "pose" and (chain.axes != (0, 1, 2) or chain.n < 6):
-            raise ValueError(f"task: a pose needs a spatial arm of 6 joints or more (this one "
-                             f"has {chain.n}, task axes {chain.axes})")
+        self.m = {"position": chain.m, "pose": 6, "pointing": 5}[task]
+        if task != "position" and (chain.axes != (0, 1, 2) or chain.n < self.m):
+            raise ValueError(f"task: a {task} task needs a spatial arm of {self.m} joints or "
+                             f"more (this one has {chain.n}, task axes {chain.axes})")
+        if (task == "pointing") != (axis is not None):
+            raise ValueError("task: give the pointed axis with the pointing task, and only then")
+        self.axis_frame = None if axis is None else ori.axis_frame(axis)
+        self.target = np.eye(3)  # a pointed axis's R_d: its coordinates' frame (set_target)
         self.model = model
         self.spec = spec
         self.chain = chain
         self.task = task
         self.data = mujoco.MjData(model)
         self.rcond = float(rcond)
-        self.m, self.n = (6 if task == "pose" else chain.m), chain.n
+        self.n = chain.n
         self._M = np.zeros((model.nv, model.nv))
+
+    def set_target(self, R_d: np.ndarray) -> None:
+        """The target orientation R_d (3, 3) whose pointing frame a pointed axis's rows are
+        taken in (the loop sets it every step; the pose and position tasks ignore it)."""
+        self.target = np.asarray(R_d, dtype=float).reshape(3, 3)
 
     def set_payload(self, payload: Any) -> None:
         """Grasp (a ``Payload3``) or release (None) on the nominal model."""
@@ -145,12 +159,15 @@ class NominalArm:
         M = self._M[np.ix_(dof, dof)].copy()
         h = d.qfrc_bias[dof].copy()
         J, Jdot = ch.jacobian(m, d), ch.jacobian_dot(m, d)
-        if self.task == "pose":
-            J = np.vstack([J, ch.rotational_jacobian(m, d)])
-            Jdot = np.vstack([Jdot, ch.rotational_jacobian_dot(m, d)])
+        if self.task != "position":  # the turn's rows: all three, or across the axis
+            Jr, Jrdot = ch.rotational_jacobian(m, d), ch.rotational_jacobian_dot(m, d)
+            if self.axis_frame is not None:  # T J_r: across the axis, in R_d's frame
+                T = ori.pointing_rows(ch.tool_rotation(d), self.target, self.axis_frame)
+                Jr, Jrdot = T @ Jr, T @ Jrdot
+            J, Jdot = np.vstack([J, Jr]), np.vstack([Jdot, Jrdot])
         Minv_JT = np.linalg.solve(M, J.T)
         Mx_inv = J @ Minv_JT
-        if self.task == "pose":  # metres and radians: judge the conditioning without units
+        if self.task != "position":  # metres and radians: judge the conditioning without units
             d = np.sqrt(np.diag(Mx_inv))
             M_x, regularised = self._inverse(Mx_inv / np.outer(d, d))
             M_x = M_x / np.outer(d, d)
@@ -159,7 +176,7 @@ class NominalArm:
         H_x = M_x @ (J @ np.linalg.solve(M, h) - Jdot @ np.asarray(qd, dtype=float))
         Jbar = Minv_JT @ M_x
         N_T = np.eye(len(dof)) - J.T @ Jbar.T
-        sigma = float(np.linalg.svd(J[:3] if self.task == "pose" else J,
+        sigma = float(np.linalg.svd(J[:3] if self.task != "position" else J,
                                     compute_uv=False)[-1])
         return TaskModel(J, M_x, H_x, M, h, Jbar, N_T, sigma, regularised)
 

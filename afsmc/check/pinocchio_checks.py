@@ -102,12 +102,13 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
     held = _held(scn, r.t)
     _, chain0, _ = models.of(held[0])
     axes = list(chain0.axes)
-    pose = scn.task == "pose"  # the logged x: the tool point, then the orientation error
-    if pose:
-        from afsmc.arm.orientation import orientation_error
+    pose = scn.task != "position"  # the logged x: the tool point, then its orientation's
+    if pose:  # coordinates (a pose's log(R R_d^T), a pointed axis's e_p)
+        from afsmc.arm.orientation import pointing_rows
         from afsmc.scenario.build import make_trajectory
 
-        frames = make_trajectory(scn.trajectory, 6).frames(r.t)  # type: ignore[attr-defined]
+        path = make_trajectory(scn.trajectory, 5 if scn.task_axis else 6, scn.task_axis)
+        frames, Q = path.frames(r.t), path.axis_frame  # type: ignore[attr-defined]
     rows = np.unique(np.linspace(0, r.steps - 1, min(MODEL_STATES, r.steps)).astype(int))
     res = {k: np.zeros(r.steps) for k in ("model", "fd", "tip", "tau_ext", "orientation")}
     for k in range(r.steps):
@@ -118,13 +119,16 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         pin.updateFramePlacements(pm, pd)
         x = pd.oMf[pa.tool_frame].translation[axes]
         res["tip"][k] = np.abs(x - r.x[k][:len(axes)]).max()
+        R_pin = pd.oMf[pa.tool_frame].rotation
         if pose:  # the logged orientation error, recomputed from Pinocchio's tool frame
-            e_o = orientation_error(pd.oMf[pa.tool_frame].rotation, frames[k])
+            e_o = path.measure(R_pin, np.zeros(3), frames[k])[0]  # type: ignore[attr-defined]
             res["orientation"][k] = np.abs(e_o - r.x[k][3:]).max()
         pin.computeJointJacobians(pm, pd, q)
         J = np.reshape(pin.getFrameJacobian(pm, pd, pa.tool_frame,
                                             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
                        (6, pm.nv))[[*axes, 3, 4, 5] if pose else axes]
+        if pose and Q is not None:  # a pointed axis's rows: T J_r (R_d's pointing frame)
+            J = np.vstack([J[:3], pointing_rows(R_pin, frames[k], Q) @ J[3:]])
         res["tau_ext"][k] = np.abs(J.T @ r.F_ext[k] - r.tau_ext[k]).max()
         if k in rows:
             res["model"][k], res["fd"][k] = _model_at(model, chain, pa, q, v, r.tau[k],
@@ -139,7 +143,9 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
     ]
     if pose:
         checks.append(_check("orientation", "log", res["orientation"], "logged orientation "
-                             "error against log(R_pin R_d^T) of Pinocchio's tool frame (rad)"))
+                             "error against " + ("e_p of the pointed axis" if Q is not None
+                                                 else "log(R_pin R_d^T)")
+                             + " of Pinocchio's tool frame (rad)"))
     checks += _replay(r, models, held, every)
     if not trajectory:
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")

@@ -110,7 +110,7 @@ def _install_sigterm() -> None:
 
 def _axes(m: dict[str, float]) -> list[str]:
     """The task axes a metrics row has (x, y, z on a spatial arm, rx, ry, rz on a pose)."""
-    return [a for a in ("x", "y", "z", "rx", "ry", "rz") if f"max_abs_e_{a}" in m]
+    return [a for a in ("x", "y", "z", "rx", "ry", "rz", "ru", "rv") if f"max_abs_e_{a}" in m]
 
 
 def _joints(m: dict[str, float]) -> list[int]:

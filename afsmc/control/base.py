@@ -31,6 +31,7 @@ import numpy as np
 from afsmc.arm.params import ArmParams, Payload
 from afsmc.arm.task_model import ModelSource, TaskModel, TwoLinkNominal
 from afsmc.control.spec import LawSpec
+from afsmc.metrics import axis_names
 
 __all__ = [
     "AXIS_NAMES",
@@ -204,10 +205,10 @@ class TaskSpaceController(ABC):
     # ---------------------------------------------------------- shapes
     @property
     def axes(self) -> tuple[str, ...]:
-        """The task axes' names: x, y on a planar arm (the paper's), x, y, z in space, and
-        x, y, z, rx, ry, rz on a pose task (the orientation error's components)."""
-        return {2: ("x", "y"), 3: AXIS_NAMES[:3], 6: (*AXIS_NAMES[:3], "rx", "ry", "rz")
-                }.get(self.m, tuple(f"a{i + 1}" for i in range(self.m)))
+        """The task axes' names: x, y on a planar arm (the paper's), x, y, z in space,
+        x, y, z, rx, ry, rz on a pose task (the orientation error's components) and x, y, z,
+        ru, rv on a pointed axis (``afsmc.metrics.axis_names``)."""
+        return axis_names(self.m)
 
     def per_axis(self, value: Any, name: str, *, positive: bool = True) -> np.ndarray:
         return per_axis(value, self.m, name, positive=positive)

@@ -52,6 +52,9 @@ def log_result(scn: Scenario, result: RunResult, out: Path | str | None, *,
     if out is None:
         return LoggedRun(result, row, None)
     t0 = time.perf_counter()
+    spec = result.info.get("controller_spec")  # the law's gains as run (a pose's defaults
+    if spec is not None:  # scaled per axis): the logged scenario reruns the same law
+        scn = scn.model_copy(update={"controller": spec})
     path = (write or log.write)(out, result, scenario_yaml=to_yaml(scn),
                                 model_xml=result.info.get("model_xml"),  # type: ignore[arg-type]
                                 metrics=row, every=scn.log.every,

@@ -79,12 +79,14 @@ def _vector(value: Any, m: int, where: str) -> tuple[float, ...]:
     return tuple(float(v) for v in value)
 
 
-def make_trajectory(spec: Any, m: int) -> Trajectory:
+def make_trajectory(spec: Any, m: int, axis: tuple[float, float, float] | None = None
+                    ) -> Trajectory:
     """The path of a validated ``trajectory`` section in an m-axis task space (m = 6: a pose,
-    the position path in 3-D with ``orientation``)."""
+    the position path in 3-D with ``orientation``; m = 5: with the pointed tool-frame
+    ``axis``)."""
     if spec.orientation is not None:
         position = make_trajectory(spec.model_copy(update={"orientation": None}), 3)
-        return PosePath(position, make_orientation(spec.orientation, position))
+        return PosePath(position, make_orientation(spec.orientation, position), axis)
     if spec.type == "circle":
         c = _vector(spec.centre, m, "trajectory.centre")
         if m == 2:
@@ -139,16 +141,18 @@ def make_disturbances(specs: list[Any], m: int) -> list[Disturbance]:
 
 
 def pose_defaults(spec: Any, nominal: Any, q0: np.ndarray) -> Any:
-    """A law's force gains on a pose task (units N, N s/m, N/m, ...) that the scenario does
-    not give: its defaults on the tool point's axes, scaled on each orientation axis by the
-    nominal task inertia there against the tool point's (M_x[a, a] / the mean of M_x's x, y, z
-    diagonal, at the start). The robust terms act without M_x: a default in N on a wrist's
-    turn of 1e-3 kg m^2 would loop (beta / m_x dt > 1); so scaled, each axis's default moves
-    it as the position default moves the tool point."""
-    M_x = nominal.at(q0, np.zeros_like(q0)).M_x
-    d = np.diag(M_x)
-    scale = np.ones(6)
-    scale[3:] = np.maximum(d[3:], 0.0) / d[:3].mean()
+    """A law's force gains on a pose or pointing task (units N, N s/m, N/m, ...) that the
+    scenario does not give: its defaults scaled on each task axis a by the nominal arm's
+    effective inertia along it, 1 / (J M^-1 J^T)[a, a] (the force that gives a unit
+    acceleration there, the other axes free), against the mean of the tool point's three (at
+    the start). The robust terms act without M_x, through J M^-1 J^T and its couplings: a
+    default in N on an axis of 0.2 kg, or on a wrist's turn of 1e-3 kg m^2, loops (beta
+    (J M^-1 J^T)[a, a] dt > 1); so scaled, each axis's default moves it as the position
+    default moves the tool point on average."""
+    tm = nominal.at(q0, np.zeros_like(q0))
+    e = 1.0 / np.diag(tm.J @ np.linalg.solve(tm.M, tm.J.T))
+    m = len(e)  # 6, or 5 for a pointed axis
+    scale = e / e[:3].mean()
     updates: dict[str, Any] = {}
     for name, info in type(spec).model_fields.items():
         extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
@@ -158,10 +162,10 @@ def pose_defaults(spec: Any, nominal: Any, q0: np.ndarray) -> Any:
             continue
         arr = np.asarray(value, dtype=float)
         if arr.ndim == 0:
-            arr = np.full(6, float(arr))
-        if arr.shape == (6,):
+            arr = np.full(m, float(arr))
+        if arr.shape == (m,):
             updates[name] = (arr * scale).tolist()
-        elif arr.shape == (6, 6):
+        elif arr.shape == (m, m):
             updates[name] = (arr * scale[:, None]).tolist()
     return spec.model_copy(update=updates)
 
@@ -194,14 +198,16 @@ def build(scn: Scenario) -> Setup:
     field: its arm, its vectors, its path, its start, its gains)."""
     source = source_of(scn)
     arm = source.build(scn)
-    trajectory = make_trajectory(scn.trajectory, arm.m)
+    trajectory = make_trajectory(scn.trajectory, arm.m, scn.task_axis)
+    if scn.task_axis is not None:  # a pointed axis's rows are in the target's frame
+        arm.nominal.set_target(trajectory.frames(np.zeros(1))[0])  # type: ignore[attr-defined]
     events = tuple(PayloadEvent(ev.t, arm.payload(ev.grasp, f"plant.events.{i}.grasp"),
                                 ev.update_nominal) for i, ev in enumerate(scn.plant.events))
     q0 = source.initial_q(scn, trajectory, arm)  # and the path checked from there
     qd0 = np.zeros(arm.n) if scn.initial.qd is None else np.asarray(scn.initial.qd, dtype=float)
     if qd0.shape != (arm.n,):
         raise UserError(f"initial.qd: give {arm.n} joint velocities")
-    spec = pose_defaults(scn.controller, arm.nominal, q0) if scn.task == "pose" else \
+    spec = pose_defaults(scn.controller, arm.nominal, q0) if scn.task != "position" else \
         scn.controller
     try:
         controller = law_of(scn).from_spec(
@@ -221,7 +227,8 @@ def build(scn: Scenario) -> Setup:
         torque_limit=_torque_limit(scn.plant.torque_limit, arm.n),
         feedback=scn.controller.feedback, events=events, max_error=scn.max_error,
         name=scn.name, control_delay=scn.plant.control_delay,
-        quantization=(q.joint_position, q.tip_position), info={"seed": scn.seed, **arm.info})
+        quantization=(q.joint_position, q.tip_position),
+        info={"seed": scn.seed, **arm.info, "controller_spec": spec})
 
 
 def run(scn: Scenario, *, progress=None, backend: str | None = None,

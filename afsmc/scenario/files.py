@@ -42,6 +42,8 @@ _TAGS = set(REGISTRY) | {
     "step",
     "constant",
     "noise",
+    "named_task",
+    "partial_task",
 }
 _PHRASES = {
     "greater_than": "must be > {gt}",

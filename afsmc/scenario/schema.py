@@ -17,7 +17,16 @@ from __future__ import annotations
 import functools
 from typing import Annotated, Any, Literal, TypeVar
 
-from pydantic import BaseModel, Field, SerializeAsAny, create_model, model_validator
+from pydantic import (
+    BaseModel,
+    Discriminator,
+    Field,
+    SerializeAsAny,
+    Tag,
+    create_model,
+    field_validator,
+    model_validator,
+)
 
 from afsmc.control.base import TaskSpaceController
 from afsmc.control.registry import Imports, resolve_law
@@ -321,6 +330,27 @@ class Log(Strict):
     path: str | None = param(None, "", "the log file (default logs/<name>.mcap)")
 
 
+def _task_tag(value: Any) -> str:
+    """Which form ``task`` is given in: a name, or a partial task's mapping."""
+    return "named_task" if isinstance(value, str) else "partial_task"
+
+
+class PointingTask(Strict):
+    """The partial task: the tool point (``position: true``) and the direction of the tool-frame
+    ``axis`` (a unit vector is not needed: it is normalised), its roll about it left free:
+    m = 5 (x, y, z, then the turn across the axis, ru and rv, rad)."""
+
+    position: Literal[True] = param(True, "", "the tool point is tracked (always true)")
+    axis: Vec3 = param(..., "", "the pointed axis, in the tool frame")
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, axis: list[float]) -> list[float]:
+        if not any(axis):
+            raise ValueError("must not be zero")
+        return axis
+
+
 class Scenario(Strict):
     name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")] = param(
         ..., "", "the run's name (letters, digits, _ . -): the default log is logs/<name>.mcap")
@@ -341,9 +371,21 @@ class Scenario(Strict):
     seed: Annotated[int, Field(ge=0)] = param(0, "", "the one seed of every random draw")
     log: Log = param(Log(), "", "MCAP logging")
     max_error: Pos = param(0.5, "m", "a larger tracking error ends the run as diverged")
-    task: Literal["position", "pose"] = param(
+    task: Annotated[Annotated[Literal["position", "pose"], Tag("named_task")]
+                    | Annotated[PointingTask, Tag("partial_task")],
+                    Discriminator(_task_tag)] = param(
         "position", "", "position: the tool point (m = 2 or 3); pose: the point and the tool's "
-        "orientation (m = 6)")
+        "orientation (m = 6); {position: true, axis}: the point and a pointed axis (m = 5)")
+
+    @property
+    def task_kind(self) -> str:
+        """"position", "pose" or "pointing" (``task: {position: true, axis: [...]}``)."""
+        return self.task if isinstance(self.task, str) else "pointing"
+
+    @property
+    def task_axis(self) -> tuple[float, float, float] | None:
+        """The pointed tool-frame axis of the partial task, else None."""
+        return None if isinstance(self.task, str) else tuple(self.task.axis)  # type: ignore
 
     @model_validator(mode="before")
     @classmethod
@@ -366,11 +408,11 @@ class Scenario(Strict):
                     f"plant.events.{i}.t: {ev.t:g} s is after the end of the run "
                     f"({self.duration:g} s)"
                 )
-        if (self.task == "pose") != (self.trajectory.orientation is not None):
-            raise ValueError("trajectory.orientation: give it with task: pose, and only then"
-                             if self.task == "position" else
-                             "task: pose needs trajectory.orientation (fixed, slerp, turn or "
-                             "look_at)")
+        if (self.task != "position") != (self.trajectory.orientation is not None):
+            raise ValueError("trajectory.orientation: give it with task: pose or a pointed "
+                             "axis, and only then" if self.task == "position" else
+                             "task: a pose or a pointed axis needs trajectory.orientation "
+                             "(fixed, slerp, turn or look_at)")
         source_of(self).refuse_foreign_keys(self)
         return self
 

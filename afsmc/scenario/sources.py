@@ -107,8 +107,8 @@ class PaperArm:
 
     def refuse_foreign_keys(self, scn: Any) -> None:
         if scn.task != "position":
-            raise ValueError("task: pose: the paper's arm has two joints and tracks a point "
-                             "in its plane")
+            raise ValueError(f"task: {scn.task_kind}: the paper's arm has two joints and "
+                             "tracks a point in its plane")
         if scn.trajectory.manipulability_margin is not None:
             raise ValueError("trajectory.manipulability_margin: an MJCF arm's; the paper's arm "
                              "keeps |sin q2| >= trajectory.singularity_margin")
@@ -307,9 +307,10 @@ class MjcfArm:
             nominal = NominalArm(nominal_model,
                                  Chain.of(nominal_model, source.tool, source.joints),
                                  rcond=scn.controller.regularisation.rcond, spec=nominal_spec,
-                                 task=scn.task)
+                                 task=scn.task_kind, axis=scn.task_axis)
         except ValueError as exc:
-            raise UserError(f"controller.{exc}") from None
+            raise UserError(str(exc) if str(exc).startswith("task:") else
+                            f"controller.{exc}") from None
         return BuiltArm(plant, nominal, self.payload, nominal.m, n, posture_from_start=True,
                         info={"backend": "mujoco", "model_xml": plant.model_xml,
                               "arm_source": source.name, "tool": source.tool,

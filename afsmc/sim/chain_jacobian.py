@@ -12,7 +12,9 @@ They are inlined into the engine's loop (a call with array arguments costs refer
     Jd[:, i] = cdof_dot_lin[i] + cdof_dot_rot[i] x offset + cdof_rot[i] x pvel   (mj_jacDot)
 
 and an axis code 3, 4, 5 is a row of the rotational Jacobian, cdof_rot[i] (its rate
-cdof_dot_rot[i]), as ``mj_jac``'s and ``mj_jacDot``'s ``jacr`` (a pose task's last rows).
+cdof_dot_rot[i]), as ``mj_jac``'s and ``mj_jacDot``'s ``jacr`` (a pose task's last rows); a
+code 6, 7 is that Jacobian's row along the world vector ``turn[code - 6]`` (a pointed axis's
+rows T J_r, ``turn`` = T, ``pointing_frame_into``).
 
 with pvel = cvel_lin[body] - offset x cvel_rot[body], the point's linear velocity
 (``mju_transformSpatial``). tests/test_arm_engine.py holds them equal to MuJoCo's, bit for bit.
@@ -24,7 +26,8 @@ import math
 
 import numba as nb
 
-__all__ = ["orientation_error_into", "point_jacobian", "point_jacobian_dot"]
+__all__ = ["orientation_error_into", "point_jacobian", "point_jacobian_dot",
+           "pointing_error_into", "pointing_frame_into"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -38,9 +41,10 @@ def _cross(a0, a1, a2, b0, b1, b2, r):
 
 
 @nb.njit(cache=True, inline="always")
-def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
+def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J, turn):
     """J (m, n) = rows ``axes`` of the point's Jacobian on ``dofs`` (n,): 0-2 the point's
-    linear velocity, 3-5 the body's angular velocity."""
+    linear velocity, 3-5 the body's angular velocity, 6-7 its components along ``turn``
+    (2, 3)."""
     o0 = point[0] - subtree_com[root, 0]
     o1 = point[1] - subtree_com[root, 1]
     o2 = point[2] - subtree_com[root, 2]
@@ -48,7 +52,11 @@ def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
         i = dofs[j]  # (scalar reads: an array view per dof costs more than the arithmetic)
         for a in range(axes.shape[0]):
             r = axes[a]
-            if r >= 3:
+            if r >= 6:
+                c = r - 6
+                J[a, j] = (turn[c, 0] * cdof[i, 0] + turn[c, 1] * cdof[i, 1]
+                           + turn[c, 2] * cdof[i, 2])
+            elif r >= 3:
                 J[a, j] = cdof[i, r - 3]
             else:
                 J[a, j] = cdof[i, 3 + r] + _cross(cdof[i, 0], cdof[i, 1], cdof[i, 2], o0, o1,
@@ -56,8 +64,11 @@ def point_jacobian(cdof, subtree_com, root, point, dofs, axes, J):
 
 
 @nb.njit(cache=True, inline="always")
-def point_jacobian_dot(cdof, cdof_dot, cvel, subtree_com, root, body, point, dofs, axes, Jd):
-    """Jd (m, n) = rows ``axes`` of the time derivative of the point's Jacobian on ``dofs``."""
+def point_jacobian_dot(cdof, cdof_dot, cvel, subtree_com, root, body, point, dofs, axes, Jd,
+                       turn):
+    """Jd (m, n) = rows ``axes`` of the time derivative of the point's Jacobian on ``dofs``
+    (codes 6-7: ``turn`` times the rotational rows' rate: their product with qd is the
+    rows' own rate times qd, as the turn of ``turn`` drops out, ``afsmc.arm.task_model``)."""
     o0 = point[0] - subtree_com[root, 0]
     o1 = point[1] - subtree_com[root, 1]
     o2 = point[2] - subtree_com[root, 2]
@@ -69,6 +80,11 @@ def point_jacobian_dot(cdof, cdof_dot, cvel, subtree_com, root, body, point, dof
         i = dofs[j]
         for a in range(axes.shape[0]):
             r = axes[a]
+            if r >= 6:
+                c = r - 6
+                Jd[a, j] = (turn[c, 0] * cdof_dot[i, 0] + turn[c, 1] * cdof_dot[i, 1]
+                            + turn[c, 2] * cdof_dot[i, 2])
+                continue
             if r >= 3:
                 Jd[a, j] = cdof_dot[i, r - 3]
                 continue
@@ -118,3 +134,49 @@ def orientation_error_into(xmat, frames, row, into, at):
     sgn = -1.0 if a0 * v0 + a1 * v1 + a2 * v2 < 0.0 else 1.0
     f = sgn * theta / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
     out[ob, at], out[ob, at + 1], out[ob, at + 2] = f * a0, f * a1, f * a2
+
+
+@nb.njit(cache=True, inline="always")
+def _aq(xmat, axis, r, c):
+    """A[r, c] of a pointing frame A = R Q: R = xmats[row] of ``xmat`` = (xmats, row), Q =
+    qs[qb] of ``axis`` = (qs (B, 9), qb), both row-major (9,)."""
+    xm, row = xmat
+    qs, qb = axis
+    return (xm[row, 3 * r] * qs[qb, c] + xm[row, 3 * r + 1] * qs[qb, 3 + c]
+            + xm[row, 3 * r + 2] * qs[qb, 6 + c])
+
+
+@nb.njit(cache=True, inline="always")
+def pointing_frame_into(xmat, target, axis, turn):
+    """turn (2, 3) = T = (A_d^T (I - u u^T))[:2], ``afsmc.arm.orientation.pointing_rows``:
+    the tool's u = R Q e_z (R of ``xmat`` = (xmats, tool)), the target's A_d = R_d Q (R_d of
+    ``target`` = (frames, row))."""
+    u0, u1, u2 = _aq(xmat, axis, 0, 2), _aq(xmat, axis, 1, 2), _aq(xmat, axis, 2, 2)
+    for c in range(2):
+        a0, a1, a2 = _aq(target, axis, 0, c), _aq(target, axis, 1, c), _aq(target, axis, 2, c)
+        au = a0 * u0 + a1 * u1 + a2 * u2
+        turn[c, 0], turn[c, 1], turn[c, 2] = a0 - au * u0, a1 - au * u1, a2 - au * u2
+
+
+@nb.njit(cache=True, inline="always")
+def pointing_error_into(xmat, target, axis, into, at):
+    """out[at:at + 2] = e_p (rad), ``afsmc.arm.orientation.pointing_error`` in scalars: the
+    tool's R of ``xmat`` = (xmats, tool), R_d of ``target`` = (frames, row), the axis frame
+    of ``axis`` = (qs (B, 9), qb); ``into`` = (out (B, m), b)."""
+    out, ob = into
+    u0, u1, u2 = _aq(xmat, axis, 0, 2), _aq(xmat, axis, 1, 2), _aq(xmat, axis, 2, 2)
+    w0 = _aq(target, axis, 0, 0) * u0 + _aq(target, axis, 1, 0) * u1 + \
+        _aq(target, axis, 2, 0) * u2
+    w1 = _aq(target, axis, 0, 1) * u0 + _aq(target, axis, 1, 1) * u1 + \
+        _aq(target, axis, 2, 1) * u2
+    w2 = _aq(target, axis, 0, 2) * u0 + _aq(target, axis, 1, 2) * u1 + \
+        _aq(target, axis, 2, 2) * u2
+    s = math.hypot(w0, w1)
+    if s < 1e-8:
+        if w2 < 0.0:
+            out[ob, at], out[ob, at + 1] = math.pi, 0.0
+        else:
+            out[ob, at], out[ob, at + 1] = -w1, w0
+        return
+    f = math.atan2(s, w2) / s
+    out[ob, at], out[ob, at + 1] = -f * w1, f * w0

@@ -45,7 +45,13 @@ from afsmc.arm import two_link_kernels as TL
 from afsmc.arm.numpy_math import tmv
 from afsmc.control import kernels as LK
 from afsmc.sim import mujoco_c as mjc
-from afsmc.sim.chain_jacobian import orientation_error_into, point_jacobian, point_jacobian_dot
+from afsmc.sim.chain_jacobian import (
+    orientation_error_into,
+    point_jacobian,
+    point_jacobian_dot,
+    pointing_error_into,
+    pointing_frame_into,
+)
 from afsmc.sim.events import EVENT_TIME_TOLERANCE
 from afsmc.sim.members import Member, MemberModels, stack_unique
 from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, due, event_record, member_result
@@ -71,11 +77,13 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
          nqpos, nqvel, nbias, nsite_xpos, nxpos, ncdof, ncdof_dot, ncvel, nsubtree_com, npar, code,
          par, state, ref, fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error,
          max_torque, status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
-         light, xmat, nxmat, frames):
+         light, xmat, nxmat, frames, axq):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B, _, n = lay.shape
     m = axes.shape[0]
     pose = m == 6  # a pose task: rows 3-5 the orientation error log(R R_d^T) and omega
+    pointing = m == 5  # a pointed axis: rows 3-4 its error e_p and T omega
+    turn = np.zeros((2, 3))  # the pointing frame's first two axes (world)
     nv_n = nqvel.shape[0]
     pt = np.zeros(3)
     Y, X = np.zeros((m + 1, nv_n)), np.zeros((m + 1, nv_n))
@@ -110,7 +118,10 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 pt[i] = site_xpos[tools[b, 0], i] if site_kind else xpos[tools[b, 0], i]
             for j in range(n):
                 dofs[j] = lay[b, DV, j]
-            point_jacobian(cdof, subtree_com, roots[b, 0], pt, dofs, axes, Jb)
+            if pointing:
+                pointing_frame_into((xmat, tools[b, 0]), (frames, arr_i[b, 3] * n_steps + k),
+                                    (axq, b), turn)
+            point_jacobian(cdof, subtree_com, roots[b, 0], pt, dofs, axes, Jb, turn)
             for a in range(m):
                 for j in range(n):
                     Jt[b, a, j] = Jb[a, j]
@@ -125,6 +136,9 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 if pose:
                     orientation_error_into((xmat, tools[b, 0]), frames,
                                            arr_i[b, 3] * n_steps + k, (xm, b), 3)
+                elif pointing:
+                    pointing_error_into((xmat, tools[b, 0]), (frames, arr_i[b, 3] * n_steps + k),
+                                        (axq, b), (xm, b), 3)
                 for a in range(m):
                     v = 0.0
                     for j in range(n):
@@ -183,9 +197,14 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                 if pose:
                     orientation_error_into((nxmat, tools[b, 2]), frames,
                                            arr_i[b, 3] * n_steps + k, (xn, b), 3)
-                point_jacobian(ncdof, nsubtree_com, roots[b, 1], pt, lay[b, NV], axes, Jn[b])
+                elif pointing:
+                    row = arr_i[b, 3] * n_steps + k
+                    pointing_error_into((nxmat, tools[b, 2]), (frames, row), (axq, b), (xn, b), 3)
+                    pointing_frame_into((nxmat, tools[b, 2]), (frames, row), (axq, b), turn)
+                point_jacobian(ncdof, nsubtree_com, roots[b, 1], pt, lay[b, NV], axes, Jn[b],
+                               turn)
                 point_jacobian_dot(ncdof, ncdof_dot, ncvel, nsubtree_com, roots[b, 1],
-                                   tools[b, 3], pt, lay[b, NV], axes, Jd[b])
+                                   tools[b, 3], pt, lay[b, NV], axes, Jd[b], turn)
                 LK.posture_vector(par[b], qm[b], qdm[b], Mv)
                 for j in range(n):
                     dj = lay[b, NV, j]
@@ -218,7 +237,7 @@ def _run(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, ax
                         MinvJT[j, a] = X[a, dj]
                 J[:, :] = Jn[b]
                 regularised, sigma = TK.task_space(J, Jd[b], MinvJT, Minv_h, qdm[b],
-                                                   par[b, 5], Mx, Hx, Jbar, NT, ws, pose)
+                                                   par[b, 5], Mx, Hx, Jbar, NT, ws, m > 3)
                 if full:
                     rsigma[b, k] = sigma
                 if regularised:
@@ -305,7 +324,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     member ran: ``status``, ``kept``) handed over as each compiled chunk returns, and no
     series kept: the results have none (``afsmc.sim.batch_metrics`` makes the rows)."""
     B, ch = len(members), models.chain
-    nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, or a pose's six
+    nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, a pose's 6, a pointing's 5
     t = np.arange(n) * dt
     packs = []
     for mb in members:
@@ -355,7 +374,9 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     models.reset([(mb.q0, mb.qd0) for mb in members])
     mt, dtr, mn, dn = models.true_model, models.true_data, models.nominal_model, models.nominal_data
     integ = INTEGRATORS[int(mt.opt.integrator)]
-    axes = np.array(ch.axes + ((3, 4, 5) if m == ch.m + 3 else ()), dtype=np.int64)
+    axes = np.array(ch.axes + {6: (3, 4, 5), 5: (6, 7)}.get(m, ()), dtype=np.int64)
+    axq = np.array([np.eye(3).ravel() if mb.axis_frame is None else mb.axis_frame.ravel()
+                    for mb in members])  # a pointed axis's Q per member, row-major
     k, interrupted = 0, False
     try:
         while k < n and (status == RUNNING).any():
@@ -379,7 +400,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                      status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
                      light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
                      _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
-                     frames.reshape(-1, 9))
+                     frames.reshape(-1, 9), axq)
             if on_chunk is not None:
                 on_chunk(k0, k, light, status, kept)
             elif not full:

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from afsmc.arm import kinematics as kin
-from afsmc.arm.orientation import orientation_error
+from afsmc.arm import orientation as ori
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.outcome import PayloadEvent, assemble_result, due, event_record, failure_message
 from afsmc.sim.result import SERIES, EventRecord, RunResult
@@ -84,6 +84,7 @@ def python_loop(
     t = np.arange(n) * dt
     x_des, xd_des, xdd_des = trajectory.sample(t)
     frames = trajectory.frames(t) if hasattr(trajectory, "frames") else None  # a pose task
+    axis_frame = getattr(trajectory, "axis_frame", None)  # a pointed axis's Q
     F_ext = -(np.zeros((n, m)) if T_dX is None else np.asarray(T_dX, dtype=float))
     rec = {key: np.zeros((n, nj if key in JOINT_SERIES else m)) for key in SERIES}
     rec["x_des"][:], rec["xd_des"][:], rec["F_ext"][:] = x_des, xd_des, F_ext
@@ -125,10 +126,10 @@ def python_loop(
             if not math.isfinite(float(np.sum(q)) + float(np.sum(qd))):
                 status, message = "failed", failure_message("non-finite state", t[k])
                 break
-            if frames is not None:  # the pose task: the orientation as its error, omega
-                R, omega = plant.tool_frame()
-                x = np.concatenate([x, orientation_error(R, frames[k])])
-                xd = np.concatenate([xd, omega])
+            if frames is not None:  # the tool's orientation in the task's coordinates
+                R_true, omega = plant.tool_frame()
+                e_o, rate = trajectory.measure(R_true, omega, frames[k])
+                x, xd = np.concatenate([x, e_o]), np.concatenate([xd, rate])
             rec_q[k], rec_qd[k], rec_x[k], rec_xd[k] = q, qd, x, xd
             # the tracking error of the tool point (m), before the noise
             err = math.hypot(*[x[a] - x_des_f[k][a] for a in range(min(m, 3))])
@@ -142,10 +143,12 @@ def python_loop(
             if feedback == "nominal_fk":  # the controller's own model, never the truth
                 x, xd = controller.nominal.tip(q, qd)  # type: ignore[attr-defined]
                 if frames is not None:
-                    R, omega = controller.nominal.tool_frame(q, qd)  # type: ignore[attr-defined]
-                    x = np.concatenate([x, orientation_error(R, frames[k])])
-                    xd = np.concatenate([xd, omega])
+                    e_o, rate = trajectory.measure(  # type: ignore[attr-defined]
+                        *controller.nominal.tool_frame(q, qd), frames[k])  # type: ignore[attr-defined]
+                    x, xd = np.concatenate([x, e_o]), np.concatenate([xd, rate])
             state[k] = controller.state
+            if axis_frame is not None:  # a pointed axis's rows are in the target's frame
+                controller.nominal.set_target(frames[k])  # type: ignore[attr-defined]
             tm = controller.model(q, qd)
             if tm.regularised:
                 if not regularised:
@@ -161,7 +164,10 @@ def python_loop(
                 applied = in_flight[k % delay].copy()
                 in_flight[k % delay] = tau
                 tau = applied
-            tau_ext = plant.generalized_force(F_ext[k])
+            F_k = F_ext[k] if axis_frame is None else np.concatenate(  # torques across the axis
+                [F_ext[k][:3], ori.pointing_rows(R_true, frames[k], axis_frame).T
+                 @ F_ext[k][3:]])
+            tau_ext = plant.generalized_force(F_k)
             rec_s[k], rec_F[k], rec_tau[k], rec_tau_ext[k] = out.s, out.F, tau, tau_ext
             for arr, key in term_rows:
                 arr[k] = out.terms[key]

@@ -67,6 +67,7 @@ class Member:
     quantization: tuple[float, float] = (0.0, 0.0)  # joint_position (rad), tip_position (m)
     nominal_fk: bool = False  # the tool point from the nominal model's kinematics of q
     frames: np.ndarray | None = None  # (N, 9): a pose task's R_d per step, row-major
+    axis_frame: np.ndarray | None = None  # (3, 3): a pointed axis's Q
 
 
 def batchable(model: mujoco.MjModel) -> str | None:

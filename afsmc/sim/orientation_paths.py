@@ -115,25 +115,53 @@ class LookAt(OrientationPath):
 
 @dataclass(frozen=True)
 class PosePath(Trajectory):
-    """A pose path: ``position`` (a position path of m = 3) and ``orientation``.
+    """A pose path: ``position`` (a position path of m = 3) and ``orientation``; with a
+    tool-frame ``axis`` the partial task of that axis pointed, its roll free (m = 5).
 
-    As a ``Trajectory`` it gives the law's reference in the pose task's coordinates (m = 6):
+    As a ``Trajectory`` it gives the law's reference in the task's coordinates: a pose (m = 6)
     x_d = [p_d, 0], xd_d = [v_d, omega_d], xdd_d = [a_d, alpha_d], the orientation part
     relative to the desired frame itself (the measured one enters as the error
-    log(R R_d^T), ``afsmc.arm.orientation``); ``frames(t)`` gives R_d (N, 3, 3)."""
+    log(R R_d^T), ``afsmc.arm.orientation``); a pointed axis (m = 5) x_d = [p_d, 0, 0] and the
+    target's rates across the axis in its own pointing frame, (A_d^T omega_d)[:2] with
+    A_d = R_d Q.
+    ``frames(t)`` gives R_d (N, 3, 3); ``measure`` turns a tool frame into the coordinates."""
 
     position: Trajectory
     orientation: OrientationPath
+    axis: tuple[float, float, float] | None = None
+
+    @property
+    def m(self) -> int:
+        """The task's axes: 6 (a pose) or 5 (a pointed axis)."""
+        return 6 if self.axis is None else 5
+
+    @property
+    def axis_frame(self) -> np.ndarray | None:
+        """Q (3, 3) of the pointed axis (``afsmc.arm.orientation.axis_frame``), or None."""
+        return None if self.axis is None else ori.axis_frame(self.axis)
 
     def sample(self, t):
         x, xd, xdd = self.position.sample(t)
-        _, omega, alpha = self.orientation.sample(t)
-        return (np.hstack([x, np.zeros_like(x)]), np.hstack([xd, omega]),
+        R_d, omega, alpha = self.orientation.sample(t)
+        if self.axis is not None:  # rates across the axis, in A_d = R_d Q
+            A_d = R_d @ self.axis_frame
+            omega = np.einsum("nij,ni->nj", A_d, omega)[:, :2]
+            alpha = np.einsum("nij,ni->nj", A_d, alpha)[:, :2]
+        return (np.hstack([x, np.zeros_like(omega)]), np.hstack([xd, omega]),
                 np.hstack([xdd, alpha]))
 
     def frames(self, t: np.ndarray) -> np.ndarray:
         """R_d at the times ``t``, shape (N, 3, 3)."""
         return self.orientation.sample(t)[0]
+
+    def measure(self, R: np.ndarray, omega: np.ndarray, R_d: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """The orientation coordinates of a tool frame R (3, 3) turning at omega (3,) (world)
+        against R_d: (log(R R_d^T), omega) on a pose, (e_p, T omega) on a pointed axis."""
+        Q = self.axis_frame
+        if Q is None:
+            return ori.orientation_error(R, R_d), np.asarray(omega, dtype=float)
+        return ori.pointing_error(R, R_d, Q), ori.pointing_rows(R, R_d, Q) @ omega
 
 
 def turn_angle(R0: np.ndarray, R1: np.ndarray) -> float:

@@ -159,7 +159,8 @@ def member(*, controller: TaskSpaceController, trajectory: Trajectory, duration:
         control_delay=int(control_delay),
         quantization=(float(quantization[0]), float(quantization[1])),
         nominal_fk=feedback == "nominal_fk",
-        frames=trajectory.frames(t).reshape(n, 9) if hasattr(trajectory, "frames") else None)
+        frames=trajectory.frames(t).reshape(n, 9) if hasattr(trajectory, "frames") else None,
+        axis_frame=getattr(trajectory, "axis_frame", None))
 
 
 def _compiled(*, plant, controller, progress, **args) -> RunResult:
