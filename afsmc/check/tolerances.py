@@ -1,8 +1,8 @@
 """The largest residual each check of ``afsmc validate`` accepts, with what was measured.
 
 SI units unless marked relative. "measured" is the largest value over fresh 10 s logs of the
-five paper scenarios (log.every 1 and 10), payload_grasp and tool_change; README.md
-("Validation: why the numbers can be trusted") gives the table. Each tolerance sits one to six
+five paper scenarios (log.every 1 and 10), payload_grasp and tool_change; the docs' validation
+page (docs/validation.md) shows each tolerance. Each tolerance sits one to six
 orders of magnitude above what was measured and at least three below what a one-percent error
 (or a 0.05 N m s/rad joint damping) produces.
 """

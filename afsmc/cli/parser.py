@@ -91,7 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write PNG overlays into DIR")
     p.set_defaults(func=_cmd_compare)
 
-    p = sub.add_parser("validate", help="check a log against the analytic model")
+    p = sub.add_parser("validate", help="check a log against an independent model "
+                       "(the analytic equations and Pinocchio; Pinocchio for any arm)")
     p.add_argument("logs", nargs="+", help="MCAP logs written by afsmc run")
     p.add_argument("--no-rerun", action="store_true",
                    help="skip the trajectory check (rerun on the analytic plant)")
@@ -104,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="reports/paper", help="output folder (default reports/paper)")
     p.add_argument("--duration", type=float, help="shorten every run (s), e.g. for a smoke test")
     p.add_argument("--no-validate", action="store_true", help="skip the log validation")
-    p.add_argument("--docs", metavar="DIR", help="also copy the README figures into DIR")
+    p.add_argument("--docs", metavar="DIR", help="also copy the docs' figures into DIR")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("sweep", help="robustness sweep / Monte Carlo on Dask")
@@ -178,7 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("check-model",
-                       help="compare a MuJoCo model with the analytic model")
+                       help="compare a MuJoCo model with the analytic model (--arm: "
+                       "with Pinocchio)")
     p.add_argument("model", nargs="?", help="MJCF file (default: the shipped arm)")
     for name in ("L1", "L2", "m1", "m2", "g"):
         p.add_argument(f"--{name}", type=float, help=f"analytic {name} (default: Table 1)")

@@ -70,7 +70,7 @@ def reproduce(out: Path | str, *, duration: float | None = None, validate: bool 
             assert logged.path is not None  # reproduce always writes a log
             rep.validations[name] = validate_log(logged.path)
             verdict = "ok" if rep.validations[name].ok else "FAIL"
-            say(f"  {'':<16} validation against the analytic model: {verdict}")
+            say(f"  {'':<16} validation: {verdict}")
     say("  timing the control laws ...")
     rep.cost_us, rep.cost_spread = time_laws(rep.scenarios,
                                              {n: r.result for n, r in rep.runs.items()})

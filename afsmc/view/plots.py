@@ -29,7 +29,7 @@ DESIRED_ZORDER = 5  # the desired path above every trace
 DETAIL_S = 0.05  # s: the torque detail window, 100 control steps at 0.5 ms
 
 
-#: SI unit of a scenario field by its last name (the scenario reference of the README)
+#: SI unit of a scenario field by its last name (for the axes of the sweep plots)
 FIELD_UNITS = {
     "L1": "m", "L2": "m", "m1": "kg", "m2": "kg", "mass": "kg", "g": "m/s²", "offset": "m",
     "duration": "s", "dt": "s", "t": "s", "period": "s", "move_time": "s", "radius": "m",
