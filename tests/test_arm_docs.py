@@ -1,6 +1,6 @@
-"""What the README's arm section shows and tells works as shown: the spatial arm's figure is
-drawn from a log, and the snippet that swaps a MuJoCo Menagerie arm's servos for motors gives a
-model that afsmc drives and that Pinocchio and MuJoCo agree on."""
+"""What the docs' arms page (docs/arms.md) shows and tells works as shown: the spatial arm's
+figure is drawn from a log, and the snippet that swaps a MuJoCo Menagerie arm's servos for
+motors gives a model that afsmc drives and that Pinocchio and MuJoCo agree on."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from afsmc.cli import main
 from afsmc.scenario.shipped import scenario_path
 from afsmc.view.run_figure import chain_points, run_figure
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ARMS_PAGE = Path(__file__).resolve().parents[1] / "docs" / "arms.md"
 
 
 def _short_log(tmp_path, relative: str, duration: float, **plant) -> Path:
@@ -112,21 +112,21 @@ MENAGERIE_LIKE = """<mujoco model="like">
 """
 
 
-def _readme_snippet() -> str:
-    text = README.read_text(encoding="utf-8")
+def _docs_snippet() -> str:
+    text = ARMS_PAGE.read_text(encoding="utf-8")
     blocks = [b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "set_to_motor" in b]
-    assert len(blocks) == 1, "one python block in the README swaps servos for motors"
+    assert len(blocks) == 1, "one python block of docs/arms.md swaps servos for motors"
     return blocks[0]
 
 
-def test_the_readmes_menagerie_snippet_swaps_every_servo_for_a_motor(tmp_path, monkeypatch):
-    snippet = _readme_snippet()
+def test_the_docs_menagerie_snippet_swaps_every_servo_for_a_motor(tmp_path, monkeypatch):
+    snippet = _docs_snippet()
     src, dst = re.search(r'src, dst = "([^"]+)", "([^"]+)"', snippet).groups()
     (tmp_path / src).write_text(MENAGERIE_LIKE)
     with pytest.raises(ArmError, match="is not a torque motor"):
         load_arm(ArmSource("like", tmp_path / src, "tool"))
     monkeypatch.chdir(tmp_path)
-    exec(compile(snippet, "README.md", "exec"), {})
+    exec(compile(snippet, "docs/arms.md", "exec"), {})
     model, chain = load_arm(ArmSource("like", tmp_path / dst, "tool"))
     assert chain.joints == ("pan", "lift", "elbow")
     np.testing.assert_array_equal(model.actuator_ctrlrange, [[-150, 150], [-100, 100],
