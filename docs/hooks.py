@@ -47,14 +47,15 @@ def layers() -> str:
             picture.append("   |".ljust(width))
             picture.append("   v  may import".ljust(width))
     same = ", ".join(f"`{a}` imports `{b}`" for a, b in sorted(rules.SAME_LAYER_IMPORTS))
-    rows = ["| layer | packages and modules | may import |", "|---|---|---|"]
+    rows = ["| layer | packages and modules | may import, besides its own package |",
+            "|---|---|---|"]
     for layer in sorted(by_layer):
         below = [n for lay in sorted(by_layer) if lay < layer for n in by_layer[lay]]
         rows.append(f"| {layer} | {', '.join(f'`{n}`' for n in by_layer[layer])} | "
                     f"{', '.join(f'`{n}`' for n in below) or 'only its own layer'} |")
     return "\n".join(["```text", *picture, "```", "", *rows, "",
-                      f"Within one layer of jobs (5 to 8) no package imports another, except "
-                      f"{same or 'none'}. A module may import its own package."])
+                      f"Two packages of one layer do not import each other, except "
+                      f"{same or 'none'}."])
 
 
 def tolerances() -> str:
