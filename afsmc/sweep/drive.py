@@ -18,7 +18,13 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from afsmc.errors import UserError
-from afsmc.sweep.execute import _error_row, _warm_engine, default_batch, run_samples
+from afsmc.sweep.execute import (
+    _error_row,
+    _warm_engine,
+    default_batch,
+    run_samples,
+    steps_of,
+)
 from afsmc.sweep.file import Sample
 
 __all__ = ["IN_FLIGHT_PER_WORKER", "TASK_RETRIES", "drive"]
@@ -43,7 +49,7 @@ def drive(samples: Sequence[Sample], *, workers: int, scheduler: str | None = No
     interrupted?). ``workers=0``: serial, in this process. ``on_row(row, done, total)`` is
     called as each row arrives. ``batch``: samples per task (default ``default_batch``)."""
     total = len(samples)
-    size = batch or default_batch(total, workers)
+    size = batch or default_batch(total, workers, steps_of(samples[0]) if total else 0)
     if size < 1:
         raise UserError("--batch: must be >= 1")
     rows: list[dict[str, Any]] = []

@@ -21,8 +21,19 @@ from afsmc.errors import UserError
 from afsmc.sim.outcome import LATE_INTERRUPT
 from afsmc.sweep.file import Sample
 
-__all__ = ["METRIC_COLUMNS", "arm_metric_columns", "default_batch", "metric_columns",
-           "row_error", "run_sample", "run_samples", "run_sweep"]
+__all__ = [
+    "BATCH_STEPS",
+    "MAX_BATCH",
+    "METRIC_COLUMNS",
+    "arm_metric_columns",
+    "default_batch",
+    "metric_columns",
+    "row_error",
+    "run_sample",
+    "run_samples",
+    "run_sweep",
+    "steps_of",
+]
 
 METRIC_COLUMNS = ("max_abs_e_x", "max_abs_e_y", "rms_e", "max_abs_tau", "chattering_1",
                   "chattering_2", "max_abs_tau_1_late", "max_abs_tau_2_late")
@@ -205,10 +216,31 @@ def _warm_engine() -> None:
     simulate_batch([prepare(scn).kwargs], full=False)
 
 
-def default_batch(total: int, workers: int) -> int:
+#: the most runs a task steps together: a batch's memory grows with its members (their
+#: MuJoCo models, ~0.6 MB each on the paper arm) and its per-run cost flattens out above 16
+MAX_BATCH = 64
+#: the most member-steps a task holds (a member's own inputs, noise or a disturbance, are
+#: ~64-128 bytes a step): long runs go in smaller batches
+BATCH_STEPS = 1_000_000
+
+
+def default_batch(total: int, workers: int, steps: int = 0) -> int:
     """Samples per task: about ten tasks per worker (progress and balance), at least 16 runs
-    per batch (the per-run cost of a batch flattens out above that), at most 256."""
-    return max(1, min(total, max(16, math.ceil(total / (10 * max(workers, 1)))), 256))
+    per batch (the per-run cost of a batch flattens out above that), at most ``MAX_BATCH``,
+    and fewer for runs of many ``steps`` (at most ``BATCH_STEPS`` member-steps, at least 4
+    runs): a task's memory does not grow with the sweep."""
+    cap = MAX_BATCH if steps <= 0 else max(4, min(MAX_BATCH, BATCH_STEPS // steps))
+    return max(1, min(total, max(min(16, cap), math.ceil(total / (10 * max(workers, 1)))),
+                      cap))
+
+
+def steps_of(sample: Sample) -> int:
+    """Control steps of a sample's run, from its scenario (0 if it does not say)."""
+    scn = sample.scenario
+    try:
+        return round(float(scn["duration"]) / float(scn["dt"])) + 1
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return 0
 
 
 def _error_row(sample: Sample, status: str, message: str) -> dict[str, Any]:
