@@ -196,10 +196,15 @@ class StudyRunner:
     """
 
     def __init__(self, *, workers: int = 0, scheduler: str | None = None,
-                 quiet: bool = False) -> None:
+                 quiet: bool = False, journal: Path | None = None) -> None:
+        """``journal``: every finished run's row appended there as it arrives
+        (``afsmc.study.journal``)."""
+        from afsmc.study.journal import Journal
+
         self.workers = workers
         self.scheduler = scheduler
         self.quiet = quiet
+        self.journal = Journal(journal) if journal is not None else None
         self._cluster: Any = None
         self._next_id = 0
 
@@ -218,6 +223,8 @@ class StudyRunner:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        if self.journal is not None:
+            self.journal.close()
         if self._cluster is not None:
             self._cluster.close()
             self._cluster = None
@@ -238,8 +245,16 @@ class StudyRunner:
             scenario = dict(raw, name=f"{slug(label)}_{self._next_id:05d}")
             samples.append(Sample(self._next_id, label, dict(values), scenario))
             self._next_id += 1
+        journal = self.journal
+
+        def each(row: dict[str, Any], done: int, total: int) -> None:
+            if journal is not None:
+                journal.add(label, row)
+            if on_row is not None:
+                on_row(row, done, total)
+
         rows, interrupted = run_sweep(samples, workers=0 if self.scheduler is None else 1,
-                                      scheduler=self.scheduler, log_dir=log_dir, on_row=on_row,
+                                      scheduler=self.scheduler, log_dir=log_dir, on_row=each,
                                       batch=batch)
         if interrupted:
             raise StudyInterrupted(label)

@@ -215,7 +215,8 @@ def run_studies(which: str, out: Path, *, quick: bool = False, workers: int = 0,
                   for s in describe_sizes(cfg, chosen, res.arm)]
     t0 = time.perf_counter()
     try:
-        with StudyRunner(workers=workers, scheduler=scheduler, quiet=quiet) as runner:
+        with StudyRunner(workers=workers, scheduler=scheduler, quiet=quiet,
+                         journal=out / "runs.jsonl") as runner:
             res.notes.append("engine: " + (scheduler or (f"a LocalCluster of {workers} "
                                                          "workers" if workers else "serial")))
             if "dt" in chosen:
