@@ -115,10 +115,12 @@ def test_rows_encode_any_double_exactly_and_varints_of_every_length():
     special = [0.0, -0.0, 5e-324, 1.7976931348623157e308, 1 / 3]
     t = np.array([*special, *rng.standard_normal(3)])
     vec = rng.standard_normal((8, 2)) * 10.0 ** rng.integers(-300, 300, (8, 2))
-    rows = _fields(RowEncoder(8), S.task_fields(), [t, *([vec] * 6)]).rows()
+    quat = rng.standard_normal((8, 4))
+    rows = _fields(RowEncoder(8), S.task_fields(), [t, *([vec] * 6), quat, quat]).rows()
     for k, data in enumerate(rows):
         msg = Task.FromString(data)
         assert msg.t == t[k] and list(msg.e) == vec[k].tolist() and list(msg.x) == vec[k].tolist()
+        assert list(msg.orientation) == list(msg.orientation_des) == quat[k].tolist()
 
 
 def test_protobuf_channels_decode_through_the_descriptors_in_the_file(grasp_log):

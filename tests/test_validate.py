@@ -37,7 +37,7 @@ def test_validate_passes_on_a_fresh_log_of_every_shipped_scenario(relative, tmp_
     assert report.verdict == "ok", report.table()
     # an arm from an MJCF: its model check is Pinocchio's itself
     expected = ALL_CHECKS - {"pinocchio"} if relative.startswith("arms/") else ALL_CHECKS
-    if scn.task == "pose":  # and the logged orientation error recomputed
+    if scn.task != "position":  # and the logged orientation error recomputed
         expected = expected | {"orientation"}
     assert {c.name for c in report.checks if c.ran} == expected
 

@@ -104,7 +104,7 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
     axes = list(chain0.axes)
     pose = scn.task != "position"  # the logged x: the tool point, then its orientation's
     if pose:  # coordinates (a pose's log(R R_d^T), a pointed axis's e_p)
-        from afsmc.arm.orientation import pointing_rows
+        from afsmc.arm.orientation import matrix_of_quat, pointing_rows
         from afsmc.scenario.build import make_trajectory
 
         path = make_trajectory(scn.trajectory, 5 if scn.task_axis else 6, scn.task_axis)
@@ -120,9 +120,14 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         x = pd.oMf[pa.tool_frame].translation[axes]
         res["tip"][k] = np.abs(x - r.x[k][:len(axes)]).max()
         R_pin = pd.oMf[pa.tool_frame].rotation
-        if pose:  # the logged orientation error, recomputed from Pinocchio's tool frame
+        if pose:  # the logged orientation error, recomputed from Pinocchio's tool frame, and
             e_o = path.measure(R_pin, np.zeros(3), frames[k])[0]  # type: ignore[attr-defined]
-            res["orientation"][k] = np.abs(e_o - r.x[k][3:]).max()
+            res["orientation"][k] = np.abs(e_o - r.x[k][3:]).max()  # the logged orientations
+            if "orientation" in r.series:  # (measured and desired) as rotations
+                res["orientation"][k] = max(
+                    res["orientation"][k],
+                    np.abs(matrix_of_quat(r.series["orientation"][k]) - R_pin).max(),
+                    np.abs(matrix_of_quat(r.series["orientation_des"][k]) - frames[k]).max())
         pin.computeJointJacobians(pm, pd, q)
         J = np.reshape(pin.getFrameJacobian(pm, pd, pa.tool_frame,
                                             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
@@ -145,7 +150,8 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         checks.append(_check("orientation", "log", res["orientation"], "logged orientation "
                              "error against " + ("e_p of the pointed axis" if Q is not None
                                                  else "log(R_pin R_d^T)")
-                             + " of Pinocchio's tool frame (rad)"))
+                             + " of Pinocchio's tool frame (rad), the logged tool and target "
+                             "orientations against R_pin and R_d"))
     checks += _replay(r, models, held, every)
     if not trajectory:
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")

@@ -40,6 +40,8 @@ __all__ = [
     "METADATA_METRICS",
     "METADATA_RUN",
     "PAYLOAD_ENTITY",
+    "TARGET_FRAME",
+    "TOOL_FRAME",
     "TOOL_LABEL",
     "TOPICS",
     "WORLD_FRAME",
@@ -65,6 +67,9 @@ JOINT_NAMES = ("q1", "q2")
 #: /tf: the arm's body tree, frame ids the body names, under ``WORLD_FRAME`` (the paper's arm:
 #: world -> link1 -> link2 -> payload)
 WORLD_FRAME = "world"
+#: /tf on a pose or pointing task: the measured tool frame and the target frame (x_d, R_d),
+#: each a child of ``WORLD_FRAME``, drawn by the 3D panel as axes
+TOOL_FRAME, TARGET_FRAME = "tool_frame", "target_frame"
 #: /scene: the entity of the held payload and the tool point (label ``TOOL_LABEL``), locked to
 #: the frame of the body that holds the grasp, deleted at a release
 PAYLOAD_ENTITY, TOOL_LABEL = "payload", "tool"
@@ -102,14 +107,20 @@ _T = Field("t", 0, "s", "simulation time")
 
 
 def task_fields() -> tuple[Field, ...]:
-    """afsmc.Task: the task-space state of the measured (tool) point."""
+    """afsmc.Task: the task-space state of the measured (tool) point; on a pose or pointing
+    task x, e and s hold the orientation's coordinates after the point's (rad, rad/s), and
+    the orientations themselves are given as quaternions."""
     return (_T,
             Field("x", 2, "m", "measured point position, true"),
             Field("x_des", 2, "m", "desired position X_d"),
             Field("xd", 2, "m/s", "measured point velocity, true"),
             Field("xd_des", 2, "m/s", "desired velocity"),
             Field("e", 2, "m", "tracking error x - x_des"),
-            Field("s", 2, "m/s", "sliding variable edot + lambda e"))
+            Field("s", 2, "m/s", "sliding variable edot + lambda e"),
+            Field("orientation", 2, "", "measured tool orientation, quaternion (w, x, y, z), "
+                  "world; a pose or pointing task only (else empty)"),
+            Field("orientation_des", 2, "", "desired tool orientation R_d, quaternion "
+                  "(w, x, y, z), world; a pose or pointing task only"))
 
 
 def control_fields(term_names: tuple[str, ...]) -> tuple[Field, ...]:

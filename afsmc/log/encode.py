@@ -139,6 +139,9 @@ def _adaptation(n: int, t: np.ndarray, state: np.ndarray, labels: tuple[str, ...
     return enc.rows()
 
 
+_NONE = np.zeros((1 << 24, 0))  # an empty column (a task without orientation), any length
+
+
 def encode_run(result: RunResult, *, model_xml: str | None = None, every: int = 1,
                viewer_rate: float = 50.0) -> EncodedRun:
     """Every message of ``result``'s log, encoded; the 3D scene is drawn from the arm's model
@@ -158,7 +161,8 @@ def encode_run(result: RunResult, *, model_xml: str | None = None, every: int = 
     data: dict[str, list[bytes]] = {topic: [] for topic in S.DATA_TOPICS} if m == 0 else {
         S.JOINT_STATES: _joint_states(m, ns, col["q"], col["qd"], col["tau"], names),
         S.TASK: _fields(RowEncoder(m), S.task_fields(), [
-            t, col["x"], col["x_des"], col["xd"], col["xd_des"], col["e"], col["s"]]).rows(),
+            t, col["x"], col["x_des"], col["xd"], col["xd_des"], col["e"], col["s"],
+            col.get("orientation", _NONE[:m]), col.get("orientation_des", _NONE[:m])]).rows(),
         S.CONTROL: _fields(RowEncoder(m), S.control_fields(terms), [
             t, col["F"], col["tau"], *(result.terms[k][keep] for k in terms)]).rows(),
         S.ADAPTATION: _adaptation(m, t, result.state[keep].reshape(m, len(labels)), labels),

@@ -17,7 +17,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from afsmc.errors import UserError
 from afsmc.log import contract as S
-from afsmc.sim.result import SERIES, EventRecord, RunResult
+from afsmc.sim.result import ORIENTATION_SERIES, SERIES, EventRecord, RunResult
 
 __all__ = ["LogData", "read", "read_summary"]
 
@@ -104,7 +104,7 @@ def _read(p: Path) -> LogData:
 
     labels = tuple(orjson.loads(run.get("state_labels", "[]")))
     term_names = tuple(orjson.loads(run.get("term_names", "[]")))
-    columns: dict[str, list] = {k: [] for k in SERIES}
+    columns: dict[str, list] = {k: [] for k in (*SERIES, *ORIENTATION_SERIES)}
     terms: dict[str, list] = {k: [] for k in term_names}
     state: list[list[float]] = []
     times: list[float] = []
@@ -152,6 +152,9 @@ def _read(p: Path) -> LogData:
     if any(length != n for length in lengths.values()):
         raise UserError(f"{p}: topics disagree on the number of steps {lengths}")
     series = {k: _rows(v, n) for k, v in columns.items()}
+    for key in ORIENTATION_SERIES:  # a task without orientation has none
+        if series[key].shape[1] == 0:
+            del series[key]
     result = RunResult(
         name=run.get("scenario", ""), controller=run.get("controller", ""),
         dt=float(run.get("dt", "nan")) * int(run.get("every", "1")),
@@ -162,6 +165,7 @@ def _read(p: Path) -> LogData:
         info={"seed": run.get("seed"), "backend": run.get("backend"),
               "every": int(run.get("every", "1")), "control_dt": float(run.get("dt", "nan")),
               "joints": tuple(joint_names), "arm_engine": run.get("arm_engine"),
+              **({"task": run["task"]} if "task" in run else {}),
               **({"task_axes": tuple(orjson.loads(run["task_axes"]))} if "task_axes" in run
                  else {}),
               **({"grasp_frame": orjson.loads(run["grasp_frame"])} if "grasp_frame" in run
@@ -173,7 +177,9 @@ def _read(p: Path) -> LogData:
 def _rows(values: list, n: int) -> np.ndarray:
     """(n, width) from n rows (the paper's arm: 2 wide; any arm: m task axes, n joints)."""
     arr = np.asarray(values, dtype=float)
-    return arr.reshape(n, -1) if n else np.zeros((0, 2))
+    if not n:
+        return np.zeros((0, 2))
+    return arr.reshape(n, -1) if arr.size else np.zeros((n, 0))
 
 
 def _arm_from_scenario(result: RunResult, scenario_yaml: bytes) -> None:

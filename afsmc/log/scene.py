@@ -87,6 +87,13 @@ def body_frames(model: mujoco.MjModel) -> list[str]:
     return ["world"] + [model.body(b).name or f"body{b}" for b in range(1, model.nbody)]
 
 
+def _world_frame(ts: Any, child: str, p: np.ndarray, q: np.ndarray) -> fm.FrameTransform:
+    """A frame ``child`` at position p (3,) and quaternion q (w, x, y, z) in the world."""
+    return fm.FrameTransform(timestamp=ts, parent_frame_id=S.WORLD_FRAME, child_frame_id=child,
+                             translation=_vec(p), rotation=fm.Quaternion(
+                                 x=float(q[1]), y=float(q[2]), z=float(q[3]), w=float(q[0])))
+
+
 def relative_poses(model: mujoco.MjModel, data: mujoco.MjData
                    ) -> tuple[np.ndarray, np.ndarray]:
     """Each body's pose in its parent body's frame from the world poses of ``data`` (after
@@ -209,6 +216,8 @@ def viewer_messages(result: RunResult, n: int, *, model_xml: str,
         red = _color(0.9, 0.1, 0.1)
         frames = body_frames(model)
         parents = [frames[p] for p in model.body_parentid[1:]]
+        turning = (result.series["orientation"], result.series["orientation_des"]) \
+            if "orientation" in result.series else None
         for i, k in enumerate(rows.tolist()):
             tk = float(result.t[k])
             ts, ns = _stamp(tk), _ns(tk)
@@ -220,6 +229,10 @@ def viewer_messages(result: RunResult, n: int, *, model_xml: str,
                                                             z=float(q[3]), w=float(q[0])))
                 for parent, child, p, q in zip(parents, frames[1:], *relative_poses(model, data),
                                                strict=True)]
+            if turning is not None:  # a pose or pointing task: the tool and target frames
+                transforms += [_world_frame(ts, child, p, q) for child, p, q in (
+                    (S.TOOL_FRAME, result.x[k, :3], turning[0][k]),
+                    (S.TARGET_FRAME, result.x_des[k, :3], turning[1][k]))]
             entities = [_line("tip_trail", tool_points[max(0, i - trail): i + 1], ts, red, 3.0)]
             deletions = []
             payload = held[i]

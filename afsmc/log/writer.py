@@ -76,6 +76,8 @@ class LogFile:
             "joints": orjson.dumps(list(result.info.get("joints") or S.JOINT_NAMES)).decode(),  # type: ignore[call-overload]
             **{key: orjson.dumps(result.info[key]).decode() for key in ("task_axes", "grasp_frame")
                if key in result.info},
+            **({"task": str(result.info["task"])} if result.info.get("task", "position")
+               != "position" else {}),  # a pose or pointing task
             **({} if result.info.get("engine") != "arm" else {  # an arm from an MJCF
                 "arm": str(result.info.get("arm_source", "")),
                 "arm_engine": str(result.info.get("arm_engine", "readable"))}),

@@ -228,7 +228,8 @@ def build(scn: Scenario) -> Setup:
         feedback=scn.controller.feedback, events=events, max_error=scn.max_error,
         name=scn.name, control_delay=scn.plant.control_delay,
         quantization=(q.joint_position, q.tip_position),
-        info={"seed": scn.seed, **arm.info, "controller_spec": spec})
+        info={"seed": scn.seed, **arm.info, "controller_spec": spec,
+              **({"task": scn.task_kind} if scn.task != "position" else {})})
 
 
 def run(scn: Scenario, *, progress=None, backend: str | None = None,

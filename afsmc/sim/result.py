@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SERIES", "EventRecord", "RunResult"]
+__all__ = ["ORIENTATION_SERIES", "SERIES", "EventRecord", "RunResult"]
 
 #: The (N, 2) series every result holds, with units.
 SERIES = {
@@ -22,6 +22,13 @@ SERIES = {
     "tau": "N m",
     "tau_ext": "N m",
     "F_ext": "N",
+}
+
+#: The (N, 4) series of a pose or pointing task: the tool's measured and desired orientation,
+#: quaternions (w, x, y, z), world frame (``afsmc.sim.tool_orientation``).
+ORIENTATION_SERIES = {
+    "orientation": "",
+    "orientation_des": "",
 }
 
 

@@ -119,6 +119,12 @@ def simulate(
         result.info["engine_reason"] = reason or "asked for"
     else:
         result = _compiled(**args)
+    if hasattr(trajectory, "frames") and result.steps:  # a pose or pointing task
+        from afsmc.sim.tool_orientation import orientation_series
+
+        result.series.update(orientation_series(
+            plant.model, plant.chain, result.q,  # type: ignore[attr-defined]
+            trajectory.frames(result.t)))  # type: ignore[attr-defined]
     run_info = getattr(plant, "run_info", None)  # what the plant says of itself, if anything
     if run_info is not None:
         result.info.update(run_info(result.info["engine"]))

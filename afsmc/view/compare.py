@@ -38,8 +38,10 @@ def compare_logs(paths: list[Path]) -> list[tuple[dict[str, object], LogData]]:
     return out
 
 
-#: shown when a compared log has them (an arm from an MJCF: a third axis, the Euclidean error)
-ARM_COLUMNS = [("max|e_z| (m)", "max_abs_e_z"), ("max|e| (m)", "max_e")]
+#: shown when a compared log has them (an arm from an MJCF: a third axis, the Euclidean error;
+#: a pose or pointing task: the largest orientation error)
+ARM_COLUMNS = [("max|e_z| (m)", "max_abs_e_z"), ("max|e| (m)", "max_e"),
+               ("max|e_o| (rad)", "max_e_o")]  # a pose's or a pointed axis's orientation
 
 
 def _joint_columns(rows: list[dict[str, object]]) -> list[tuple[str, str]]:

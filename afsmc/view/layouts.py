@@ -146,12 +146,23 @@ def _joint_pair(path: str, name: str, joints: int = 2) -> tuple[tuple[str, str],
     return tuple((f"{path}[{i}]", f"{name}_{i + 1}") for i in range(joints))
 
 
-def _common(axes: int = 2, joints: int = 2) -> list[Plot]:
+def _turns(path: str, name: str, turns: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
+    """One series per orientation axis of a pose (rx, ry, rz) or a pointed axis (ru, rv),
+    after the tool point's three."""
+    return tuple((f"{path}[{3 + i}]", f"{name}_{axis}") for i, axis in enumerate(turns))
+
+
+def _common(axes: int = 2, joints: int = 2, turns: tuple[str, ...] = ()) -> list[Plot]:
     """The plots every afsmc log has (no series twice: torque is /control.tau only); ``axes``
-    and ``joints`` of an arm from an MJCF."""
+    and ``joints`` of an arm from an MJCF; ``turns``: the orientation axes of a pose or
+    pointing task (their error and sliding variable, rad and rad/s)."""
     plots = [
         Plot("error", "tracking error e", "m", _pair("/task.e", "e", axes)),
         Plot("sliding", "sliding variable s", "m/s", _pair("/task.s", "s", axes)),
+        *([Plot("orientation_error", "orientation error e_o", "rad",
+                _turns("/task.e", "e", turns)),
+           Plot("orientation_sliding", "sliding variable s of the turn", "rad/s",
+                _turns("/task.s", "s", turns))] if turns else []),
         Plot("torque", "joint torque tau", "N m", _joint_pair("/control.tau", "tau", joints)),
         Plot("disturbance", "disturbance at the tool point F_ext", "N",
              _pair("/disturbance.F_ext", "F", axes)),
@@ -218,27 +229,30 @@ def layout_for_log(path: Path | str) -> dict[str, Any]:
         terms = tuple(name for name in fields if name not in own)
     if (adaptation := schemas.get(S.ADAPTATION)) is not None:
         labels = tuple(_fields_in_file(adaptation.data, S.SCHEMA_NAMES[S.ADAPTATION])[1])
-    axes, joints = _arm_shape(p)
+    axes, joints, turns = _arm_shape(p)
     view = None
     if axes == 3:  # a spatial arm: the camera on its workspace, not on the paper's x-z plane
         from afsmc.log import read
 
-        view = spatial_view(read(p).result.x_des)
-    return make_layout([_common(axes, joints), law_plots(terms, labels, axes, joints)],
+        view = spatial_view(read(p).result.x_des[:, :3])  # a pose's: its point
+    return make_layout([_common(axes, joints, turns), law_plots(terms, labels, axes, joints)],
                        view=view)
 
 
-def _arm_shape(path: Path) -> tuple[int, int]:
-    """(task axes, joints) of an arm from an MJCF, from the log's run metadata; (2, 2) for the
-    paper's arm."""
+def _arm_shape(path: Path) -> tuple[int, int, tuple[str, ...]]:
+    """(the tool point's task axes, joints, the orientation axes' names) of an arm from an
+    MJCF, from the log's run metadata; (2, 2, ()) for the paper's arm."""
     import json
 
     from afsmc.log import read_summary
+    from afsmc.metrics import axis_names
 
     run = read_summary(path)[1].get(S.METADATA_RUN, {})
     if "joints" not in run:
-        return 2, 2
-    return len(json.loads(run["task_axes"])), len(json.loads(run["joints"]))
+        return 2, 2, ()
+    m = {"pose": 6, "pointing": 5}.get(run.get("task", "position"), 0)
+    return (len(json.loads(run["task_axes"])), len(json.loads(run["joints"])),
+            axis_names(m)[3:] if m else ())
 
 
 def message_paths(layout: dict[str, Any]) -> list[str]:
