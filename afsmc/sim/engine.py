@@ -319,10 +319,8 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                 | None = None) -> list[RunResult]:
     """Run every member for n control steps on ``models``; one RunResult per member, as the
     readable loop gives it (``full=False``: only x and tau are recorded, for metrics: series
-    x, x_des, e, tau). ``on_chunk(k0, k1, light, status, kept)`` (with ``full=False``): the
-    steps k0 .. k1-1 of x and tau of every member (``light[k - k0, b]``, valid while the
-    member ran: ``status``, ``kept``) handed over as each compiled chunk returns, and no
-    series kept: the results have none (``afsmc.sim.batch_metrics`` makes the rows)."""
+    x, x_des, e, tau). ``on_chunk(k0, k1, light, status, kept)``: each chunk's x, tau
+    (``light[k - k0, b]``) handed over instead, no series kept (``sim.batch_metrics``)."""
     B, ch = len(members), models.chain
     nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, a pose's 6, a pointing's 5
     t = np.arange(n) * dt
@@ -365,8 +363,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     rec_terms, rstate = np.zeros((B, N, 3, m)), np.zeros((B, N, state.shape[1]))
     rsigma = np.full((B, N), np.nan)
     reg = np.zeros((B, 2), dtype=np.int64)
-    # time-major (one step's writes together), one chunk long: the steps of each chunk are
-    # copied into ``whole`` (a series kept) or handed to ``on_chunk`` (none kept)
+    # one chunk, time-major (a step's writes together): copied into whole, or to on_chunk
     light = np.zeros((0 if full else min(n, CHUNK), B, m + nj))
     whole = np.zeros((0 if full or on_chunk is not None else n, B, m + nj))
     logs: list[list[EventRecord]] = [[] for _ in range(B)]
