@@ -3,6 +3,7 @@ the run, naming the joint and the time."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from afsmc.arm.mjcf import models_dir
@@ -31,3 +32,51 @@ def test_a_path_that_needs_a_joint_beyond_its_range_is_refused_naming_it_and_the
 def test_a_range_the_path_stays_inside_lets_it_run(tmp_path):
     arm = {"mjcf": _three_link_with_range(tmp_path, -3.0, 3.0), "tool": "tool"}
     build(shipped("arms/three_link_circle.yaml", duration=0.2, **{"plant.arm": arm}))
+
+
+def test_a_limit_that_acts_during_the_run_is_logged_with_the_joint_and_its_first_time(tmp_path):
+    from afsmc.scenario.build import run
+
+    # the path stays inside [0.38, 1] rad, the start's transient swings q3 below 0.38 rad
+    arm = {"mjcf": _three_link_with_range(tmp_path, 0.38, 1.0), "tool": "tool"}
+    for engine in ("compiled", "readable"):
+        r = run(shipped("arms/three_link_circle.yaml", duration=1.0, **{"plant.arm": arm}),
+                engine=engine)
+        (event,) = [ev for ev in r.events if ev.message.startswith("joint limit")]
+        assert event.level == "warning" and "'q3' at its lower end (0.38 rad)" in event.message
+        first = int(np.argmax(r.q[:, 2] < 0.38))  # MuJoCo's rule with margin 0: past the end
+        assert event.step == first and r.t[first] == event.t
+        assert r.info["joint_limit_steps"] == {"q3": int((r.q[:, 2] < 0.38).sum())}
+        assert r.q[:, 2].min() > 0.36  # the constraint held it near its end (0.348 without)
+
+
+def test_a_run_whose_joints_stay_inside_their_ranges_logs_no_limit(tmp_path):
+    from afsmc.scenario.build import run
+
+    arm = {"mjcf": _three_link_with_range(tmp_path, -3.0, 3.0), "tool": "tool"}
+    r = run(shipped("arms/three_link_circle.yaml", duration=0.2, **{"plant.arm": arm}))
+    assert not [ev for ev in r.events if ev.message.startswith("joint limit")]
+    assert "joint_limit_steps" not in r.info
+
+
+def test_a_log_where_a_limit_acted_validates_leaving_those_states_out_and_tampering_fails(
+        tmp_path):
+    import copy
+
+    from afsmc import log as mcaplog
+    from afsmc.check.validate import validate_log
+    from afsmc.log.logged_run import run_and_log
+
+    arm = {"mjcf": _three_link_with_range(tmp_path, 0.38, 1.0), "tool": "tool"}
+    logged = run_and_log(shipped("arms/three_link_circle.yaml", duration=0.6,
+                                 **{"plant.arm": arm}), tmp_path / "limit.mcap")
+    report = validate_log(logged.path)
+    assert report.verdict == "ok", report.table()
+    replay = next(c for c in report.checks if c.name == "replay_qd")
+    assert "left out: a joint limit acted there" in replay.detail
+    data = mcaplog.read(logged.path)
+    doctored = copy.deepcopy(data)
+    doctored.result.series["tau"] *= 1.01
+    path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
+                         scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
+    assert validate_log(path, trajectory=False).verdict == "FAIL"

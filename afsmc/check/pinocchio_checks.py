@@ -37,6 +37,7 @@ from afsmc.log import LogData
 from afsmc.scenario.schema import Scenario
 from afsmc.scenario.sources import MJCF_ARM
 from afsmc.sim.events import is_due
+from afsmc.sim.joint_limits import limit_acting
 from afsmc.sim.plant import rk4_step
 
 __all__ = ["ARM_TOLERANCES", "paper_arm_pinocchio", "validate_arm_log"]
@@ -110,6 +111,10 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         path = make_trajectory(scn.trajectory, 5 if scn.task_axis else 6, scn.task_axis)
         frames, Q = path.frames(r.t), path.axis_frame  # type: ignore[attr-defined]
     rows = np.unique(np.linspace(0, r.steps - 1, min(MODEL_STATES, r.steps)).astype(int))
+    # where a joint's limit constraint acted, MuJoCo's constraint force (which Pinocchio's ABA
+    # has no counterpart of) moved the arm too: those states are left out of the dynamics
+    acting = limit_acting(models.of(held[0])[0], chain0.joints, r.q)
+    fd_rows = rows[~acting[rows]]
     res = {k: np.zeros(r.steps) for k in ("model", "fd", "tip", "tau_ext", "orientation")}
     for k in range(r.steps):
         model, chain, pa = models.of(held[k])
@@ -138,11 +143,14 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
         if k in rows:
             res["model"][k], res["fd"][k] = _model_at(model, chain, pa, q, v, r.tau[k],
                                                       r.tau_ext[k])
+            if acting[k]:
+                res["fd"][k] = 0.0
     checks = [
         _check("model", "model", res["model"][rows], "M, bias, J: Pinocchio against the "
                "attached MuJoCo model at the logged states (relative)"),
-        _check("forward_dynamics", "model", res["fd"][rows], "MuJoCo qacc under the logged "
-               "torques against Pinocchio's ABA (relative)"),
+        _check("forward_dynamics", "model", res["fd"][fd_rows if len(fd_rows) else rows],
+               "MuJoCo qacc under the logged torques against Pinocchio's ABA (relative)"
+               + _left_out(acting[rows])),
         _check("tip_sensor", "log", res["tip"], "logged tool point against Pinocchio's x(q) (m)"),
         _check("tau_ext", "log", res["tau_ext"], "logged tau_ext against J_pin^T F_ext (N m)"),
     ]
@@ -152,7 +160,7 @@ def validate_arm_log(data: LogData, scn: Scenario, *, name: str = "log",
                                                  else "log(R_pin R_d^T)")
                              + " of Pinocchio's tool frame (rad), the logged tool and target "
                              "orientations against R_pin and R_d"))
-    checks += _replay(r, models, held, every)
+    checks += _replay(r, models, held, every, acting)
     if not trajectory:
         checks += [Check.skipped(n, "dynamic", ARM_TOLERANCES[n], "--no-rerun")
                    for n in ("trajectory_t", "trajectory_q", "trajectory_tip", "trajectory_tau")]
@@ -193,7 +201,13 @@ def _model_at(model, chain, pa: PinocchioArm, q, v, tau, tau_ext) -> tuple[float
     return float(model_res), float(np.abs(M @ (d.qacc - qdd)).max() / scale)
 
 
-def _replay(r, models: _Models, held, every: int) -> list[Check]:
+def _left_out(acting: np.ndarray) -> str:
+    """What a dynamics check says of the states a joint limit acted at, which it leaves out."""
+    return (f"; {int(acting.sum())} of {len(acting)} states left out: a joint limit acted there"
+            if acting.any() else "")
+
+
+def _replay(r, models: _Models, held, every: int, acting: np.ndarray) -> list[Check]:
     import pinocchio as pin
 
     names = {"replay_q": "one step of the model's integrator on Pinocchio from each logged "
@@ -238,8 +252,13 @@ def _replay(r, models: _Models, held, every: int) -> list[Check]:
                 q = q + h * qd
         res_q[k] = np.abs(q - r.q[k + 1]).max()
         res_qd[k] = np.abs(qd - r.qd[k + 1]).max()
-    return [_check("replay_q", "dynamic", res_q, names["replay_q"]),
-            _check("replay_qd", "dynamic", res_qd, names["replay_qd"])]
+    free = ~(acting[:-1] | acting[1:])  # a step that starts or ends on a limit: left out
+    if not free.any():
+        why = "a joint limit acted at every logged step"
+        return [Check.not_applicable(n, "dynamic", ARM_TOLERANCES[n], why, d)
+                for n, d in names.items()]
+    return [_check("replay_q", "dynamic", res_q[free], names["replay_q"] + _left_out(~free)),
+            _check("replay_qd", "dynamic", res_qd[free], names["replay_qd"] + _left_out(~free))]
 
 
 def _rerun(scn: Scenario, r, every: int, engine: str) -> list[Check]:

@@ -125,6 +125,15 @@ def simulate(
         result.series.update(orientation_series(
             plant.model, plant.chain, result.q,  # type: ignore[attr-defined]
             trajectory.frames(result.t)))  # type: ignore[attr-defined]
+    chain = getattr(plant, "chain", None)
+    if chain is not None and result.steps:  # an MJCF arm's joint limits that acted
+        from afsmc.sim.joint_limits import limit_events
+
+        acted, steps = limit_events(plant.model, chain.joints, result.t,  # type: ignore[attr-defined]
+                                    result.q)
+        if acted:
+            result.events[:] = sorted([*result.events, *acted], key=lambda ev: ev.t)
+            result.info["joint_limit_steps"] = steps
     run_info = getattr(plant, "run_info", None)  # what the plant says of itself, if anything
     if run_info is not None:
         result.info.update(run_info(result.info["engine"]))
