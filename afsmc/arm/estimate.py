@@ -28,14 +28,29 @@ POINT_INERTIA = 1e-9  # kg m^2: a point mass that MuJoCo accepts as a body inert
 
 @dataclass(frozen=True)
 class Payload3:
-    """A point mass ``mass`` (kg) held at ``offset`` (m) from the tool, in the tool frame."""
+    """A mass ``mass`` (kg) held at ``offset`` (m) from the tool, in the tool frame: a point,
+    or with ``size`` (m) a solid box of those edges along the tool frame's x, y, z, centred
+    at the offset (its rotational inertia matters once the tool turns)."""
 
     mass: float
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    size: tuple[float, float, float] | None = None
 
     def describe(self) -> str:
         o = self.offset
-        return f"{self.mass:g} kg at ({o[0]:g}, {o[1]:g}, {o[2]:g}) m in the tool frame"
+        box = "" if self.size is None else " ({:g} x {:g} x {:g} m box)".format(*self.size)
+        return f"{self.mass:g} kg{box} at ({o[0]:g}, {o[1]:g}, {o[2]:g}) m in the tool frame"
+
+    def inertia(self) -> np.ndarray:
+        """The principal inertia (kg m^2) about its centre, along the tool frame's axes: a
+        solid box's m (b^2 + c^2) / 12 ...; a point's ``POINT_INERTIA`` (0 when empty)."""
+        if self.mass <= 0.0:
+            return np.zeros(3)
+        if self.size is None:
+            return np.full(3, POINT_INERTIA)
+        a, b, c = (float(v) for v in self.size)
+        return np.maximum(self.mass / 12.0 * np.array([b * b + c * c, a * a + c * c,
+                                                       a * a + b * b]), POINT_INERTIA)
 
 
 @dataclass(frozen=True)
@@ -93,10 +108,10 @@ def set_payload(spec: mujoco.MjSpec, source: ArmSource, payload: Payload3 | None
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, quat / np.linalg.norm(quat))
     body.pos = pos + rot.reshape(3, 3) @ offset
-    mass = 0.0 if payload is None else float(payload.mass)
-    body.mass = mass
+    body.quat = quat / np.linalg.norm(quat)  # the tool frame's axes: a box's inertia in them
+    body.mass = 0.0 if payload is None else float(payload.mass)
     body.ipos = [0.0, 0.0, 0.0]
-    body.inertia = [POINT_INERTIA if mass > 0 else 0.0] * 3
+    body.inertia = np.zeros(3) if payload is None else payload.inertia()
 
 
 def _triangle(inertia: np.ndarray) -> np.ndarray:
@@ -184,10 +199,10 @@ def place_payload(model: mujoco.MjModel, data: mujoco.MjData, tool: str,
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, quat)
     offset = np.zeros(3) if payload is None else np.asarray(payload.offset, float)
-    mass = 0.0 if payload is None else float(payload.mass)
     model.body_pos[body] = pos + rot.reshape(3, 3) @ offset
-    model.body_mass[body] = mass
-    model.body_inertia[body] = POINT_INERTIA if mass > 0 else 0.0
+    model.body_quat[body] = quat
+    model.body_mass[body] = 0.0 if payload is None else float(payload.mass)
+    model.body_inertia[body] = np.zeros(3) if payload is None else payload.inertia()
     qpos, qvel = data.qpos.copy(), data.qvel.copy()
     mujoco.mj_setConst(model, data)
     data.qpos[:], data.qvel[:] = qpos, qvel

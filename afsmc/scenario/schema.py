@@ -61,6 +61,9 @@ class PayloadSpec(Strict):
     offset: Vec | None = param(None, "m", "from the grasp point, in the grasp frame: [along, "
                                "across link 2] on the paper's arm, [x, y, z] of the tool frame "
                                "on another (default: at the grasp point)")
+    size: Annotated[list[Pos], Field(min_length=3, max_length=3)] | None = param(
+        None, "m", "an MJCF arm's: a solid box of these edges along the tool frame's x, y, z "
+        "(its inertia m (b^2 + c^2) / 12, ...), centred at the offset (default: a point mass)")
 
 
 class Event(Strict):

@@ -132,6 +132,9 @@ class PaperArm:
     def payload(self, spec: Any, where: str = "plant.payload") -> Any:
         from afsmc.arm.params import Payload
 
+        if spec is not None and spec.size is not None:
+            raise UserError(f"{where}.size: the paper's arm holds a point mass (an MJCF arm's "
+                            "payload may have a size)")
         return None if spec is None else Payload(spec.mass, _offset(spec, 2, where))
 
     def build(self, scn: Any) -> BuiltArm:
@@ -269,7 +272,9 @@ class MjcfArm:
     def payload(self, spec: Any, where: str = "plant.payload") -> Any:
         from afsmc.arm.estimate import Payload3
 
-        return None if spec is None else Payload3(float(spec.mass), _offset(spec, 3, where))
+        return None if spec is None else Payload3(
+            float(spec.mass), _offset(spec, 3, where),
+            None if spec.size is None else tuple(float(v) for v in spec.size))
 
     def build(self, scn: Any) -> BuiltArm:
         from afsmc.arm.chain import Chain, arm_source
