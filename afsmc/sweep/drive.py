@@ -18,13 +18,6 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from afsmc.errors import UserError
-from afsmc.sweep.execute import (
-    _error_row,
-    _warm_engine,
-    default_batch,
-    run_samples,
-    steps_of,
-)
 from afsmc.sweep.file import Sample
 
 __all__ = ["IN_FLIGHT_PER_WORKER", "TASK_RETRIES", "drive"]
@@ -35,6 +28,11 @@ IN_FLIGHT_PER_WORKER = 3
 TASK_RETRIES = 1
 
 OnRow = Callable[[dict[str, Any], int, int], None]
+Rows = list[dict[str, Any]]
+#: a task: (samples, log_dir) -> their rows (``execute.run_samples``)
+RunTask = Callable[..., Rows]
+#: the row of a sample that produced none: (sample, status, message)
+ErrorRow = Callable[[Sample, str, str], dict[str, Any]]
 
 
 def _chunks(samples: Sequence[Sample], size: int) -> Iterator[list[Sample]]:
@@ -42,14 +40,15 @@ def _chunks(samples: Sequence[Sample], size: int) -> Iterator[list[Sample]]:
         yield list(samples[i:i + size])
 
 
-def drive(samples: Sequence[Sample], *, workers: int, scheduler: str | None = None,
-          log_dir: str | None = None, on_row: OnRow | None = None, batch: int | None = None,
-          keep: bool = True) -> tuple[list[dict[str, Any]], bool]:
-    """Run every sample; returns (rows in run-id order, or [] with ``keep=False``,
-    interrupted?). ``workers=0``: serial, in this process. ``on_row(row, done, total)`` is
-    called as each row arrives. ``batch``: samples per task (default ``default_batch``)."""
+def drive(samples: Sequence[Sample], *, size: int, run_task: RunTask, error_row: ErrorRow,
+          warm: Callable[[], None], workers: int, scheduler: str | None = None,
+          log_dir: str | None = None, on_row: OnRow | None = None, keep: bool = True
+          ) -> tuple[list[dict[str, Any]], bool]:
+    """Run every sample, ``size`` a task (``run_task``; ``warm`` loads the engine before a
+    local cluster forks its workers); returns (rows in run-id order, or [] with
+    ``keep=False``, interrupted?). ``workers=0``: serial, in this process.
+    ``on_row(row, done, total)`` is called as each row arrives."""
     total = len(samples)
-    size = batch or default_batch(total, workers, steps_of(samples[0]) if total else 0)
     if size < 1:
         raise UserError("--batch: must be >= 1")
     rows: list[dict[str, Any]] = []
@@ -69,16 +68,18 @@ def drive(samples: Sequence[Sample], *, workers: int, scheduler: str | None = No
     if workers == 0 and scheduler is None:
         try:
             for chunk in _chunks(samples, size):
-                take(run_samples(chunk, log_dir))
+                take(run_task(chunk, log_dir))
         except KeyboardInterrupt:
             interrupted = True
     else:
-        interrupted = _on_dask(_chunks(samples, size), take, workers=workers,
-                               scheduler=scheduler, log_dir=log_dir)
+        interrupted = _on_dask(_chunks(samples, size), take, run_task, error_row,
+                               _client(workers, scheduler, warm), workers=workers,
+                               log_dir=log_dir)
     return sorted(rows, key=lambda r: r["run_id"]), interrupted
 
 
-def _client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
+def _client(workers: int, scheduler: str | None, warm: Callable[[], None]
+            ) -> tuple[Any, Any]:
     import dask
     from distributed import Client, LocalCluster
 
@@ -94,7 +95,7 @@ def _client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
     try:
         # workers are forked from this process once it has loaded the compiled engine: a
         # spawned worker would import everything and load the kernels again (~2 s each)
-        _warm_engine()
+        warm()
         with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
             # CRITICAL: a worker whose heartbeat meets the scheduler closing at a Ctrl-C logs
             # that as an ERROR with a traceback; a worker's real failure reaches the driver
@@ -106,12 +107,13 @@ def _client(workers: int, scheduler: str | None) -> tuple[Any, Any]:
     return Client(cluster), cluster
 
 
-def _on_dask(chunks: Iterator[list[Sample]], take: Callable[[list[dict[str, Any]]], None], *,
-             workers: int, scheduler: str | None, log_dir: str | None) -> bool:
+def _on_dask(chunks: Iterator[list[Sample]], take: Callable[[Rows], None], run_task: RunTask,
+             error_row: ErrorRow, connected: tuple[Any, Any], *, workers: int,
+             log_dir: str | None) -> bool:
     """Run the chunks on Dask, a bounded number in flight; True if interrupted."""
     from distributed import as_completed
 
-    client, cluster = _client(workers, scheduler)
+    client, cluster = connected
     interrupted = False
     pending: dict[str, tuple[Any, list[Sample]]] = {}
     try:
@@ -119,7 +121,7 @@ def _on_dask(chunks: Iterator[list[Sample]], take: Callable[[list[dict[str, Any]
         ahead = IN_FLIGHT_PER_WORKER * n_workers
 
         def submit(chunk: list[Sample]) -> Any:
-            future = client.submit(run_samples, chunk, log_dir=log_dir, pure=False,
+            future = client.submit(run_task, chunk, log_dir=log_dir, pure=False,
                                    retries=TASK_RETRIES)
             pending[future.key] = (future, chunk)
             return future
@@ -135,7 +137,7 @@ def _on_dask(chunks: Iterator[list[Sample]], take: Callable[[list[dict[str, Any]
                         stream.add(submit([sample]))
                     batch_rows = []
                 else:
-                    batch_rows = [_error_row(s, "error", f"{type(exc).__name__}: {exc}")
+                    batch_rows = [error_row(s, "error", f"{type(exc).__name__}: {exc}")
                                   for s in chunk]
             future.release()
             take(batch_rows)

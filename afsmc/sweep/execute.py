@@ -255,8 +255,14 @@ def run_sweep(samples: Sequence[Sample], *, workers: int, scheduler: str | None 
               on_row: Callable[[dict[str, Any], int, int], None] | None = None,
               batch: int | None = None, keep: bool = True
               ) -> tuple[list[dict[str, Any]], bool]:
-    """Run every sample; returns (rows in run-id order, interrupted?); ``afsmc.sweep.drive``."""
+    """Run every sample; returns (rows in run-id order, interrupted?). ``workers=0``: serial,
+    in this process. ``on_row(row, done, total)`` is called as each row arrives. ``batch``:
+    samples per task, stepped together (``run_samples``; default ``default_batch``).
+    ``keep=False``: the rows reach ``on_row`` only (returns []). ``afsmc.sweep.drive``."""
     from afsmc.sweep.drive import drive
 
-    return drive(samples, workers=workers, scheduler=scheduler, log_dir=log_dir,
-                 on_row=on_row, batch=batch, keep=keep)
+    size = batch or default_batch(len(samples), workers,
+                                  steps_of(samples[0]) if len(samples) else 0)
+    return drive(samples, size=size, run_task=run_samples, error_row=_error_row,
+                 warm=_warm_engine, workers=workers, scheduler=scheduler, log_dir=log_dir,
+                 on_row=on_row, keep=keep)
