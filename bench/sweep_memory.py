@@ -9,7 +9,8 @@ largest RSS of the process or of any worker it waited for. Targets: at most 400 
 5,000 runs of 5 s and for 400 runs of 60 s, on 0 and on 2 workers; the per-run cost of the
 largest sweep within 10 % of that of 500 runs (``--scale SMALL,LARGE``, both 5 s runs on 2
 workers). Memory does not depend on the machine's load, timings do: run it on an idle
-machine. The default cases take about 15 minutes on 2 cores.
+machine (the CPU seconds per run, of the process and its workers, depend on it less). The
+default cases take about 15 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -60,8 +61,11 @@ def measure(runs: int, seconds: float, workers: int, folder: Path) -> dict[str, 
                      proc.stderr)[1]
     parts = [float(p) for p in wall.split(":")]
     wall_s = sum(p * 60 ** i for i, p in enumerate(reversed(parts)))
+    cpu_s = sum(float(re.search(rf"{kind} time \(seconds\): ([\d.]+)", proc.stderr)[1])
+                for kind in ("User", "System"))  # of the process and the workers it reaped
     return {"runs": runs, "seconds": seconds, "workers": workers, "wall_s": wall_s,
-            "peak_rss_mb": rss / 1024.0, "s_per_run": wall_s / runs}
+            "cpu_s": cpu_s, "peak_rss_mb": rss / 1024.0, "s_per_run": wall_s / runs,
+            "cpu_s_per_run": cpu_s / runs}
 
 
 def _case(text: str) -> tuple[int, float, int]:
@@ -91,7 +95,8 @@ def main() -> int:
             results.append({**r, "case": text, "target": target})
             print(f"{r['runs']:>7} runs x {r['seconds']:g} s, {r['workers']} workers: "
                   f"{r['wall_s']:7.1f} s, {r['peak_rss_mb']:6.0f} MB peak, "
-                  f"{1e3 * r['s_per_run']:6.1f} ms/run  {target}", flush=True)
+                  f"{1e3 * r['s_per_run']:6.1f} ms/run ({1e3 * r['cpu_s_per_run']:.1f} ms CPU) "
+                  f" {target}", flush=True)
         if args.scale:
             small, large = (int(v) for v in args.scale.split(","))
             a, b = measure(small, 5.0, 2, folder), measure(large, 5.0, 2, folder)
@@ -99,10 +104,11 @@ def main() -> int:
             met = ratio <= 1 + SCALE_TOLERANCE
             ok &= met
             results += [{**a, "case": "scale_small"}, {**b, "case": "scale_large"}]
+            cpu = b["cpu_s_per_run"] / a["cpu_s_per_run"]
             print(f"per run: {1e3 * a['s_per_run']:.2f} ms at {small} runs, "
                   f"{1e3 * b['s_per_run']:.2f} ms at {large} ({b['peak_rss_mb']:.0f} MB "
                   f"peak): ratio {ratio:.3f} (<= {1 + SCALE_TOLERANCE:.2f}: "
-                  f"{'met' if met else 'NOT met'})", flush=True)
+                  f"{'met' if met else 'NOT met'}); CPU per run ratio {cpu:.3f}", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
     return 0 if ok else 1
