@@ -120,7 +120,7 @@ def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_effective_inerti
     from afsmc.scenario.shipped import scenario_path
 
     raw = read_yaml(scenario_path(POSE))
-    raw["controller"] = {"type": "smc36", "lambda": 30, "K": 10.0}  # K given, beta not
+    raw["controller"] = {"type": "smc36", "lambda": 30, "K": [10.0] * 6}  # K per axis, beta not
     scn = scenario_from_dict(raw)
     setup = build(scn)
     tm = setup.controller.nominal.at(setup.q0, np.zeros(6))
@@ -128,11 +128,14 @@ def test_a_laws_default_force_gains_are_scaled_on_a_pose_by_the_effective_inerti
     effective = 1.0 / np.diag(tm.J @ np.linalg.solve(tm.M, tm.J.T))
     ratio = effective / effective[:3].mean()
     law = setup.controller
-    np.testing.assert_allclose(law.K, 10.0)  # what the scenario gives stays as given
+    np.testing.assert_allclose(law.K, 10.0)  # what the scenario gives per axis stays
     np.testing.assert_allclose(np.diag(law.beta), 80.0 * ratio, rtol=1e-12)  # N s/m default
     assert np.mean(np.diag(law.beta)[:3]) == pytest.approx(80.0)  # on average the point's
     assert np.diag(law.beta)[3:].max() < 1.0  # a wrist's turns: a small part of it
     assert pose_defaults(scn.controller, law.nominal, setup.q0).lam == scn.controller.lam
+    raw["controller"] = {"type": "smc36", "lambda": 30, "K": 10.0}  # one number for every axis
+    law = build(scenario_from_dict(raw)).controller
+    np.testing.assert_allclose(law.K, 10.0 * ratio, rtol=1e-12)  # means the point's: scaled
 
 
 @pytest.mark.parametrize("law", ["smc36", "afsmc80", "shahnazi", "osc"])

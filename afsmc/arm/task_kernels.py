@@ -138,9 +138,9 @@ def task_space(J, Jdot, MinvJT, Minv_h, qd, rcond, Mx, Hx, Jbar, NT, ws, pose=Fa
     for i in range(m):  # symmetric in exact arithmetic: its mean, for the eigen solver
         for j in range(i + 1, m):
             A[i, j] = A[j, i] = 0.5 * (A[i, j] + A[j, i])
-    if pose:  # without units: D^-1 A D^-1, D = sqrt(diag A) (r holds D)
-        for i in range(m):
-            r[i] = math.sqrt(A[i, i])
+    if pose:  # without units: D^-1 A D^-1, D = sqrt(diag A) (r holds D; 1 on a row of J
+        for i in range(m):  # that is zero, or a state gone bad: that axis left unscaled)
+            r[i] = math.sqrt(A[i, i]) if A[i, i] > 0.0 else 1.0
         for i in range(m):
             for j in range(m):
                 A[i, j] = A[i, j] / (r[i] * r[j])

@@ -168,7 +168,8 @@ class NominalArm:
         Minv_JT = np.linalg.solve(M, J.T)
         Mx_inv = J @ Minv_JT
         if self.task != "position":  # metres and radians: judge the conditioning without units
-            d = np.sqrt(np.diag(Mx_inv))
+            diag = np.diag(Mx_inv)  # (a zero row of J: that axis left unscaled)
+            d = np.where(diag > 0.0, np.sqrt(np.abs(diag)), 1.0)
             M_x, regularised = self._inverse(Mx_inv / np.outer(d, d))
             M_x = M_x / np.outer(d, d)
         else:

@@ -142,7 +142,8 @@ def make_disturbances(specs: list[Any], m: int) -> list[Disturbance]:
 
 def pose_defaults(spec: Any, nominal: Any, q0: np.ndarray) -> Any:
     """A law's force gains on a pose or pointing task (units N, N s/m, N/m, ...) that the
-    scenario does not give: its defaults scaled on each task axis a by the nominal arm's
+    scenario does not give per axis (its defaults, and one number given for every axis, which
+    in N cannot mean the same on a turn in N m): scaled on each task axis a by the nominal arm's
     effective inertia along it, 1 / (J M^-1 J^T)[a, a] (the force that gives a unit
     acceleration there, the other axes free), against the mean of the tool point's three (at
     the start). The robust terms act without M_x, through J M^-1 J^T and its couplings: a
@@ -157,10 +158,11 @@ def pose_defaults(spec: Any, nominal: Any, q0: np.ndarray) -> Any:
     for name, info in type(spec).model_fields.items():
         extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
         value = getattr(spec, name)
-        if (name in spec.model_fields_set or value is None
-                or not str(extra.get("unit", "")).startswith("N")):
+        if value is None or not str(extra.get("unit", "")).startswith("N"):
             continue
         arr = np.asarray(value, dtype=float)
+        if name in spec.model_fields_set and arr.ndim != 0:  # given per axis: as given
+            continue
         if arr.ndim == 0:
             arr = np.full(m, float(arr))
         if arr.shape == (m,):

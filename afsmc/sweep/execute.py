@@ -43,29 +43,39 @@ def arm_metric_columns(m: int, n: int) -> tuple[str, ...]:
     """The columns a row of an arm from an MJCF (m task axes, n joints) has beside
     ``METRIC_COLUMNS``: the third axis, every joint beyond the second, and ``max_e``, the
     largest Euclidean |e| after the transient (``afsmc.metrics.summary``)."""
-    joints = range(3, n + 1)
-    return (*(("max_abs_e_z",) if m == 3 else ()), *(f"chattering_{j}" for j in joints),
-            *(f"max_abs_tau_{j}_late" for j in joints), "max_e")
+    from afsmc.metrics import axis_names
+
+    joints = range(3, n + 1)  # m: the task's (a pose's 6, a pointed axis's 5: their turns too)
+    return (*(f"max_abs_e_{a}" for a in axis_names(m)[2:]), *(f"chattering_{j}" for j in joints),
+            *(f"max_abs_tau_{j}_late" for j in joints), "max_e",
+            *(("max_e_o",) if m > 3 else ()))
+
+
+def _task_m(task: Any, chain_m: int) -> int:
+    """The task axes of a scenario's ``task`` on an arm whose tool point has ``chain_m``."""
+    return 6 if task == "pose" else (5 if isinstance(task, dict) else chain_m)
 
 
 def metric_columns(samples: list[Sample]) -> tuple[str, ...]:
     """The metric columns of the rows of ``samples``: ``METRIC_COLUMNS``, and those of every
-    arm from an MJCF that a sample runs (an arm that cannot be loaded adds none: its rows say
-    why)."""
+    arm from an MJCF and task that a sample runs (an arm that cannot be loaded adds none: its
+    rows say why)."""
     import json
 
     from afsmc.arm.chain import arm_source, load_arm
     from afsmc.scenario.sources import MJCF_ARM, source_of
 
-    arms = {json.dumps(s.scenario["plant"]["arm"], sort_keys=True): s.scenario["plant"]["arm"]
+    arms = {(json.dumps(s.scenario["plant"]["arm"], sort_keys=True),
+             json.dumps(s.scenario.get("task", "position"))): s.scenario
             for s in samples if source_of(s.scenario) is MJCF_ARM}
     extra: dict[str, None] = {}
-    for arm in arms.values():
+    for scenario in arms.values():
         try:
-            _, chain = load_arm(arm_source(arm))
+            _, chain = load_arm(arm_source(scenario["plant"]["arm"]))
         except (UserError, KeyError, TypeError):
             continue
-        extra.update(dict.fromkeys(arm_metric_columns(chain.m, chain.n)))
+        m = _task_m(scenario.get("task", "position"), chain.m)
+        extra.update(dict.fromkeys(arm_metric_columns(m, chain.n)))
     return (*METRIC_COLUMNS, *extra)
 
 
