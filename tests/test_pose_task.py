@@ -150,3 +150,27 @@ def test_a_law_with_its_defaults_runs_both_pose_scenarios_to_the_end(law):
         assert result.status == "ok", (relative, result.message)
         late = result.t >= 2.0
         assert np.linalg.norm(result.e[late, :3], axis=1).max() < 0.05  # m
+
+
+def test_robosuites_panda_tracks_the_docs_pose_path_and_its_log_validates(tmp_path):
+    """docs/examples/panda_pose.yaml on robosuite's Panda (7 joints, torque motors): the
+    seventh joint is the null space; skipped where robosuite is not installed."""
+    import importlib.util
+    from pathlib import Path
+
+    from afsmc.scenario.files import read_yaml, scenario_from_dict
+
+    found = importlib.util.find_spec("robosuite")
+    if found is None or found.origin is None:
+        pytest.skip("robosuite is not installed (pip install robosuite): it ships the Panda")
+    robot = Path(found.origin).parent / "models/assets/robots/panda/robot.xml"
+    raw = read_yaml(Path(__file__).parents[1] / "docs/examples/panda_pose.yaml")
+    raw["plant"]["arm"]["mjcf"] = str(robot)
+    raw["duration"] = 2.5
+    logged = run_and_log(scenario_from_dict(raw), tmp_path / "panda_pose.mcap")
+    r = logged.result
+    assert r.status == "ok" and r.e.shape[1] == 6 and r.q.shape[1] == 7
+    late = r.t >= 1.5
+    assert np.linalg.norm(r.e[late, :3], axis=1).max() < 1e-3  # m
+    assert np.linalg.norm(r.e[late, 3:], axis=1).max() < 1e-2  # rad
+    assert validate_log(logged.path).verdict == "ok"
