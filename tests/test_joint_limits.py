@@ -80,3 +80,20 @@ def test_a_log_where_a_limit_acted_validates_leaving_those_states_out_and_tamper
     path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
                          scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
     assert validate_log(path, trajectory=False).verdict == "FAIL"
+
+
+def test_a_pose_path_whose_turn_needs_a_wrist_beyond_its_range_is_refused(tmp_path):
+    # the tool point's path alone leaves wrist 3 where it starts; the slerp's quarter turn
+    # about the vertical needs it turned by about 90 degrees
+    xml = (models_dir() / "ur5e.xml").read_text()
+    limited = xml.replace('<joint name="wrist_3" axis="0 0 1" armature="0" damping="0"/>',
+                          '<joint name="wrist_3" axis="0 0 1" armature="0" damping="0" '
+                          'limited="true" range="-0.8 0.8"/>')
+    assert limited != xml
+    path = tmp_path / "ur5e_limited.xml"
+    path.write_text(limited)
+    arm = {"mjcf": str(path), "tool": "tool"}
+    with pytest.raises(UserError, match=r"trajectory: joint 'wrist_3' leaves its range "
+                                        r"\[-0.8, 0.8\] at t = \d+\.\d{3} s"):
+        build(shipped("arms/ur5e_pose.yaml", **{"plant.arm": arm}))
+    build(shipped("arms/ur5e_pose.yaml", duration=0.9, **{"plant.arm": arm}))  # before it

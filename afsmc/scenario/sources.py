@@ -359,11 +359,15 @@ class MjcfArm:
         src = arm.plant.source
         margin = scn.trajectory.manipulability_margin
         margin = 0.02 if margin is None else float(margin)
+        frames = trajectory.frames(ts) if hasattr(trajectory, "frames") else None  # a pose's
+        axis_frame = getattr(trajectory, "axis_frame", None)
         key = (Path(src.mjcf).read_bytes(), src.tool, src.joints, path.tobytes(),
-               np.round(q0, 9).tobytes(), margin)
+               np.round(q0, 9).tobytes(), margin, None if frames is None else frames.tobytes(),
+               None if axis_frame is None else axis_frame.tobytes())
         if key not in _REACHED:
             try:
-                check_reach(arm.plant.model, arm.plant.chain, path, ts, q0, margin=margin)
+                check_reach(arm.plant.model, arm.plant.chain, path, ts, q0, margin=margin,
+                            frames=frames, axis_frame=axis_frame)
                 found = ""
             except ReachError as exc:
                 found = f"trajectory: {exc}"
