@@ -45,3 +45,22 @@ def arm_scenario(name: str, *, events: bool = True, **changes: Any):
             target = target.setdefault(part, {})
         target[last] = value
     return validate_scenario(raw)
+
+
+def doctored_log(path, out, edit) -> Any:
+    """A copy of the log at ``path`` written to ``out`` after ``edit(result)`` changed its
+    series in place (a tampering the validator must catch)."""
+    import copy
+
+    from afsmc import log as mcaplog
+
+    data = mcaplog.read(path)
+    doctored = copy.deepcopy(data)
+    edit(doctored.result)
+    return mcaplog.write(out, doctored.result, scenario_yaml=data.scenario_yaml,
+                         model_xml=data.model_xml, metrics={})
+
+
+def scale_torques(result) -> None:
+    """The tampering of the negative controls: every logged torque 1 % larger."""
+    result.series["tau"] *= 1.01

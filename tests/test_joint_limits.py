@@ -9,7 +9,7 @@ import pytest
 from afsmc.arm.mjcf import models_dir
 from afsmc.errors import UserError
 from afsmc.scenario.build import build
-from tests.helpers import shipped
+from tests.helpers import doctored_log, scale_torques, shipped
 
 
 def _three_link_with_range(tmp_path, low: float, high: float) -> str:
@@ -61,9 +61,7 @@ def test_a_run_whose_joints_stay_inside_their_ranges_logs_no_limit(tmp_path):
 
 def test_a_log_where_a_limit_acted_validates_leaving_those_states_out_and_tampering_fails(
         tmp_path):
-    import copy
 
-    from afsmc import log as mcaplog
     from afsmc.check.validate import validate_log
     from afsmc.log.logged_run import run_and_log
 
@@ -74,11 +72,7 @@ def test_a_log_where_a_limit_acted_validates_leaving_those_states_out_and_tamper
     assert report.verdict == "ok", report.table()
     replay = next(c for c in report.checks if c.name == "replay_qd")
     assert "left out: a joint limit acted there" in replay.detail
-    data = mcaplog.read(logged.path)
-    doctored = copy.deepcopy(data)
-    doctored.result.series["tau"] *= 1.01
-    path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
-                         scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
+    path = doctored_log(logged.path, tmp_path / "doctored.mcap", scale_torques)
     assert validate_log(path, trajectory=False).verdict == "FAIL"
 
 

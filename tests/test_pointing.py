@@ -4,18 +4,15 @@ engine against the readable loop, and its log's validation."""
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 
-from afsmc import log as mcaplog
 from afsmc.arm import orientation as ori
 from afsmc.check.validate import validate_log
 from afsmc.errors import UserError
 from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import build, run
-from tests.helpers import shipped
+from tests.helpers import doctored_log, scale_torques, shipped
 
 POINTING = "arms/ur5e_pointing.yaml"
 
@@ -152,11 +149,7 @@ def test_a_pointing_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp
     report = validate_log(logged.path)
     assert report.verdict == "ok", report.table()
     assert report.value("orientation") < 1e-10
-    data = mcaplog.read(logged.path)
-    doctored = copy.deepcopy(data)
-    doctored.result.series["tau"] *= 1.01
-    path = mcaplog.write(tmp_path / "doctored.mcap", doctored.result,
-                         scenario_yaml=data.scenario_yaml, model_xml=data.model_xml, metrics={})
+    path = doctored_log(logged.path, tmp_path / "doctored.mcap", scale_torques)
     assert validate_log(path, trajectory=False).verdict == "FAIL"
 
 
