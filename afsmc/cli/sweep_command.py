@@ -76,7 +76,9 @@ def sweep_command(args: argparse.Namespace, install_sigterm) -> int:
         write_manifest(out, about)
         with (out / "results.csv").open("w", newline="", encoding="utf-8") as f:
             csv.writer(f).writerow(columns)
-    rows = sort_rows(out / "results.csv")
+    rows = sort_rows(out / "results.csv", keep=[  # what the summary and the plots read
+        "run_id", "controller", "status", "message", *spec.varied,
+        "max_abs_e_x", "max_abs_e_y", "max_abs_e_z"])
     rate = (len(rows) - len(done)) / minutes if minutes > 0 else float("nan")
     summary = summarize(rows, title=spec.name, interrupted=interrupted, total=len(samples),
                         throughput=rate, workers=engine)

@@ -86,9 +86,10 @@ def _cell(text: str) -> Any:
     return text
 
 
-def sort_rows(path: Path) -> list[dict[str, Any]]:
+def sort_rows(path: Path, keep: Sequence[str] | None = None) -> list[dict[str, Any]]:
     """results.csv put in run-id order (written whole, then moved over the file: a kill
-    leaves the rows as they were); returns its rows, each cell read back (``_cell``)."""
+    leaves the rows as they were); returns its rows, each cell read back (``_cell``), only
+    the columns ``keep`` (None: all)."""
     with path.open(newline="", encoding="utf-8") as f:
         lines = f.read().split("\n")[:-1]  # one row a line (``CsvRows``)
     header, body = lines[0], lines[1:]
@@ -100,8 +101,9 @@ def sort_rows(path: Path) -> list[dict[str, Any]]:
         os.fsync(f.fileno())
     os.replace(tmp, path)
     columns = next(csv.reader([header]))
+    wanted = set(columns if keep is None else keep)
     return [{c: v if c in _TEXT else _cell(v) for c, v in zip(columns, cells, strict=True)
-             if v != "" or c == "message"} for cells in csv.reader(body)]
+             if c in wanted and (v != "" or c == "message")} for cells in csv.reader(body)]
 
 
 def _finite(values) -> np.ndarray:
@@ -157,7 +159,12 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], columns: list[str], var
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
+        if rows_written:  # from the file: ``rows`` may hold only the summary's columns
+            from pyarrow import csv as pa_csv
+
+            table = pa_csv.read_csv(path)
+        else:
+            table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
         pq.write_table(table, out / "results.parquet")
         written.append(out / "results.parquet")
     except (ImportError, ValueError, TypeError):  # no pyarrow, or a column of mixed kinds
