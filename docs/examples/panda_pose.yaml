@@ -1,7 +1,6 @@
 # Franka Panda on a pose task (m = 6, n = 7): robosuite's model, which drives its joints with
 # torque motors. plant.arm.mjcf is the path of robosuite's models/assets/robots/panda/robot.xml:
-# afsmc run docs/examples/panda_pose.yaml --set plant.arm.mjcf=$(python -c "import robosuite,
-# pathlib; print(pathlib.Path(robosuite.__file__).parent / 'models/assets/robots/panda/robot.xml')")
+# afsmc run docs/examples/panda_pose.yaml --set plant.arm.mjcf=PATH (docs/pose.md finds PATH)
 name: panda_pose
 description: "Franka Panda (robosuite's model, torque motors) on a pose task: AFSMC (80) tracks a horizontal circle with the hand pointing down, turning it 45 degrees about the vertical by slerp from t = 1 s to 3 s; the seventh joint is the null space"
 duration: 4.0
