@@ -32,7 +32,6 @@ and its load. Nothing here is a test: CI only runs a smoke version (``quick=True
 from __future__ import annotations
 
 import json
-import platform
 import tempfile
 import time
 from collections.abc import Callable
@@ -42,10 +41,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from afsmc import __version__
 from afsmc.bench.arms import POSE_SCENARIO, arm_checks, arm_figures, arm_table
 from afsmc.bench.figures import MET, NOT_MET, WITHIN_NOISE, Figure, Target, judge
 from afsmc.bench.ivp import solve_ivp_closed_loop, solve_ivp_per_period
+from afsmc.bench.machine import bench_machine
 from afsmc.scenario.shipped import law_scenarios, scenario_path
 
 __all__ = ["LAWS", "LOGGED_CONTROLLER", "TARGETS", "format_table", "run_bench",
@@ -232,7 +231,7 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     figures: dict[str, Figure] = {"bare_mj_step_us": Figure.of(bare_us),
                                   "batch_ratio": Figure.of(ratios["batch"])}
     out: dict[str, Any] = {
-        "machine": machine(),
+        "machine": bench_machine(),
         "quick": quick,
         "repeats": repeats,
         "bare_mj_step_us": bare,
@@ -311,38 +310,6 @@ def run_bench(*, quick: bool = False, controllers: tuple[str, ...] | None = None
     return out
 
 
-def machine() -> dict[str, Any]:
-    """Where and when a benchmark ran: the date (UTC), the CPU (model, cores), the load and
-    the versions that set the speed (what the performance page states beside each figure)."""
-    import datetime
-    import os
-
-    import numba
-
-    model = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-            "cpu": model, "cores": os.cpu_count(), "python": platform.python_version(),
-            "platform": platform.platform(), "processor": platform.processor()
-            or platform.machine(), "mujoco": mujoco.__version__, "numba": numba.__version__,
-            "numpy": np.__version__, "afsmc": __version__, "load_average": _load()}
-
-
-def _load() -> float | None:
-    try:
-        import os
-
-        return float(os.getloadavg()[0])
-    except (AttributeError, OSError):
-        return None
-
-
 def _worst(verdicts: list[str]) -> str:
     return next((v for v in (NOT_MET, WITHIN_NOISE) if v in verdicts), MET)
 
@@ -353,8 +320,8 @@ def target_checks(res: dict[str, Any]) -> dict[str, str]:
     batch under 256 or a sweep under 200 runs measures nothing real: NOT met."""
     fig = {key: Figure.from_dict(d) for key, d in res["figures"].items()}
     mine = f"loop_ratio[{LOGGED_CONTROLLER}]"
-    others = [judge(f, TARGETS["loop_ratio"]) for k, f in fig.items()
-              if k.startswith("loop_ratio[") and k != mine]
+    laws = {f"loop_ratio[{name}]" for name in res["closed_loop_step_us"]}  # the paper arm's
+    others = [judge(f, TARGETS["loop_ratio"]) for k, f in fig.items() if k in laws and k != mine]
     real_batch = res["batch_size"] >= BATCH_SIZE
     real_sweep = res["sweep_runs"] >= 200
     return {
