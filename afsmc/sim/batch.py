@@ -39,34 +39,54 @@ def batch_key(run: Mapping[str, Any]) -> tuple | None:
 
 
 def simulate_batch(runs: Sequence[Mapping[str, Any]], *, full: bool = True,
-                   progress=None) -> list[RunResult]:
+                   progress=None, threads: int = 1) -> list[RunResult]:
     """Run B simulate() argument sets together; results in order, each as ``simulate`` gives
-    it (``full=False``: only x, x_des, e and tau are recorded, for metrics)."""
+    it (``full=False``: only x, x_des, e and tau are recorded, for metrics). ``threads``: the
+    members in that many blocks stepped side by side (``afsmc.sim.threads``)."""
     simulate_batch_check(runs)
     r0 = runs[0]
     n = round(r0["duration"] / r0["dt"]) + 1
-    return _run_batch(runs, _members(runs), n=n, full=full, progress=progress)
+    return _run_batch(runs, _members(runs), n=n, full=full, progress=progress,
+                      threads=threads)
+
+
+#: members per block at the least: a block's fixed cost is its own MuJoCo models
+MIN_BLOCK = 4
 
 
 def _run_batch(runs: Sequence[Mapping[str, Any]], members: list, *, n: int, full: bool,
-               progress=None, on_chunk=None) -> list[RunResult]:
+               progress=None, rows=None, threads: int = 1) -> list[RunResult]:
+    """The members in blocks (one block: ``threads`` 1), each its own models, on threads;
+    ``rows(block)``: the rows' accumulator of a block's members (``afsmc.sim.batch_metrics``),
+    handed each chunk of theirs."""
     from afsmc.sim.engine import run_members
     from afsmc.sim.members import MemberModels
+    from afsmc.sim.threads import blocks_of, run_threaded
 
-    models = MemberModels.batch([r["plant"] for r in runs],
-                                [r["controller"].nominal for r in runs])
-    results = run_members(models, members, dt=runs[0]["dt"], n=n, full=full,
-                          progress=progress, info={"batch_size": len(runs)},
-                          on_chunk=on_chunk)
-    if any(_bad_state_warnings(models.true_data)):  # counted since run_members' reset
-        # MuJoCo reset the whole batch's state on one member's bad value: run each alone
-        raise BatchReset("MuJoCo reset the batch (bad qpos/qvel/qacc)")
+    blocks = blocks_of(len(runs), threads, smallest=MIN_BLOCK)
+
+    def job(i: int, block: list[int]):
+        def go(interrupt):
+            models = MemberModels.batch([runs[b]["plant"] for b in block],
+                                        [runs[b]["controller"].nominal for b in block])
+            results = run_members(models, [members[b] for b in block], dt=runs[0]["dt"], n=n,
+                                  full=full, progress=progress if i == 0 else None,
+                                  info={"batch_size": len(runs)}, interrupt=interrupt,
+                                  on_chunk=None if rows is None else rows(block))
+            if any(_bad_state_warnings(models.true_data)):  # counted since the reset
+                # MuJoCo reset the block's state on one member's bad value: run each alone
+                raise BatchReset("MuJoCo reset the batch (bad qpos/qvel/qacc)")
+            return results
+        return go
+
+    results = [r for part in run_threaded([job(i, blk) for i, blk in enumerate(blocks)])
+               for r in part]
     for r, res in zip(runs, results, strict=True):
         res.info.update(r["plant"].run_info("compiled"))
     return results
 
 
-def batch_rows(runs: Sequence[Mapping[str, Any]], *, progress=None
+def batch_rows(runs: Sequence[Mapping[str, Any]], *, progress=None, threads: int = 1
                ) -> list[tuple[RunResult, dict[str, float]]]:
     """``simulate_batch`` keeping no series: each run's result (its outcome, no series) and
     its metrics row, the keys and numbers ``metrics.summary`` gives of its whole series
@@ -81,19 +101,21 @@ def batch_rows(runs: Sequence[Mapping[str, Any]], *, progress=None
     t = np.arange(n) * r0["dt"]  # the engine's own t
     members = _members(runs)
     m, nj = members[0].law.m, len(members[0].q0)
-    acc = BatchRows([(window_start(t, n), n)] * len(runs), [mb.x_ref for mb in members],
-                    m=m, nj=nj)
-    results = _run_batch(runs, members, n=n, full=False, progress=progress, on_chunk=acc)
+    acc = _BlockRows(lambda block: BatchRows([(window_start(t, n), n)] * len(block),
+                                             [members[b].x_ref for b in block], m=m, nj=nj))
+    results = _run_batch(runs, members, n=n, full=False, progress=progress, rows=acc,
+                         threads=threads)
     if any(r.status == "interrupted" or r.info.get(LATE_INTERRUPT) for r in results):
         return [(r, {}) for r in results]  # a Ctrl-C, perhaps as a chunk was being taken
     rows = [acc.row(b) if res.status == "ok" else {} for b, res in enumerate(results)]
     again = [b for b, res in enumerate(results) if res.status == "failed" and res.steps]
     if again:
         kept = [results[b].steps for b in again]
-        acc = BatchRows([(window_start(t, k), k) for k in kept],
-                        [members[b].x_ref for b in again], m=m, nj=nj)
+        acc = _BlockRows(lambda block: BatchRows(
+            [(window_start(t, kept[i]), kept[i]) for i in block],
+            [members[again[i]].x_ref for i in block], m=m, nj=nj))
         redo = _run_batch([runs[b] for b in again], [members[b] for b in again], n=n,
-                          full=False, on_chunk=acc)
+                          full=False, rows=acc, threads=threads)
         for i, (b, res) in enumerate(zip(again, redo, strict=True)):
             if (res.status, res.steps) != ("failed", kept[i]):
                 raise RuntimeError(f"run {b} of the batch did not repeat its failure")
@@ -125,6 +147,23 @@ def _members(runs: Sequence[Mapping[str, Any]]) -> list:
             setattr(mb, attr, seen.setdefault(key, a))
         out.append(mb)
     return out
+
+
+class _BlockRows:
+    """The rows' accumulators of a batch run in blocks: ``self(block)`` makes (and keeps) a
+    block's, ``row(b)`` member b's row (b in the whole batch)."""
+
+    def __init__(self, make) -> None:
+        self.make, self.where = make, {}
+
+    def __call__(self, block: list[int]):
+        acc = self.make(block)
+        self.where.update({b: (acc, i) for i, b in enumerate(block)})
+        return acc
+
+    def row(self, b: int) -> dict[str, float]:
+        acc, i = self.where[b]
+        return acc.row(i)
 
 
 class BatchReset(RuntimeError):

@@ -65,7 +65,7 @@ INTEGRATORS = {int(_I.mjINT_EULER): 0, int(_I.mjINT_RK4): 1, int(_I.mjINT_IMPLIC
 QP, DV, AC, NQ, NV = range(5)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)  # threads step their own blocks side by side
 def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, closed, axes,
                  lay, tools, roots, sensors, gear, qpos, qvel, ctrl, qfrc, sens, site_xpos,
                  xpos, cdof, subtree_com, nqpos, nqvel, nbias, nsite_xpos, nxpos, ncdof,

@@ -7,6 +7,7 @@ becomes a ``RunResult`` as the readable loop gives it.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -27,11 +28,13 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                 full: bool = True, progress: Callable[[int, int], None] | None = None,
                 info: dict[str, object] | None = None,
                 on_chunk: Callable[[int, int, np.ndarray, np.ndarray, np.ndarray], None]
-                | None = None) -> list[RunResult]:
+                | None = None, interrupt: threading.Event | None = None) -> list[RunResult]:
     """Run every member for n control steps on ``models``; one RunResult per member, as the
     readable loop gives it (``full=False``: only x and tau are recorded, for metrics: series
     x, x_des, e, tau). ``on_chunk(k0, k1, light, status, kept)``: each chunk's x, tau
-    (``light[k - k0, b]``) handed over instead, no series kept (``sim.batch_metrics``)."""
+    (``light[k - k0, b]``) handed over instead, no series kept (``sim.batch_metrics``).
+    ``interrupt``: set, it ends the run after the chunk as a Ctrl-C would (a thread of
+    ``afsmc.sim.threads`` sees no Ctrl-C of its own)."""
     B, ch = len(members), models.chain
     nj, m = ch.n, members[0].law.m  # the law's task: the chain's axes, a pose's 6, a pointing's 5
     t = np.arange(n) * dt
@@ -98,24 +101,26 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
             stop = min([n, k + CHUNK] + [_step_of(p[0].t, t) for b, p in enumerate(pending)
                                          if p and status[b] == RUNNING])
             k0 = k
-            k = step_members(mt._address, dtr._address, mn._address, dn._address, k,
-                             max(stop, k + 1), n,
-                     integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
-                     models.tools, models.roots, models.sensors, models.gear, dtr.qpos, dtr.qvel,
-                     dtr.ctrl, dtr.qfrc_applied, dtr.sensordata, dtr.site_xpos, dtr.xpos, dtr.cdof,
-                     dtr.subtree_com, dn.qpos, dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos,
-                     dn.cdof, dn.cdof_dot, dn.cvel, dn.subtree_com, npar, code, par, state, ref,
-                     fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error, max_torque,
-                     status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
-                     light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
-                     _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
-                     frames.reshape(-1, 9), axq)
+            k = step_members(
+                mt._address, dtr._address, mn._address, dn._address, k, max(stop, k + 1), n,
+                integ, substeps, ch.tool_kind == "site", closed, axes, models.layout,
+                models.tools, models.roots, models.sensors, models.gear, dtr.qpos, dtr.qvel,
+                dtr.ctrl, dtr.qfrc_applied, dtr.sensordata, dtr.site_xpos, dtr.xpos, dtr.cdof,
+                dtr.subtree_com, dn.qpos, dn.qvel, dn.qfrc_bias, dn.site_xpos, dn.xpos,
+                dn.cdof, dn.cdof_dot, dn.cvel, dn.subtree_com, npar, code, par, state, ref,
+                fext, noise, arr_i, quant, fk, delay, in_flight, lim, max_error, max_torque,
+                status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
+                light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
+                _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
+                frames.reshape(-1, 9), axq)
             if on_chunk is not None:
                 on_chunk(k0, k, light, status, kept)
             elif not full:
                 whole[k0:k] = light[:k - k0]
             if progress is not None:
                 progress(min(k, n), n)
+            if interrupt is not None and interrupt.is_set():  # a Ctrl-C on the main thread
+                raise KeyboardInterrupt
     except KeyboardInterrupt:
         interrupted = True
     out = []

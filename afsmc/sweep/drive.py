@@ -13,11 +13,13 @@ with the reason. Rows reach ``on_row`` as they arrive; ``keep=False``: not kept 
 from __future__ import annotations
 
 import itertools
+import os
 import signal
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from afsmc.errors import UserError
+from afsmc.sim.threads import THREADS_ENV, default_threads
 from afsmc.sweep.file import Sample
 
 __all__ = ["IN_FLIGHT_PER_WORKER", "TASK_RETRIES", "drive"]
@@ -92,6 +94,7 @@ def _client(workers: int, scheduler: str | None, warm: Callable[[], None]
     # which reaches the whole process group, stops only this driver: it cancels the tasks and
     # closes the cluster, and no worker dies printing a traceback
     handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threads_before = os.environ.get(THREADS_ENV)
     try:
         # workers are forked from this process once it has loaded the compiled engine: a
         # spawned worker would import everything and load the kernels again (~2 s each)
@@ -100,10 +103,16 @@ def _client(workers: int, scheduler: str | None, warm: Callable[[], None]
             # CRITICAL: a worker whose heartbeat meets the scheduler closing at a Ctrl-C logs
             # that as an ERROR with a traceback; a worker's real failure reaches the driver
             # anyway (the future's exception becomes the rows' reason)
+            # each worker steps its batches on its share of the cores (inherited at the fork)
+            os.environ[THREADS_ENV] = str(max(1, default_threads() // workers))
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=50)
     finally:
         signal.signal(signal.SIGINT, handler)
+        if threads_before is None:
+            os.environ.pop(THREADS_ENV, None)
+        else:
+            os.environ[THREADS_ENV] = threads_before
     return Client(cluster), cluster
 
 

@@ -174,13 +174,15 @@ def _run_group(group: list[tuple[Sample, Any, Any]], log_dir: str | None
     """The rows of samples that share a compiled batch."""
     from afsmc.log.logged_run import LoggedRun, log_result
     from afsmc.sim.batch import BatchReset, batch_rows, simulate_batch
+    from afsmc.sim.threads import default_threads
 
     kwargs = [p.kwargs for _, _, p in group]
+    threads = default_threads()  # this process's cores (a local cluster's worker: its share)
     try:
         if log_dir is None:
-            done = [LoggedRun(r, row, None) for r, row in batch_rows(kwargs)]
+            done = [LoggedRun(r, row, None) for r, row in batch_rows(kwargs, threads=threads)]
         else:
-            done = simulate_batch(kwargs, full=True)
+            done = simulate_batch(kwargs, full=True, threads=threads)
     except BatchReset:  # MuJoCo reset the shared state: each run alone, as it would be
         return {sample.run_id: run_sample(sample, log_dir) for sample, _, _ in group}
     results = [d.result if log_dir is None else d for d in done]
