@@ -52,6 +52,8 @@ def _runs(path: str, duration: float, max_errors: list[float]) -> list[dict]:
     # different steps (each its own window after the transient)
     ("paper/step3_2_afsmc80.yaml", 1.1 * CHUNK * 0.0005, [0.5, 2e-5, 4e-5, 6e-5]),
     ("arms/three_link_circle.yaml", 0.3, [0.5, 1e-4]),
+    ("arms/puma_pose.yaml", 0.2, [0.5, 1e-4]),  # m = 6: the tool point's errors apart
+    ("arms/ur5e_pointing.yaml", 0.2, [0.5, 1e-4]),  # m = 5: a pointed axis
 ])
 def test_a_batchs_rows_without_series_are_its_full_series_rows_to_the_bit(path, duration,
                                                                          max_errors):
