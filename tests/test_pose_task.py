@@ -81,7 +81,8 @@ def test_the_compiled_engine_runs_a_pose_as_the_readable_loop_does(relative):
     fast, slow = run(scn, engine="compiled"), run(scn, engine="readable")
     assert (fast.info["arm_engine"], slow.info["arm_engine"]) == ("compiled", "readable")
     assert (fast.status, fast.steps) == (slow.status, slow.steps) == ("ok", 1001)
-    for key, tol in (("q", 1e-12), ("x", 1e-12), ("s", 1e-10), ("tau", 1e-9), ("F", 1e-9)):
+    for key, tol in (("q", 1e-12), ("x", 1e-12), ("s", 1e-10), ("tau", 1e-9), ("F", 1e-9),
+                     ("orientation", 1e-12), ("orientation_des", 0.0)):
         assert np.abs(fast.series[key] - slow.series[key]).max() <= tol, key
 
 

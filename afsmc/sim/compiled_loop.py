@@ -72,7 +72,7 @@ def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, cl
                  ncdof_dot, ncvel, nsubtree_com, npar, code, par, state, ref, fext, noise,
                  arr_i, quant, fk, delay, in_flight, lim, max_error, max_torque, status, kept,
                  value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg, light, xmat, nxmat,
-                 frames, axq):
+                 frames, axq, rec_R):
     """Steps k0 .. k1-1 of every running member; returns the first step not run."""
     B, _, n = lay.shape
     m = axes.shape[0]
@@ -147,6 +147,9 @@ def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, cl
                     rec_t[b, k, a], rec_t[b, k, m + a] = xm[b, a], xdm[b, a]
                 for i in range(state.shape[1]):
                     rstate[b, k, i] = state[b, i]
+                if rec_R.shape[1] > 0:  # a pose's or pointing task's true tool orientation
+                    for i in range(9):
+                        rec_R[b, k, i] = xmat[tools[b, 0], i]
             else:
                 for a in range(m):
                     light[k - k0, b, a] = xm[b, a]

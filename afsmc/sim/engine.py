@@ -20,6 +20,7 @@ from afsmc.sim.events import EVENT_TIME_TOLERANCE
 from afsmc.sim.members import Member, MemberModels, stack_unique
 from afsmc.sim.outcome import CHUNK, LATE_INTERRUPT, due, event_record, member_result
 from afsmc.sim.result import EventRecord, RunResult
+from afsmc.sim.tool_orientation import quats_of
 
 __all__ = ["CHUNK", "INTEGRATORS", "Member", "run_members"]
 
@@ -76,6 +77,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
     rec_j, rec_t = np.zeros((B, N, 5 * nj)), np.zeros((B, N, 4 * m))
     rec_terms, rstate = np.zeros((B, N, 3, m)), np.zeros((B, N, state.shape[1]))
     rsigma = np.full((B, N), np.nan)
+    rec_R = np.zeros((B, N if m > 3 else 0, 9))  # a pose's or pointing task's tool, per step
     reg = np.zeros((B, 2), dtype=np.int64)
     # one chunk, time-major (a step's writes together): copied into whole, or to on_chunk
     light = np.zeros((0 if full else min(n, CHUNK), B, m + nj))
@@ -112,7 +114,7 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
                 status, kept, value, full, rec_j, rec_t, rec_terms, rstate, rsigma, reg,
                 light, _rows9(dtr.site_xmat if ch.tool_kind == "site" else dtr.xmat),
                 _rows9(dn.site_xmat if ch.tool_kind == "site" else dn.xmat),
-                frames.reshape(-1, 9), axq)
+                frames.reshape(-1, 9), axq, rec_R)
             if on_chunk is not None:
                 on_chunk(k0, k, light, status, kept)
             elif not full:
@@ -135,6 +137,9 @@ def run_members(models: MemberModels, members: Sequence[Member], *, dt: float, n
             ref=ref[ri[b]], fext=fext[fi[b]], log=logs[b], final_state=state[b, :nst[b]],
             info={**(info or {}), "substeps": substeps,
                   "feedback": "nominal_fk" if mb.nominal_fk else "sensor"})
+        if full and m > 3:  # the measured and desired orientations (ORIENTATION_SERIES)
+            res.series.update(orientation=quats_of(rec_R[b, :res.steps]),
+                              orientation_des=quats_of(mb.frames[:res.steps]))
         out.append(res)
     if interrupted and not any(r.status == "interrupted" for r in out):
         # the Ctrl-C landed after the last member had finished (Python raises it only once

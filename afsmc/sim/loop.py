@@ -37,6 +37,7 @@ from afsmc.arm import orientation as ori
 from afsmc.control.base import TaskSpaceController
 from afsmc.sim.outcome import PayloadEvent, assemble_result, due, event_record, failure_message
 from afsmc.sim.result import SERIES, EventRecord, RunResult
+from afsmc.sim.tool_orientation import quats_of
 from afsmc.sim.trajectories import Trajectory
 
 __all__ = ["FEEDBACK_MODES", "JOINT_SERIES", "python_loop"]
@@ -85,6 +86,7 @@ def python_loop(
     x_des, xd_des, xdd_des = trajectory.sample(t)
     frames = trajectory.frames(t) if hasattr(trajectory, "frames") else None  # a pose task
     axis_frame = getattr(trajectory, "axis_frame", None)  # a pointed axis's Q
+    tool_R = None if frames is None else np.zeros((n, 3, 3))  # the true tool's, per step
     F_ext = -(np.zeros((n, m)) if T_dX is None else np.asarray(T_dX, dtype=float))
     rec = {key: np.zeros((n, nj if key in JOINT_SERIES else m)) for key in SERIES}
     rec["x_des"][:], rec["xd_des"][:], rec["F_ext"][:] = x_des, xd_des, F_ext
@@ -128,6 +130,7 @@ def python_loop(
                 break
             if frames is not None:  # the tool's orientation in the task's coordinates
                 R_true, omega = plant.tool_frame()
+                tool_R[k] = R_true
                 e_o, rate = trajectory.measure(R_true, omega, frames[k])
                 x, xd = np.concatenate([x, e_o]), np.concatenate([xd, rate])
             rec_q[k], rec_qd[k], rec_x[k], rec_xd[k] = q, qd, x, xd
@@ -204,6 +207,8 @@ def python_loop(
     if np.isfinite(sigma[:max(kept, 1)]).any():  # a model that measures its conditioning
         info.update(regularised_steps=regularised,
                     sigma_min=float(np.nanmin(sigma[:max(kept, 1)])))
+    if frames is not None:  # the measured and desired orientations (ORIENTATION_SERIES)
+        rec.update(orientation=quats_of(tool_R), orientation_des=quats_of(frames))
     return assemble_result(name=name, controller=controller.name, dt=dt, t=t, series=rec,
                            terms=terms, state=state, state_labels=controller.state_labels,
                            status=status, message=message, events=log, kept=kept, info=info)

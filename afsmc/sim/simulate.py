@@ -119,12 +119,6 @@ def simulate(
         result.info["engine_reason"] = reason or "asked for"
     else:
         result = _compiled(**args)
-    if hasattr(trajectory, "frames") and result.steps:  # a pose or pointing task
-        from afsmc.sim.tool_orientation import orientation_series
-
-        result.series.update(orientation_series(
-            plant.model, plant.chain, result.q,  # type: ignore[attr-defined]
-            trajectory.frames(result.t)))  # type: ignore[attr-defined]
     chain = getattr(plant, "chain", None)
     if chain is not None and result.steps:  # an MJCF arm's joint limits that acted
         from afsmc.sim.joint_limits import limit_events
