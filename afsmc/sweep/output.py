@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -13,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from afsmc.sweep.execute import METRIC_COLUMNS, row_error
+from afsmc.sweep.synced import SyncedFile
 from afsmc.tables import markdown_table
 
 __all__ = ["CsvRows", "columns_for", "sort_rows", "summarize", "write_outputs"]
@@ -24,48 +24,32 @@ def columns_for(varied: Sequence[str], metrics: Sequence[str] = METRIC_COLUMNS) 
     return ["run_id", "base", *varied, "controller", "status", *metrics, "wall_s", "message"]
 
 
-class CsvRows:
+class CsvRows(SyncedFile):
     """results.csv written row by row as runs finish, so an interrupted or killed sweep keeps
     them: each row one line (a cell's line breaks become spaces), flushed as it is written
-    and synced to the disk at least once a second. The file is created with the first row (a
-    sweep that cannot start writes nothing; ``on_create`` runs then, e.g. to write the
-    manifest); ``append``: add to the rows already there (a resumed sweep)."""
-
-    SYNC_S = 1.0
+    and synced to the disk at least once a second (``SyncedFile``). The file is created with
+    the first row (a sweep that cannot start writes nothing; ``on_create`` runs then, e.g. to
+    write the manifest); ``append``: add to the rows already there (a resumed sweep)."""
 
     def __init__(self, path: Path, columns: list[str], *, append: bool = False,
                  on_create: Callable[[], None] | None = None) -> None:
-        self.path = path
+        super().__init__(path)
         self.columns = columns
         self.append = append and path.is_file()
         self.on_create = on_create
-        self._f: Any = None
         self._w: Any = None
-        self._synced = 0.0
 
     def add(self, row: dict[str, Any]) -> None:
         if self._f is None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
             if self.on_create is not None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
                 self.on_create()
-            self._f = self.path.open("a" if self.append else "w", newline="",
-                                     encoding="utf-8")
-            self._w = csv.DictWriter(self._f, fieldnames=self.columns, extrasaction="ignore")
+            self._w = csv.DictWriter(self.open_for_lines("a" if self.append else "w"),
+                                     fieldnames=self.columns, extrasaction="ignore")
             if not self.append:
                 self._w.writeheader()
         self._w.writerow({k: _one_line(v) for k, v in row.items()})
-        self._f.flush()
-        now = time.monotonic()
-        if now - self._synced >= self.SYNC_S:
-            os.fsync(self._f.fileno())
-            self._synced = now
-
-    def close(self) -> None:
-        if self._f is not None:
-            self._f.flush()
-            os.fsync(self._f.fileno())
-            self._f.close()
-            self._f = None
+        self.written()
 
 
 def _one_line(v: Any) -> Any:
