@@ -145,7 +145,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"{r.dt * 1e3:g} ms, status {r.status}" + (f" ({r.message})" if r.message else ""))
         if m:
             axes, joints = _axes(m), _joints(m)
-            unit = "m; rad for rx, ry, rz" if "rx" in axes else "m"
+            turns = [a for a in axes if a.startswith("r")]  # a pose's or a pointed axis's
+            unit = f"m; rad for {', '.join(turns)}" if turns else "m"
             print(text_table(["task axis", *axes], [
                 [f"max |e| after t = {m['t_transient']:g} s ({unit})",
                  *(m[f"max_abs_e_{a}"] for a in axes)],
