@@ -27,7 +27,7 @@ import math
 import numba as nb
 
 __all__ = ["orientation_error_into", "point_jacobian", "point_jacobian_dot",
-           "pointing_error_into", "pointing_frame_into"]
+           "pointing_error_into", "pointing_frame_into", "tool_coordinates_into"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -180,3 +180,18 @@ def pointing_error_into(xmat, target, axis, into, at):
         return
     f = math.atan2(s, w2) / s
     out[ob, at], out[ob, at + 1] = -f * w1, f * w0
+
+
+@nb.njit(cache=True, inline="always")
+def tool_coordinates_into(point, axes, xmat, target, axis, into, turns):
+    """out[b] = a tool's task coordinates: ``point``'s on the axes below 3, then its turn's
+    (``turns`` 1: a pose's log(R R_d^T); 2: a pointed axis's e_p; 0: none); ``xmat`` =
+    (xmats, tool), ``target`` = (frames, row) (R_d), ``axis`` = (qs, qb), ``into`` = (out, b)."""
+    out, ob = into
+    for a in range(axes.shape[0]):
+        if axes[a] < 3:
+            out[ob, a] = point[axes[a]]
+    if turns == 1:
+        orientation_error_into(xmat, target[0], target[1], into, 3)
+    elif turns == 2:
+        pointing_error_into(xmat, target, axis, into, 3)

@@ -44,11 +44,10 @@ from afsmc.arm.numpy_math import tmv
 from afsmc.control import kernels as LK
 from afsmc.sim import mujoco_c as mjc
 from afsmc.sim.chain_jacobian import (
-    orientation_error_into,
     point_jacobian,
     point_jacobian_dot,
-    pointing_error_into,
     pointing_frame_into,
+    tool_coordinates_into,
 )
 
 __all__ = ["FAILURES", "INTEGRATORS", "OK", "RUNNING", "step_members"]
@@ -78,6 +77,7 @@ def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, cl
     m = axes.shape[0]
     pose = m == 6  # a pose task: rows 3-5 the orientation error log(R R_d^T) and omega
     pointing = m == 5  # a pointed axis: rows 3-4 its error e_p and T omega
+    turns = 1 if pose else (2 if pointing else 0)  # the tool's turn in its coordinates
     turn = np.zeros((2, 3))  # the pointing frame's first two axes (world)
     nv_n = nqvel.shape[0]
     pt = np.zeros(3)
@@ -125,15 +125,9 @@ def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, cl
                     xm[b, a] = sens[sensors[b, 0] + axes[a]]
                     xdm[b, a] = sens[sensors[b, 1] + axes[a]]
             else:
-                for a in range(m):
-                    if axes[a] < 3:
-                        xm[b, a] = pt[axes[a]]
-                if pose:
-                    orientation_error_into((xmat, tools[b, 0]), frames,
-                                           arr_i[b, 3] * n_steps + k, (xm, b), 3)
-                elif pointing:
-                    pointing_error_into((xmat, tools[b, 0]), (frames, arr_i[b, 3] * n_steps + k),
-                                        (axq, b), (xm, b), 3)
+                tool_coordinates_into(pt, axes, (xmat, tools[b, 0]),
+                                      (frames, arr_i[b, 3] * n_steps + k), (axq, b), (xm, b),
+                                      turns)
                 for a in range(m):
                     v = 0.0
                     for j in range(n):
@@ -189,15 +183,10 @@ def step_members(ma, da, mn, dn, k0, k1, n_steps, integ, substeps, site_kind, cl
                 if status[b] != RUNNING:
                     continue
                 pt[:] = nsite_xpos[tools[b, 2]] if site_kind else nxpos[tools[b, 2]]
-                for a in range(m):
-                    if axes[a] < 3:
-                        xn[b, a] = pt[axes[a]]
-                if pose:
-                    orientation_error_into((nxmat, tools[b, 2]), frames,
-                                           arr_i[b, 3] * n_steps + k, (xn, b), 3)
-                elif pointing:
-                    row = arr_i[b, 3] * n_steps + k
-                    pointing_error_into((nxmat, tools[b, 2]), (frames, row), (axq, b), (xn, b), 3)
+                row = arr_i[b, 3] * n_steps + k
+                tool_coordinates_into(pt, axes, (nxmat, tools[b, 2]), (frames, row), (axq, b),
+                                      (xn, b), turns)
+                if pointing:
                     pointing_frame_into((nxmat, tools[b, 2]), (frames, row), (axq, b), turn)
                 point_jacobian(ncdof, nsubtree_com, roots[b, 1], pt, lay[b, NV], axes, Jn[b],
                                turn)
