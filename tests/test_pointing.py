@@ -8,11 +8,9 @@ import numpy as np
 import pytest
 
 from afsmc.arm import orientation as ori
-from afsmc.check.validate import validate_log
 from afsmc.errors import UserError
-from afsmc.log.logged_run import run_and_log
 from afsmc.scenario.build import build, run
-from tests.helpers import doctored_log, scale_torques, shipped
+from tests.helpers import shipped
 
 POINTING = "arms/ur5e_pointing.yaml"
 
@@ -143,15 +141,6 @@ def test_the_compiled_pointing_error_and_rows_are_the_readable_ones():
         pointing_frame_into((R.reshape(1, 9), 0), (R_d.reshape(1, 9), 0), (Q.reshape(1, 9), 0),
                             turn)
         np.testing.assert_allclose(turn, ori.pointing_rows(R, R_d, Q), atol=1e-15)
-
-
-def test_a_pointing_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_path):
-    logged = run_and_log(shipped(POINTING, duration=0.3), tmp_path / "pointing.mcap")
-    report = validate_log(logged.path)
-    assert report.verdict == "ok", report.table()
-    assert report.value("orientation") < 1e-10
-    path = doctored_log(logged.path, tmp_path / "doctored.mcap", scale_torques)
-    assert validate_log(path, trajectory=False).verdict == "FAIL"
 
 
 @pytest.mark.parametrize("task, needle", [

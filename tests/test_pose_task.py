@@ -99,8 +99,10 @@ def test_the_compiled_orientation_error_is_the_log_map_near_pi_too():
         np.testing.assert_allclose(out[0, 3:], ori.orientation_error(R, R_d), atol=1e-9)
 
 
-def test_a_pose_log_validates_and_its_torques_scaled_by_one_percent_fail(tmp_path):
-    logged = run_and_log(shipped(POSE, duration=0.3), tmp_path / "pose.mcap")
+@pytest.mark.parametrize("relative", [POSE, "arms/ur5e_pointing.yaml"])
+def test_a_pose_or_pointing_log_validates_and_its_torques_scaled_by_one_percent_fail(
+        relative, tmp_path):
+    logged = run_and_log(shipped(relative, duration=0.3), tmp_path / "task.mcap")
     report = validate_log(logged.path)
     assert report.verdict == "ok", report.table()
     assert report.value("orientation") < 1e-10
